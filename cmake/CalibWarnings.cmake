@@ -1,0 +1,21 @@
+# calib_set_warnings(<target>): strict warnings for project code. Third-party headers are
+# found through imported targets, whose include directories CMake marks SYSTEM, so their
+# warnings do not fail our build.
+function(calib_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
+                                           -Wnon-virtual-dtor -Wold-style-cast
+                                           -Wno-deprecated-declarations)
+  if(CALIB_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# calib_add_test(NAME <name> SOURCES <files...> LIBS <targets...>): one GoogleTest binary,
+# registered with CTest test by test (gtest_discover_tests).
+function(calib_add_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  calib_set_warnings(${T_NAME})
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()

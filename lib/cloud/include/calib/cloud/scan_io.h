@@ -1,0 +1,79 @@
+// calib::cloud scan I/O: read PLY (ascii and binary little/big endian), PCD (PCL's
+// format: ascii, binary, binary_compressed) and plain XYZ text ("x y z" per line; extra
+// columns ignored; '#' comments), and write PLY. Files are in millimetres.
+//
+// Every reader validates what it returns (see ValidateCloud): non-finite points are
+// dropped and counted, an empty cloud or one with absurd coordinates is an error whose
+// message says what was wrong with which file. No reader throws.
+#ifndef CALIB_CLOUD_SCAN_IO_H_
+#define CALIB_CLOUD_SCAN_IO_H_
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "calib/cloud/point_cloud.h"
+
+namespace calib::cloud {
+
+enum class ScanFormat { kUnknown, kPly, kPcd, kXyz };
+
+// "ply", "pcd", "xyz"; and back (case-insensitive; "txt" is xyz).
+const char* ScanFormatName(ScanFormat format);
+ScanFormat ScanFormatFromName(const std::string& name);
+// From the file extension (.ply, .pcd, .xyz, .txt, .asc).
+ScanFormat ScanFormatFromPath(const std::string& path);
+
+// Limits that a cloud must satisfy to be accepted.
+struct ValidationOptions {
+  std::size_t min_points = 100;            // fewer finite points than this: rejected
+  std::size_t max_points = 50'000'000;     // more than this: rejected (memory guard)
+  double max_abs_coordinate_mm = 100'000;  // |x|,|y|,|z| above this (100 m): rejected
+
+  // InvalidArgument naming the offending field when the options are inconsistent.
+  absl::Status Validate() const;
+};
+
+// What reading/validating a cloud found.
+struct CloudReport {
+  ScanFormat format = ScanFormat::kUnknown;
+  std::size_t points_in = 0;           // points in the input, before validation
+  std::size_t non_finite_dropped = 0;  // NaN/Inf points removed
+  std::size_t points_kept = 0;
+};
+
+// Drops non-finite points (counted in `report`) and checks the limits. Errors:
+// InvalidArgument ("scan is empty", "scan has 12 finite points, at least 100 needed",
+// "point 17 has |coordinate| 3.2e+07 mm > 100000 mm"...).
+absl::Status ValidateCloud(PointCloud& cloud, const ValidationOptions& options,
+                           CloudReport* report = nullptr);
+
+// Builds a cloud from a packed float32 xyz buffer (`count` points, 3*count floats,
+// little-endian host order) and validates it.
+absl::StatusOr<PointCloud> CloudFromPackedXyz(const float* xyz, std::size_t count,
+                                              const ValidationOptions& options,
+                                              CloudReport* report = nullptr);
+
+// Reads and validates a scan file; the format comes from the extension unless given.
+// Errors: NotFound (no such file), InvalidArgument (unknown format, malformed file, or
+// validation failure), each message naming the file.
+absl::StatusOr<PointCloud> ReadScan(const std::string& path,
+                                    const ValidationOptions& options = {},
+                                    CloudReport* report = nullptr,
+                                    ScanFormat format = ScanFormat::kUnknown);
+
+// Parses scan bytes already in memory (same formats and errors as ReadScan).
+absl::StatusOr<PointCloud> ParseScan(const std::string& bytes, ScanFormat format,
+                                     const ValidationOptions& options = {},
+                                     CloudReport* report = nullptr);
+
+// Writes a PLY file (binary little-endian by default, float32 x y z).
+absl::Status WritePly(const std::string& path, const PointCloud& cloud, bool binary = true);
+// Writes plain XYZ text, one point a line.
+absl::Status WriteXyz(const std::string& path, const PointCloud& cloud);
+
+}  // namespace calib::cloud
+
+#endif  // CALIB_CLOUD_SCAN_IO_H_
