@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Builds the calibd image from docker/Dockerfile. Idempotent.
+#
+#   scripts/container-build.sh [extra builder args, e.g. --no-cache]
+#
+# With a Docker engine that answers (`docker info`), uses `docker build`. Otherwise (the
+# daemon-less Debian 12 machines of this project) it installs buildah/podman/runc/debootstrap
+# if missing, creates a local debian:bookworm-slim base image with debootstrap if absent (no
+# registry is reachable), and builds with `buildah bud --layers` into private overlay storage
+# under $CALIB_CONTAINER_CACHE. Env: CALIB_IMAGE (default localhost/calibd:latest),
+# CALIB_CONTAINER_ENGINE (auto|docker|podman), CALIB_CONTAINER_CACHE.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+# shellcheck source=scripts/container-env.sh
+source scripts/container-env.sh
+calib_pick_engine
+
+BASE_IMAGE=docker.io/library/debian:bookworm-slim
+
+make_base_image() {
+  local mirror root
+  mirror=$(calib_debian_mirror)
+  root="$CALIB_CONTAINER_CACHE/rootfs-bookworm"
+  calib_log "creating base image $BASE_IMAGE with debootstrap from $mirror"
+  rm -rf "$root"
+  mkdir -p "$root"
+  debootstrap --variant=minbase bookworm "$root" "$mirror" >"$CALIB_CONTAINER_CACHE/debootstrap.log" 2>&1 \
+    || { tail -n 20 "$CALIB_CONTAINER_CACHE/debootstrap.log" >&2; return 1; }
+  # Same apt sources as the official debian:bookworm-slim image, on this machine's mirror.
+  rm -f "$root/etc/apt/sources.list"
+  local security=${mirror%/}
+  security="${security%/debian}/debian-security"
+  cat > "$root/etc/apt/sources.list.d/debian.sources" <<SRC
+Types: deb
+URIs: $mirror
+Suites: bookworm bookworm-updates
+Components: main
+Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg
+
+Types: deb
+URIs: $security
+Suites: bookworm-security
+Components: main
+Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg
+SRC
+  rm -rf "$root"/var/cache/apt/archives/*.deb "$root"/var/lib/apt/lists/*
+  tar -C "$root" -c . | podman import --change 'CMD ["/bin/bash"]' - "$BASE_IMAGE" >/dev/null
+  rm -rf "$root"
+  calib_log "base image ready"
+}
+
+start=$(date +%s)
+if [ "$ENGINE" = docker ]; then
+  calib_log "building $CALIB_IMAGE with docker"
+  docker build -f docker/Dockerfile -t "$CALIB_IMAGE" "$@" .
+  size=$(docker image inspect --format '{{.Size}}' "$CALIB_IMAGE")
+else
+  calib_install_podman_tools
+  calib_configure_podman
+  if ! podman image exists "$BASE_IMAGE"; then
+    make_base_image
+  fi
+  calib_log "building $CALIB_IMAGE with buildah (storage $CALIB_CONTAINER_CACHE)"
+  buildah bud --format docker --isolation chroot --network host --pull=never --layers \
+    -f docker/Dockerfile -t "$CALIB_IMAGE" "$@" .
+  size=$(podman image inspect --format '{{.Size}}' "$CALIB_IMAGE")
+fi
+end=$(date +%s)
+calib_log "built $CALIB_IMAGE in $((end - start)) s; image size $((size / 1000000)) MB"
