@@ -70,9 +70,22 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
                                         const std::vector<feature::JigPose>& poses,
                                         const ScanOptions& options);
 
+// The areal density RenderScan samples at: options.density_pts_per_mm2, or, when
+// options.target_points > 0, target_points / (1.5 L^2) (the three faces' total area).
+// Every surface (faces, flange disc, wall) is sampled at this density with a fixed count
+// round(density * area) per surface before holes and occlusion remove points.
+double EffectiveDensityPtsPerMm2(const feature::CubeCornerJig& jig, const ScanOptions& options);
+
 // A jig pose that faces the scanner: the apex at `apex_mm`, the jig's symmetry axis
 // (1,1,1)/sqrt(3) (apex -> base) pointing away from the scanner, tilted by
 // `tilt_deg` about a random axis and spun by `spin_deg` about the symmetry axis.
+//
+// Precisely: R = Tilt * Spin * R0, where R0 is the smallest rotation taking (1,1,1)/sqrt(3)
+// to v = apex_mm / |apex_mm| (v = +z when apex_mm is zero), Spin is the rotation by
+// spin_deg about v, and Tilt the rotation by tilt_deg about an axis perpendicular to v at
+// an angle drawn from `seed`. With tilt 0 the three faces make the same angle,
+// acos(1/sqrt(3)) = 54.7 degrees, with the viewing ray; a tilt below that keeps all three
+// faces visible. Non-finite angles are treated as 0.
 feature::JigPose FacingPose(const Eigen::Vector3d& apex_mm, double tilt_deg, double spin_deg,
                             std::uint64_t seed);
 
