@@ -1,0 +1,78 @@
+// calib::calibration: identify a serial arm's kinematic parameters from joint angles and
+// measured apex positions (method.md sections 4 and 4.2, docs/calibration.md).
+//
+// Calibrate():
+//   1. validates the input (see errors below) and splits the poses into training and
+//      held-out poses (options.split);
+//   2. decides the identifiable parameters on the training poses at nominal
+//      (identifiability.h), applying pinned / freed;
+//   3. fits them: the paper's pseudo-inverse iteration (Method::kPaper) or
+//      Levenberg-Marquardt on the distance (or position) residuals;
+//   4. reports the calibrated model, per-parameter values and standard errors, before/after
+//      error tables on training and held-out poses, the iteration history, diagnostics and
+//      optionally k-fold statistics.
+//
+// Standard errors: the apex measurements are modelled as independent isotropic noise of
+// sigma per axis per pose; distance residuals that share a pose are then correlated (in
+// reference mode all share the reference pose), so the covariance is the sandwich
+// (J^T J)^-1 J^T G G^T J (J^T J)^-1 sigma^2, G = d(residuals)/d(apex measurements), with
+// sigma^2 estimated from the final residuals as r^T r / trace((I - H) G G^T). For the
+// position model this reduces to the usual (J^T J)^-1 sigma^2.
+//
+// Errors (InvalidArgument unless noted), each naming the pose / field:
+//   bad options; a joint count differing from the model's; a NaN/Inf joint or apex; an
+//   empty or duplicate pose id; a joint outside the limits (check_joint_limits); two poses
+//   nearly the same (min_pose_separation_deg); an unknown pose id in the split or an
+//   unknown parameter name;
+//   FailedPrecondition: too few poses (fewer than 4 training poses, or fewer training
+//   residuals than identified parameters + 1), or a singular problem (no identifiable
+//   parameter);
+//   Cancelled: the progress callback returned false.
+// Not converging within max_iterations is not an error: the result has converged = false.
+#ifndef CALIB_CALIBRATION_CALIBRATE_H_
+#define CALIB_CALIBRATION_CALIBRATE_H_
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "absl/status/statusor.h"
+#include "calib/calibration/options.h"
+#include "calib/calibration/result.h"
+#include "calib/kinematics/robot_model.h"
+
+namespace calib::calibration {
+
+// One robot pose: the controller's joint values and the measured apex (scanner frame).
+struct Observation {
+  std::string pose_id;
+  std::vector<double> joints_deg;
+  Eigen::Vector3d apex_mm = Eigen::Vector3d::Zero();
+  // The jig's orientation in the scanner frame (from the feature step), if known. Not used
+  // by the distance and position models.
+  std::optional<Eigen::Matrix3d> orientation;
+};
+
+// Called after every iteration (iteration 0 = nominal). Return false to stop: Calibrate then
+// returns Cancelled. May be empty.
+using ProgressCallback = std::function<bool(const IterationRecord&)>;
+
+absl::StatusOr<CalibrationResult> Calibrate(const kinematics::RobotModel& nominal,
+                                            const std::vector<Observation>& observations,
+                                            const CalibrationOptions& options = {},
+                                            const ProgressCallback& progress = nullptr);
+
+// Reference-pose distance errors of `model` on `observations` (reference = the pose with id
+// `reference_pose_id`, or the first when empty), over the non-reference poses. Used to
+// compare any model (e.g. the simulator's true arm) on the same data. Errors as Calibrate's
+// input validation.
+absl::StatusOr<ErrorStats> EvaluateDistanceErrors(const kinematics::RobotModel& model,
+                                                  const std::vector<Observation>& observations,
+                                                  const std::string& reference_pose_id = "");
+
+}  // namespace calib::calibration
+
+#endif  // CALIB_CALIBRATION_CALIBRATE_H_

@@ -1,0 +1,106 @@
+// calib::calibration options (docs/calibration.md).
+//
+// Defaults are the project's recommended method: Levenberg-Marquardt on the distance
+// residuals of all pairs of training poses, no robust loss, identifiability decided by a
+// column-scaled pivoted QR of the stacked Jacobian at nominal. The paper's method is
+// Method::kPaper with PairMode::kReferencePose.
+#ifndef CALIB_CALIBRATION_OPTIONS_H_
+#define CALIB_CALIBRATION_OPTIONS_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+
+namespace calib::calibration {
+
+enum class Method {
+  // Paper Eqs. 11-16: linearised squared distances to the reference pose, pseudo-inverse
+  // steps phi <- phi + A^+ b on the identifiable parameters. Always uses reference pairs.
+  kPaper,
+  // Damped least squares on the residuals themselves (analytic Jacobian).
+  kLevenbergMarquardt,
+};
+
+enum class PairMode {
+  kReferencePose,  // distances |P_k - P_ref| (the paper: K-1 distances)
+  kAllPairs,       // all K(K-1)/2 distances between training poses
+};
+
+enum class MeasurementModel {
+  // Only distances between apex positions: the scanner-to-base transform never appears.
+  kDistance,
+  // Apex positions P_k = R p_k(phi) + t: the scanner-from-base transform (R, t: 6
+  // parameters) is estimated jointly. Needs a rough initial guess only in that it is
+  // first solved in closed form (Kabsch) at nominal.
+  kPosition,
+};
+
+enum class Loss { kNone, kHuber, kCauchy };
+
+// How poses are split into training and held-out (test) poses. The reference pose (first
+// observation, or `reference_pose_id`) is always a training pose. If train_pose_ids or
+// test_pose_ids is non-empty the split is explicit (a pose in neither list is unused);
+// otherwise round(test_fraction * (K - 1)) non-reference poses, drawn with `seed`, are held
+// out. test_fraction = 0 uses every pose for training.
+struct SplitOptions {
+  double test_fraction = 0.2;
+  std::uint64_t seed = 1;
+  std::vector<std::string> train_pose_ids;
+  std::vector<std::string> test_pose_ids;
+  std::string reference_pose_id;  // empty: the first observation
+};
+
+struct CalibrationOptions {
+  Method method = Method::kLevenbergMarquardt;
+  PairMode pairs = PairMode::kAllPairs;
+  MeasurementModel model = MeasurementModel::kDistance;
+
+  // Robust loss on each residual (LM only), with its scale in mm (the residual size at
+  // which it starts to down-weight).
+  Loss loss = Loss::kNone;
+  double loss_scale_mm = 0.1;
+
+  // Stopping. LM stops when the relative decrease of the cost is below function_tolerance,
+  // or the step (scaled) is below parameter_tolerance, or the gradient max-norm is below
+  // gradient_tolerance; the paper method stops when the step is below
+  // parameter_tolerance. Reaching max_iterations gives converged = false (not an error).
+  int max_iterations = 50;
+  double function_tolerance = 1e-12;
+  double parameter_tolerance = 1e-10;
+  double gradient_tolerance = 1e-14;
+
+  SplitOptions split;
+  // k-fold cross-validation of the non-reference poses in addition to the main fit
+  // (0 or 1: off; otherwise 2 <= k_folds <= number of non-reference poses).
+  int k_folds = 0;
+
+  // Explicit control. pinned: kept at nominal whatever the analysis says. freed: estimated
+  // even if the analysis would fix it (at the user's risk; the std error shows it).
+  // Names as in robot_model.h ("d1", "theta6", "tool_x"). A name in both lists is an error.
+  std::vector<std::string> pinned_parameters;
+  std::vector<std::string> freed_parameters;
+
+  // A parameter is identifiable when its column-scaled pivoted-QR diagonal |R_kk| / |R_11|
+  // is at least this.
+  double identifiability_threshold = 1e-4;
+
+  // Validation of the input: two poses whose joints all differ by less than this are "the
+  // same pose" (error). 0 disables the check.
+  double min_pose_separation_deg = 0.05;
+  // Poses outside the model's joint limits are an error when true.
+  bool check_joint_limits = true;
+
+  // InvalidArgument naming the field ("max_iterations must be in [1, 10000], got 0").
+  absl::Status Validate() const;
+};
+
+const char* MethodName(Method method);            // "paper", "lm"
+const char* PairModeName(PairMode pairs);         // "reference", "all-pairs"
+const char* ModelName(MeasurementModel model);    // "distance", "position"
+const char* LossName(Loss loss);                  // "none", "huber", "cauchy"
+
+}  // namespace calib::calibration
+
+#endif  // CALIB_CALIBRATION_OPTIONS_H_

@@ -1,0 +1,66 @@
+#include "calib/kinematics/jacobian.h"
+
+#include <vector>
+
+#include "internal.h"
+
+namespace calib::kinematics {
+namespace {
+
+// Fills position (and optionally orientation) Jacobian columns.
+template <int kRows>
+void Fill(const RobotModel& model, const double* joints_deg, Eigen::Vector3d* p_out,
+          Eigen::Matrix<double, kRows, Eigen::Dynamic>* jac) {
+  const int n = model.num_joints();
+  internal::LinkGeometry geo_stack[12];
+  std::vector<internal::LinkGeometry> geo_heap;
+  internal::LinkGeometry* geo = geo_stack;
+  if (n > 12) {
+    geo_heap.resize(static_cast<size_t>(n));
+    geo = geo_heap.data();
+  }
+  const Eigen::Isometry3d flange = internal::WalkChain(model, joints_deg, geo);
+  const Eigen::Vector3d p = flange.translation() + flange.linear() * model.tool_mm;
+  if (p_out != nullptr) *p_out = p;
+  jac->setZero(kRows, NumParameters(n));
+  for (int i = 0; i < n; ++i) {
+    const internal::LinkGeometry& g = geo[i];
+    const int c = 5 * i;
+    jac->template block<3, 1>(0, c + 0) = g.x_mid;                      // a
+    jac->template block<3, 1>(0, c + 1) = g.x_mid.cross(p - g.o);       // alpha
+    jac->template block<3, 1>(0, c + 2) = g.z_prev;                     // d
+    jac->template block<3, 1>(0, c + 3) = g.z_prev.cross(p - g.o_prev); // theta
+    jac->template block<3, 1>(0, c + 4) = g.y.cross(p - g.o);           // beta
+    if constexpr (kRows == 6) {
+      jac->template block<3, 1>(3, c + 1) = g.x_mid;
+      jac->template block<3, 1>(3, c + 3) = g.z_prev;
+      jac->template block<3, 1>(3, c + 4) = g.y;
+    }
+  }
+  jac->template block<3, 3>(0, 5 * n) = flange.linear();
+}
+
+}  // namespace
+
+void ToolPositionAndJacobianUnchecked(const RobotModel& model, const double* joints_deg,
+                                      Eigen::Vector3d* position_mm, PositionJacobian* jacobian) {
+  Fill<3>(model, joints_deg, position_mm, jacobian);
+}
+
+absl::StatusOr<PositionJacobian> ToolPositionJacobian(const RobotModel& model,
+                                                      absl::Span<const double> joints_deg) {
+  if (auto s = internal::CheckJoints(model, joints_deg); !s.ok()) return s;
+  PositionJacobian j;
+  Fill<3>(model, joints_deg.data(), nullptr, &j);
+  return j;
+}
+
+absl::StatusOr<PoseJacobian> ToolPoseJacobian(const RobotModel& model,
+                                              absl::Span<const double> joints_deg) {
+  if (auto s = internal::CheckJoints(model, joints_deg); !s.ok()) return s;
+  PoseJacobian j;
+  Fill<6>(model, joints_deg.data(), nullptr, &j);
+  return j;
+}
+
+}  // namespace calib::kinematics

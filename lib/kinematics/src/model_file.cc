@@ -1,0 +1,315 @@
+#include "calib/kinematics/model_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "calib/kinematics/presets.h"
+
+namespace calib::kinematics {
+namespace {
+
+constexpr const char* kLinkKeys[] = {"a_mm",     "alpha_deg",     "d_mm",         "theta_offset_deg",
+                                     "beta_deg", "joint_min_deg", "joint_max_deg"};
+
+double* LinkField(Link& l, std::string_view key) {
+  if (key == "a_mm") return &l.a_mm;
+  if (key == "alpha_deg") return &l.alpha_deg;
+  if (key == "d_mm") return &l.d_mm;
+  if (key == "theta_offset_deg") return &l.theta_offset_deg;
+  if (key == "beta_deg") return &l.beta_deg;
+  if (key == "joint_min_deg") return &l.joint_min_deg;
+  if (key == "joint_max_deg") return &l.joint_max_deg;
+  return nullptr;
+}
+
+std::string KnownLinkKeys() {
+  std::string s;
+  for (const char* k : kLinkKeys) absl::StrAppend(&s, s.empty() ? "" : ", ", k);
+  return s;
+}
+
+absl::Status Finish(RobotModel& model) {
+  if (auto s = model.Validate(); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("invalid robot model: ", s.message()));
+  }
+  return absl::OkStatus();
+}
+
+// ---------------------------------------------------------------------------- YAML
+
+std::string Where(const YAML::Node& node) {
+  const YAML::Mark m = node.Mark();
+  if (m.line < 0) return "";
+  return absl::StrFormat(" (line %d)", m.line + 1);
+}
+
+absl::StatusOr<double> YamlNumber(const YAML::Node& node, const std::string& path) {
+  if (!node.IsScalar()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, Where(node), ": expected a number"));
+  }
+  double v = 0;
+  if (!YAML::convert<double>::decode(node, v) || !std::isfinite(v)) {
+    return absl::InvalidArgumentError(absl::StrCat(path, Where(node), ": '", node.Scalar(),
+                                                   "' is not a finite number"));
+  }
+  return v;
+}
+
+absl::StatusOr<RobotModel> ParseYamlNode(const YAML::Node& root) {
+  if (!root.IsMap()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("robot model", Where(root), ": the document must be a map with keys "
+                     "name, links, tool_mm"));
+  }
+  RobotModel model;
+  bool have_links = false;
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>("");
+    const YAML::Node& v = kv.second;
+    if (key == "name") {
+      if (!v.IsScalar()) {
+        return absl::InvalidArgumentError(absl::StrCat("name", Where(v), ": expected a string"));
+      }
+      model.name = v.Scalar();
+    } else if (key == "convention") {
+      if (!v.IsScalar() || v.Scalar() != "hayati-dh") {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "convention", Where(v), ": only 'hayati-dh' is supported (Rot_z Trans_z Trans_x "
+            "Rot_x Rot_y; standard D-H when every beta is 0)"));
+      }
+    } else if (key == "links") {
+      if (!v.IsSequence()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("links", Where(v), ": expected a list of links"));
+      }
+      have_links = true;
+      for (size_t i = 0; i < v.size(); ++i) {
+        const YAML::Node& ln = v[i];
+        const std::string lp = absl::StrCat("links[", i, "]");
+        if (!ln.IsMap()) {
+          return absl::InvalidArgumentError(absl::StrCat(lp, Where(ln), ": expected a map"));
+        }
+        Link link;
+        for (const auto& f : ln) {
+          const std::string fk = f.first.as<std::string>("");
+          double* field = LinkField(link, fk);
+          if (field == nullptr) {
+            return absl::InvalidArgumentError(
+                absl::StrCat(lp, Where(f.first), ": unknown key '", fk,
+                             "' (known: ", KnownLinkKeys(), ")"));
+          }
+          auto num = YamlNumber(f.second, absl::StrCat(lp, ".", fk));
+          if (!num.ok()) return num.status();
+          *field = *num;
+        }
+        model.links.push_back(link);
+      }
+    } else if (key == "tool_mm") {
+      if (!v.IsSequence() || v.size() != 3) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("tool_mm", Where(v), ": expected [x, y, z] in mm"));
+      }
+      for (int k = 0; k < 3; ++k) {
+        auto num = YamlNumber(v[static_cast<size_t>(k)], absl::StrCat("tool_mm[", k, "]"));
+        if (!num.ok()) return num.status();
+        model.tool_mm[k] = *num;
+      }
+    } else {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "unknown key '", key, "'", Where(kv.first), " (known: name, convention, links, tool_mm)"));
+    }
+  }
+  if (!have_links) return absl::InvalidArgumentError("robot model: missing 'links'");
+  if (auto s = Finish(model); !s.ok()) return s;
+  return model;
+}
+
+// ---------------------------------------------------------------------------- JSON
+
+absl::StatusOr<double> JsonNumber(const nlohmann::json& v, const std::string& path) {
+  if (!v.is_number()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": expected a number, got ", v.dump()));
+  }
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) return absl::InvalidArgumentError(absl::StrCat(path, ": not finite"));
+  return d;
+}
+
+absl::StatusOr<RobotModel> ParseJsonValue(const nlohmann::json& root) {
+  if (!root.is_object()) {
+    return absl::InvalidArgumentError(
+        "robot model: the document must be an object with keys name, links, tool_mm");
+  }
+  RobotModel model;
+  bool have_links = false;
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string& key = it.key();
+    const nlohmann::json& v = it.value();
+    if (key == "name") {
+      if (!v.is_string()) return absl::InvalidArgumentError("name: expected a string");
+      model.name = v.get<std::string>();
+    } else if (key == "convention") {
+      if (!v.is_string() || v.get<std::string>() != "hayati-dh") {
+        return absl::InvalidArgumentError("convention: only 'hayati-dh' is supported");
+      }
+    } else if (key == "links") {
+      if (!v.is_array()) return absl::InvalidArgumentError("links: expected an array of links");
+      have_links = true;
+      for (size_t i = 0; i < v.size(); ++i) {
+        const std::string lp = absl::StrCat("links[", i, "]");
+        if (!v[i].is_object()) return absl::InvalidArgumentError(lp + ": expected an object");
+        Link link;
+        for (auto f = v[i].begin(); f != v[i].end(); ++f) {
+          double* field = LinkField(link, f.key());
+          if (field == nullptr) {
+            return absl::InvalidArgumentError(absl::StrCat(
+                lp, ": unknown key '", f.key(), "' (known: ", KnownLinkKeys(), ")"));
+          }
+          auto num = JsonNumber(f.value(), absl::StrCat(lp, ".", f.key()));
+          if (!num.ok()) return num.status();
+          *field = *num;
+        }
+        model.links.push_back(link);
+      }
+    } else if (key == "tool_mm") {
+      if (!v.is_array() || v.size() != 3) {
+        return absl::InvalidArgumentError("tool_mm: expected [x, y, z] in mm");
+      }
+      for (int k = 0; k < 3; ++k) {
+        auto num = JsonNumber(v[static_cast<size_t>(k)], absl::StrCat("tool_mm[", k, "]"));
+        if (!num.ok()) return num.status();
+        model.tool_mm[k] = *num;
+      }
+    } else {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "unknown key '", key, "' (known: name, convention, links, tool_mm)"));
+    }
+  }
+  if (!have_links) return absl::InvalidArgumentError("robot model: missing 'links'");
+  if (auto s = Finish(model); !s.ok()) return s;
+  return model;
+}
+
+std::string Num(double v) { return absl::StrFormat("%.17g", v); }
+
+}  // namespace
+
+absl::StatusOr<RobotModel> ParseModelYaml(std::string_view text) {
+  try {
+    const YAML::Node root = YAML::Load(std::string(text));
+    return ParseYamlNode(root);
+  } catch (const YAML::Exception& e) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("robot model YAML, line %d column %d: %s", e.mark.line + 1,
+                        e.mark.column + 1, e.msg));
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("robot model YAML: ", e.what()));
+  }
+}
+
+absl::StatusOr<RobotModel> ParseModelJson(std::string_view text) {
+  try {
+    const nlohmann::json root = nlohmann::json::parse(text.begin(), text.end());
+    return ParseJsonValue(root);
+  } catch (const nlohmann::json::parse_error& e) {
+    // Convert the byte offset to a line number.
+    size_t line = 1;
+    for (size_t i = 0; i < e.byte && i < text.size(); ++i) line += text[i] == '\n';
+    return absl::InvalidArgumentError(
+        absl::StrCat("robot model JSON, line ", line, ": ", e.what()));
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("robot model JSON: ", e.what()));
+  }
+}
+
+absl::StatusOr<RobotModel> LoadModelFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat("cannot open robot model file '", path, "'"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string lower = absl::AsciiStrToLower(path);
+  absl::StatusOr<RobotModel> m;
+  if (absl::EndsWith(lower, ".json")) {
+    m = ParseModelJson(ss.str());
+  } else if (absl::EndsWith(lower, ".yaml") || absl::EndsWith(lower, ".yml")) {
+    m = ParseModelYaml(ss.str());
+  } else {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "robot model file '", path, "': unknown extension (use .yaml, .yml or .json)"));
+  }
+  if (!m.ok()) return absl::Status(m.status().code(), absl::StrCat(path, ": ", m.status().message()));
+  return m;
+}
+
+absl::StatusOr<RobotModel> LoadModel(const std::string& preset_or_path) {
+  auto p = Preset(preset_or_path);
+  if (p.ok()) return p;
+  std::ifstream probe(preset_or_path);
+  if (!probe) {
+    return absl::NotFoundError(absl::StrCat("'", preset_or_path,
+                                            "' is neither a robot preset (", p.status().message(),
+                                            ") nor a readable model file"));
+  }
+  return LoadModelFile(preset_or_path);
+}
+
+std::string ModelToYaml(const RobotModel& model) {
+  std::string out = absl::StrCat("name: \"", model.name, "\"\nconvention: hayati-dh\nlinks:\n");
+  for (const Link& l : model.links) {
+    absl::StrAppend(&out, "  - {a_mm: ", Num(l.a_mm), ", alpha_deg: ", Num(l.alpha_deg),
+                    ", d_mm: ", Num(l.d_mm), ", theta_offset_deg: ", Num(l.theta_offset_deg),
+                    ", beta_deg: ", Num(l.beta_deg), ", joint_min_deg: ", Num(l.joint_min_deg),
+                    ", joint_max_deg: ", Num(l.joint_max_deg), "}\n");
+  }
+  absl::StrAppend(&out, "tool_mm: [", Num(model.tool_mm.x()), ", ", Num(model.tool_mm.y()), ", ",
+                  Num(model.tool_mm.z()), "]\n");
+  return out;
+}
+
+std::string ModelToJson(const RobotModel& model) {
+  nlohmann::json j;
+  j["name"] = model.name;
+  j["convention"] = "hayati-dh";
+  j["links"] = nlohmann::json::array();
+  for (const Link& l : model.links) {
+    j["links"].push_back({{"a_mm", l.a_mm},
+                          {"alpha_deg", l.alpha_deg},
+                          {"d_mm", l.d_mm},
+                          {"theta_offset_deg", l.theta_offset_deg},
+                          {"beta_deg", l.beta_deg},
+                          {"joint_min_deg", l.joint_min_deg},
+                          {"joint_max_deg", l.joint_max_deg}});
+  }
+  j["tool_mm"] = {model.tool_mm.x(), model.tool_mm.y(), model.tool_mm.z()};
+  return j.dump(2);
+}
+
+absl::Status SaveModelFile(const std::string& path, const RobotModel& model) {
+  const std::string lower = absl::AsciiStrToLower(path);
+  std::string text;
+  if (absl::EndsWith(lower, ".json")) {
+    text = ModelToJson(model);
+  } else if (absl::EndsWith(lower, ".yaml") || absl::EndsWith(lower, ".yml")) {
+    text = ModelToYaml(model);
+  } else {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "robot model file '", path, "': unknown extension (use .yaml, .yml or .json)"));
+  }
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) return absl::NotFoundError(absl::StrCat("cannot write '", path, "'"));
+  out << text;
+  if (!out) return absl::InternalError(absl::StrCat("writing '", path, "' failed"));
+  return absl::OkStatus();
+}
+
+}  // namespace calib::kinematics
