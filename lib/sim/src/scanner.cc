@@ -45,24 +45,28 @@ std::uint64_t SubSeed(std::uint64_t seed, std::uint64_t jig, std::uint64_t strea
   return SplitMix64(SplitMix64(seed) ^ SplitMix64((jig << 8) | stream));
 }
 
-// Uniform doubles in [0, 1) from the top 53 bits, and standard normals by Box-Muller
-// (portable across standard libraries, unlike std::*_distribution).
+// Uniform doubles in [0, 1) from the top 53 bits, and standard normals (portable across
+// standard libraries, unlike std::*_distribution).
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) : engine_(seed) {}
   double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  // Marsaglia's polar method: no trigonometry, one log and one sqrt per pair.
   double Normal() {
     if (has_spare_) {
       has_spare_ = false;
       return spare_;
     }
-    const double u1 = 1.0 - Uniform();  // (0, 1]
-    const double u2 = Uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    const double phi = 2.0 * std::numbers::pi * u2;
-    spare_ = r * std::sin(phi);
+    double x, y, r2;
+    do {
+      x = 2.0 * Uniform() - 1.0;
+      y = 2.0 * Uniform() - 1.0;
+      r2 = x * x + y * y;
+    } while (r2 >= 1.0 || r2 == 0.0);
+    const double f = std::sqrt(-2.0 * std::log(r2) / r2);
+    spare_ = y * f;
     has_spare_ = true;
-    return r * std::cos(phi);
+    return x * f;
   }
 
  private:
@@ -75,6 +79,8 @@ class Rng {
 struct PlacedJig {
   Vector3d apex;
   Matrix3d rotation;
+  Matrix3d rotation_t;                      // rotation^T: scanner -> jig frame
+  Vector3d origin_jig = Vector3d::Zero();   // the scanner origin in the jig frame
   double leg = 0.0;
   // Flange disc (when enabled): centre, unit normal towards the apex side, radius.
   bool has_flange = false;
@@ -97,8 +103,8 @@ bool SegmentHitsTetra(const PlacedJig& jig, const Vector3d& p) {
   t_closest = std::clamp(t_closest, 0.0, 1.0);
   if ((t_closest * p - jig.sphere_centre).squaredNorm() > jig.sphere_radius2) return false;
 
-  const Vector3d o = jig.rotation.transpose() * (-jig.apex);
-  const Vector3d d = jig.rotation.transpose() * p;
+  const Vector3d& o = jig.origin_jig;
+  const Vector3d d = jig.rotation_t * p;
   double t0 = 0.0;
   double t1 = kOcclusionTMax;
   // Half-space a . x <= c  <=>  a.o + t a.d <= c.
@@ -275,6 +281,8 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
     PlacedJig& pj = placed[k];
     pj.apex = poses[k].apex_mm;
     pj.rotation = poses[k].rotation;
+    pj.rotation_t = pj.rotation.transpose();
+    pj.origin_jig = pj.rotation_t * (-pj.apex);
     pj.leg = leg;
     pj.sphere_centre = pj.apex + pj.rotation * (Vector3d::Constant(leg / 4.0));
     // Farthest vertex from the centroid (L/4,L/4,L/4): a leg vertex, |(3L/4, -L/4, -L/4)|.
@@ -364,11 +372,14 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
       const std::size_t n = CountFor(density, disc_area);
       Rng rng(SubSeed(options.seed, k, kStreamFlange));
       for (std::size_t i = 0; i < n; ++i) {
-        const double r = pj.flange_radius * std::sqrt(rng.Uniform());
-        const double phi = 2.0 * std::numbers::pi * rng.Uniform();
+        double a, b;  // uniform in the unit disc, by rejection from the square
+        do {
+          a = 2.0 * rng.Uniform() - 1.0;
+          b = 2.0 * rng.Uniform() - 1.0;
+        } while (a * a + b * b > 1.0);
         const double g = rng.Normal();
         const Vector3d p =
-            pj.flange_centre + r * (std::cos(phi) * pj.flange_u + std::sin(phi) * pj.flange_v);
+            pj.flange_centre + pj.flange_radius * (a * pj.flange_u + b * pj.flange_v);
         if (Occluded(placed, wall, owner, p)) continue;
         Emit(p, sigma, g, kLabelFlange, out);
       }
