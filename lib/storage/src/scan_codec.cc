@@ -1,0 +1,80 @@
+// Raw scan compression: the packed float32 bytes are byte-shuffled (all first bytes, then
+// all second bytes, ...: exponents and high mantissa bytes of nearby coordinates are
+// similar, so zlib finds far more repetition) and then deflated.
+#include <zlib.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_format.h"
+#include "calib/storage/store.h"
+
+namespace calib::storage {
+namespace {
+
+constexpr std::size_t kLanes = 4;  // bytes per float32
+
+std::string Shuffle(const std::string& raw) {
+  const std::size_t n = raw.size() / kLanes;
+  std::string out(raw.size(), '\0');
+  for (std::size_t lane = 0; lane < kLanes; ++lane) {
+    char* dst = out.data() + lane * n;
+    for (std::size_t i = 0; i < n; ++i) dst[i] = raw[i * kLanes + lane];
+  }
+  // A tail that is not a whole float is copied as is.
+  for (std::size_t i = n * kLanes; i < raw.size(); ++i) out[i] = raw[i];
+  return out;
+}
+
+std::string Unshuffle(const std::string& shuffled) {
+  const std::size_t n = shuffled.size() / kLanes;
+  std::string out(shuffled.size(), '\0');
+  for (std::size_t lane = 0; lane < kLanes; ++lane) {
+    const char* src = shuffled.data() + lane * n;
+    for (std::size_t i = 0; i < n; ++i) out[i * kLanes + lane] = src[i];
+  }
+  for (std::size_t i = n * kLanes; i < shuffled.size(); ++i) out[i] = shuffled[i];
+  return out;
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> CompressScan(const std::string& raw, int level) {
+  if (level < 1 || level > 9) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("scan compression level %d is not in [1, 9]", level));
+  }
+  const std::string shuffled = Shuffle(raw);
+  uLongf bound = compressBound(static_cast<uLong>(shuffled.size()));
+  std::string out(bound, '\0');
+  const int rc = compress2(reinterpret_cast<Bytef*>(out.data()), &bound,
+                           reinterpret_cast<const Bytef*>(shuffled.data()),
+                           static_cast<uLong>(shuffled.size()), level);
+  if (rc != Z_OK) {
+    return absl::InternalError(absl::StrFormat("zlib compress2 failed (%d)", rc));
+  }
+  out.resize(bound);
+  return out;
+}
+
+absl::StatusOr<std::string> DecompressScan(const std::string& compressed,
+                                           int64_t raw_size) {
+  if (raw_size < 0) return absl::DataLossError("stored scan has a negative size");
+  std::string shuffled(static_cast<std::size_t>(raw_size), '\0');
+  uLongf size = static_cast<uLongf>(raw_size);
+  const int rc = uncompress(reinterpret_cast<Bytef*>(shuffled.data()), &size,
+                            reinterpret_cast<const Bytef*>(compressed.data()),
+                            static_cast<uLong>(compressed.size()));
+  if (rc != Z_OK || static_cast<int64_t>(size) != raw_size) {
+    return absl::DataLossError(absl::StrFormat(
+        "stored scan is corrupt (zlib %d, %d of %d bytes); delete and re-upload the "
+        "capture",
+        rc, static_cast<int64_t>(size), raw_size));
+  }
+  return Unshuffle(shuffled);
+}
+
+}  // namespace calib::storage
