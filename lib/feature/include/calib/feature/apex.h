@@ -87,8 +87,12 @@ struct ApexOptions {
   // (the whole cloud when it is smaller). Larger: more robust on cluttered scans, slower.
   std::size_t sample_cloud_points = 40000;
 
-  // Number of sample sets (kPaper) or patches (kRefined) drawn.
-  int num_samples = 3000;
+  // kPaper: number of 4-point sample sets drawn.
+  int num_samples = 4000;
+
+  // kRefined: number of patches (a seed point and its neighbours within
+  // sample_radius_mm, fitted by a trimmed PCA) drawn as plane hypotheses.
+  int num_patches = 1000;
 
   // R: the 3 other points of a sample set (kPaper), or the points of a patch (kRefined),
   // lie within this radius of the seed point.
