@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Builds the calibd image from docker/Dockerfile. Idempotent.
 #
-#   scripts/container-build.sh [extra builder args, e.g. --no-cache]
+#   scripts/container-build.sh [--clean] [extra builder args, e.g. --no-cache]
+#
+# --clean builds from the committed tree (`git archive HEAD`), like a fresh clone, instead of
+# the working tree (which may hold uncommitted, half-done files).
 #
 # With a Docker engine that answers (`docker info`), uses `docker build`. Otherwise (the
 # daemon-less Debian 12 machines of this project) it installs buildah/podman/runc/debootstrap
@@ -49,10 +52,21 @@ SRC
   calib_log "base image ready"
 }
 
+CONTEXT=.
+if [ "${1:-}" = "--clean" ]; then
+  shift
+  CONTEXT=$(mktemp -d)
+  trap 'rm -rf "$CONTEXT"' EXIT
+  git archive --format=tar HEAD | tar -x -C "$CONTEXT"
+  calib_log "context: committed tree $(git rev-parse --short HEAD) (git archive)"
+else
+  calib_log "context: working tree"
+fi
+
 start=$(date +%s)
 if [ "$ENGINE" = docker ]; then
   calib_log "building $CALIB_IMAGE with docker"
-  docker build -f docker/Dockerfile -t "$CALIB_IMAGE" "$@" .
+  docker build -f "$CONTEXT/docker/Dockerfile" -t "$CALIB_IMAGE" "$@" "$CONTEXT"
   size=$(docker image inspect --format '{{.Size}}' "$CALIB_IMAGE")
 else
   calib_install_podman_tools
@@ -62,7 +76,7 @@ else
   fi
   calib_log "building $CALIB_IMAGE with buildah (storage $CALIB_CONTAINER_CACHE)"
   buildah bud --format docker --isolation chroot --network host --pull=never --layers \
-    -f docker/Dockerfile -t "$CALIB_IMAGE" "$@" .
+    -f "$CONTEXT/docker/Dockerfile" -t "$CALIB_IMAGE" "$@" "$CONTEXT"
   size=$(podman image inspect --format '{{.Size}}' "$CALIB_IMAGE")
 fi
 end=$(date +%s)
