@@ -23,6 +23,15 @@ const require = createRequire(import.meta.url);
 const here = path.dirname(fileURLToPath(import.meta.url));
 
 const READINESS_SERVICE = "calib.v1.CalibrationService";
+// Keys calibd accepts in its YAML config (server/config.h, ApplyConfigFile); calibd refuses
+// to start on an unknown key, so catch it here, before a rollout.
+const CONFIG_KEYS = {
+  port: "number", bind: "string", data_dir: "string", workers: "number",
+  max_scan_points: "number", max_chunk_bytes: "number", max_sessions: "number",
+  drain_seconds: "number", job_timeout_seconds: "number", max_job_attempts: "number",
+  log_level: "string", feature: "object",
+};
+const FEATURE_KEYS = { strategy: "string", seed: "number", default_jig_leg_length_mm: "number" };
 const CONTAINER = "calibd";
 
 // ---------------------------------------------------------------------------
@@ -184,8 +193,40 @@ function drainSecondsFor(podSpec, docs) {
   return { value: Number(cfg.drain_seconds), from: `ConfigMap ${cm.metadata.name}/${key}` };
 }
 
-function policyErrors(d, docs) {
+function configErrors(d) {
   const errs = [];
+  if (d.kind !== "ConfigMap" || !d.data) return errs;
+  for (const [key, text] of Object.entries(d.data)) {
+    if (!/calibd\.ya?ml$/.test(key)) continue;
+    let cfg;
+    try {
+      cfg = yaml.load(text);
+    } catch (e) {
+      errs.push(`config: ${key} is not valid YAML: ${e.message}`);
+      continue;
+    }
+    if (cfg === null || cfg === undefined) continue;
+    if (typeof cfg !== "object" || Array.isArray(cfg)) {
+      errs.push(`config: ${key} must be a mapping of calibd settings`);
+      continue;
+    }
+    const check = (obj, known, prefix) => {
+      for (const [k, v] of Object.entries(obj)) {
+        if (!(k in known)) {
+          errs.push(`config: unknown calibd config key '${prefix}${k}' in ${key} (known: ${Object.keys(known).join(", ")})`);
+        } else if (typeof v !== known[k] || v === null) {
+          errs.push(`config: '${prefix}${k}' in ${key} must be a ${known[k]}, got ${JSON.stringify(v)}`);
+        }
+      }
+    };
+    check(cfg, CONFIG_KEYS, "");
+    if (cfg.feature && typeof cfg.feature === "object") check(cfg.feature, FEATURE_KEYS, "feature.");
+  }
+  return errs;
+}
+
+function policyErrors(d, docs) {
+  const errs = [...configErrors(d)];
   const spec = podSpecOf(d);
   if (!spec) return errs;
   const c = (spec.containers || []).find((x) => x.name === CONTAINER);

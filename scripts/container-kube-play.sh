@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Runs the Kubernetes manifests' pod with `podman kube play` and checks calibctl reaches it:
+#   1. kubectl kustomize deploy/overlays/dev | deploy/validate/podman-pod.mjs  -> Pod + PVC +
+#      ConfigMap (same pod spec as the StatefulSet: non-root, read-only root fs, /tmp emptyDir,
+#      config file from the ConfigMap), host network, calibd on 127.0.0.1:PORT;
+#   2. podman kube play; wait for `calibctl health` (overall and calib.v1.CalibrationService);
+#   3. podman kube down; remove the claim's volume (unless --keep).
+#
+#   scripts/container-kube-play.sh [--port N] [--calibctl PATH] [--keep]
+# Needs the image (scripts/container-build.sh), kubectl, node with deploy/validate installed
+# (scripts/check-deploy.sh does `npm ci` there).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+# shellcheck source=scripts/container-env.sh
+source scripts/container-env.sh
+CALIB_CONTAINER_ENGINE=podman calib_pick_engine
+calib_configure_podman
+
+PORT=50552
+CALIBCTL=""
+KEEP=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --port) PORT=$2; shift 2 ;;
+    --calibctl) CALIBCTL=$2; shift 2 ;;
+    --keep) KEEP=1; shift ;;
+    *) echo "usage: $0 [--port N] [--calibctl PATH] [--keep]" >&2; exit 2 ;;
+  esac
+done
+if [ -z "$CALIBCTL" ]; then
+  CALIBCTL=$(find "${CALIB_BUILD_DIR:-build}" build build-deploy -maxdepth 3 -type f -name calibctl \
+             -perm -u+x 2>/dev/null | head -n1 || true)
+fi
+[ -n "$CALIBCTL" ] && [ -x "$CALIBCTL" ] || {
+  echo "container-kube-play: host calibctl not found; pass --calibctl PATH" >&2; exit 2; }
+[ -d deploy/validate/node_modules ] || (cd deploy/validate && npm ci --no-audit --no-fund --loglevel=error)
+podman image exists "$CALIB_IMAGE" || {
+  echo "container-kube-play: image $CALIB_IMAGE not found; run scripts/container-build.sh" >&2; exit 2; }
+
+KUBE=$CALIB_CONTAINER_CACHE/calibd-pod.yaml
+kubectl kustomize deploy/overlays/dev \
+  | node deploy/validate/podman-pod.mjs --port "$PORT" --image "$CALIB_IMAGE" >"$KUBE"
+node deploy/validate/validate.mjs "$KUBE" | tail -n1
+SERVER=127.0.0.1:$PORT
+
+cleanup() {
+  local rc=$?
+  if [ "$rc" -ne 0 ]; then podman pod logs --tail 30 calibd >&2 2>&1 || podman logs --tail 30 calibd-calibd >&2 2>&1 || true; fi
+  if [ "$KEEP" -eq 0 ]; then
+    podman kube down "$KUBE" >/dev/null 2>&1 || true
+    podman volume rm -f calibd-data >/dev/null 2>&1 || true
+  fi
+  exit "$rc"
+}
+trap cleanup EXIT
+
+start=$(date +%s%N)
+calib_log "podman kube play $KUBE"
+podman kube play "$KUBE"
+deadline=$(( $(date +%s) + 60 ))
+until "$CALIBCTL" --server "$SERVER" --timeout 2 health >/dev/null 2>&1; do
+  [ "$(date +%s)" -lt "$deadline" ] || { echo "container-kube-play: not SERVING after 60 s" >&2; exit 1; }
+  sleep 0.5
+done
+calib_log "SERVING on $SERVER after $(( ($(date +%s%N) - start) / 1000000 )) ms"
+"$CALIBCTL" --server "$SERVER" health --service calib.v1.CalibrationService
+"$CALIBCTL" --server "$SERVER" robots
+podman ps --pod --format '{{.Names}} {{.Status}} {{.PodName}}'
+calib_log "container-kube-play: PASS"
