@@ -1,0 +1,67 @@
+// calibd configuration: flags > environment > YAML config file > defaults
+// (docs/engineering.md "Service contracts", docs/server.md).
+#ifndef CALIB_SERVER_CONFIG_H_
+#define CALIB_SERVER_CONFIG_H_
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+
+namespace calib::server {
+
+struct ServerConfig {
+  int port = 50051;  // 0 = pick a free port (tests)
+  std::string bind = "0.0.0.0";
+  std::string data_dir = "./calib-data";
+  std::string config_file;  // where the YAML came from (empty: none)
+  int workers = 2;          // calibration job threads
+  int64_t max_scan_points = 5'000'000;
+  int64_t max_chunk_bytes = 1 << 20;  // one UploadCapture chunk
+  int max_sessions = 1000;
+  double drain_seconds = 10;
+  double job_timeout_seconds = 600;  // default per-job deadline
+  int max_job_attempts = 2;          // restarts of an interrupted job before FAILED
+  std::string log_level = "info";    // trace, debug, info, warn, error, off
+  // Feature estimation (calib::feature::ApexOptions subset).
+  std::string feature_strategy = "refined";
+  uint64_t feature_seed = 1;
+  double default_jig_leg_length_mm = 50.0;
+
+  // InvalidArgument naming the field and its accepted range.
+  absl::Status Validate() const;
+};
+
+// Looks up an environment variable (injectable for tests).
+using EnvLookup = std::function<std::optional<std::string>(const std::string& name)>;
+EnvLookup ProcessEnv();
+
+// Applies a YAML config file's keys onto `config`. Keys (all optional): port, bind,
+// data_dir, workers, max_scan_points, max_chunk_bytes, max_sessions, drain_seconds,
+// job_timeout_seconds, max_job_attempts, log_level, feature: {strategy, seed,
+// default_jig_leg_length_mm}. Unknown keys are InvalidArgument (a typo must not be
+// silently ignored); NotFound when the file is missing.
+absl::Status ApplyConfigFile(const std::string& path, ServerConfig& config);
+absl::Status ApplyConfigYaml(const std::string& yaml_text, const std::string& origin,
+                             ServerConfig& config);
+
+// The result of parsing the command line.
+struct ParsedCommandLine {
+  ServerConfig config;
+  bool exit_now = false;  // --help / --version printed
+  int exit_code = 0;
+  std::string message;    // help text or error
+};
+
+// Parses flags, env and the config file into a validated config. Errors are
+// InvalidArgument with the message CLI11 or the validation produced.
+absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string>& args,
+                                                   const EnvLookup& env);
+
+}  // namespace calib::server
+
+#endif  // CALIB_SERVER_CONFIG_H_

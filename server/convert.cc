@@ -1,0 +1,309 @@
+#include "server/convert.h"
+
+#include <string>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "calib/calibration/result_json.h"
+#include "calib/kinematics/model_file.h"
+
+namespace calib::server {
+namespace {
+
+void SetVec(const Eigen::Vector3d& v, calib::v1::Vec3* out) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
+int PoseIdToInt(const std::string& id) {
+  int v = -1;
+  return absl::SimpleAtoi(id, &v) ? v : -1;
+}
+
+void StatsToProto(const calibration::ErrorStats& s, calib::v1::ErrorStats* out) {
+  out->set_count(s.count);
+  out->set_max_abs_mm(s.max_abs_mm);
+  out->set_mean_abs_mm(s.mean_abs_mm);
+  out->set_rms_mm(s.rms_mm);
+}
+
+calib::v1::Method MethodToProto(calibration::Method m) {
+  return m == calibration::Method::kPaper ? calib::v1::METHOD_PAPER
+                                          : calib::v1::METHOD_LEVENBERG_MARQUARDT;
+}
+calib::v1::PairMode PairsToProto(calibration::PairMode p) {
+  return p == calibration::PairMode::kReferencePose ? calib::v1::PAIR_MODE_REFERENCE_POSE
+                                                    : calib::v1::PAIR_MODE_ALL_PAIRS;
+}
+calib::v1::MeasurementModel ModelKindToProto(calibration::MeasurementModel m) {
+  return m == calibration::MeasurementModel::kPosition ? calib::v1::MEASUREMENT_MODEL_POSITION
+                                                       : calib::v1::MEASUREMENT_MODEL_DISTANCE;
+}
+
+}  // namespace
+
+void SetTimestamp(int64_t unix_ms, google::protobuf::Timestamp* out) {
+  out->set_seconds(unix_ms / 1000);
+  out->set_nanos(static_cast<int>((unix_ms % 1000) * 1'000'000));
+}
+
+void SessionToProto(const storage::SessionRecord& r, calib::v1::Session* out) {
+  out->set_session_id(r.session_id);
+  out->set_display_name(r.display_name);
+  out->set_robot_model(r.robot_model);
+  out->mutable_jig()->set_leg_length_mm(r.jig_leg_length_mm);
+  SetTimestamp(r.create_time_ms, out->mutable_create_time());
+  out->set_capture_count(r.capture_count);
+  out->set_accepted_capture_count(r.accepted_capture_count);
+  out->set_joint_count(r.joint_count);
+}
+
+void CaptureToProto(const storage::CaptureRecord& r, calib::v1::Capture* out) {
+  out->set_session_id(r.session_id);
+  out->set_pose_id(r.pose_id);
+  for (double j : r.joints_deg) out->add_joints_deg(j);
+  out->set_source(static_cast<calib::v1::CaptureSource>(static_cast<int>(r.source)));
+  out->set_state(static_cast<calib::v1::CaptureState>(static_cast<int>(r.state)));
+  out->set_rejection_reason(r.rejection_reason);
+  out->mutable_apex_mm()->set_x(r.apex_mm[0]);
+  out->mutable_apex_mm()->set_y(r.apex_mm[1]);
+  out->mutable_apex_mm()->set_z(r.apex_mm[2]);
+  if (!r.feature_data.empty()) {
+    // Stored by this server; a parse failure would leave the field empty, never crash.
+    (void)out->mutable_feature()->ParseFromString(r.feature_data);
+  }
+  out->set_point_count(r.point_count);
+  SetTimestamp(r.create_time_ms, out->mutable_create_time());
+}
+
+void FeatureToProto(const feature::ApexResult& r, double estimate_ms,
+                    calib::v1::FeatureResult* out) {
+  SetVec(r.apex_mm, out->mutable_apex_mm());
+  SetVec(r.rotation.col(0), out->mutable_axis_x());
+  SetVec(r.rotation.col(1), out->mutable_axis_y());
+  SetVec(r.rotation.col(2), out->mutable_axis_z());
+  double sum_sq = 0;
+  double n = 0;
+  for (const feature::FaceFit& f : r.faces) {
+    SetVec(f.normal, out->add_face_normals());
+    calib::v1::FaceQuality* q = out->add_faces();
+    q->set_point_count(static_cast<int>(f.num_points));
+    q->set_rms_residual_mm(f.rms_residual_mm);
+    sum_sq += f.rms_residual_mm * f.rms_residual_mm * static_cast<double>(f.num_points);
+    n += static_cast<double>(f.num_points);
+  }
+  out->set_orthogonality_error_deg(r.orthogonality_error_deg);
+  out->set_condition_number(r.condition_number);
+  out->set_rms_residual_mm(n > 0 ? std::sqrt(sum_sq / n) : 0.0);
+  out->set_points_used(static_cast<int64_t>(r.points_used));
+  out->set_points_in(static_cast<int64_t>(r.points_in));
+  out->set_estimate_ms(estimate_ms);
+}
+
+void ModelToProto(const kinematics::RobotModel& m, bool builtin,
+                  const std::string& description, calib::v1::RobotModel* out) {
+  out->set_name(m.name);
+  out->set_builtin(builtin);
+  out->set_joint_count(m.num_joints());
+  for (const kinematics::Link& l : m.links) {
+    calib::v1::LinkParameters* p = out->add_links();
+    p->set_a_mm(l.a_mm);
+    p->set_alpha_deg(l.alpha_deg);
+    p->set_d_mm(l.d_mm);
+    p->set_theta_offset_deg(l.theta_offset_deg);
+    p->set_beta_deg(l.beta_deg);
+    p->set_joint_min_deg(l.joint_min_deg);
+    p->set_joint_max_deg(l.joint_max_deg);
+  }
+  SetVec(m.tool_mm, out->mutable_tool_offset_mm());
+  out->set_model_text(kinematics::ModelToYaml(m));
+  out->set_description(description);
+}
+
+absl::StatusOr<calibration::CalibrationOptions> OptionsFromProto(
+    const calib::v1::SubmitCalibrationRequest& req) {
+  calibration::CalibrationOptions o;
+  const calib::v1::CalibrationOptions& p = req.options();
+  switch (p.method()) {
+    case calib::v1::METHOD_UNSPECIFIED:
+    case calib::v1::METHOD_LEVENBERG_MARQUARDT:
+      o.method = calibration::Method::kLevenbergMarquardt;
+      break;
+    case calib::v1::METHOD_PAPER:
+      o.method = calibration::Method::kPaper;
+      o.pairs = calibration::PairMode::kReferencePose;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("options.method ", p.method(), " is not a known Method"));
+  }
+  switch (p.pairs()) {
+    case calib::v1::PAIR_MODE_UNSPECIFIED:
+      break;  // LM default all pairs; the paper's method uses reference pairs (set above)
+    case calib::v1::PAIR_MODE_REFERENCE_POSE:
+      o.pairs = calibration::PairMode::kReferencePose;
+      break;
+    case calib::v1::PAIR_MODE_ALL_PAIRS:
+      o.pairs = calibration::PairMode::kAllPairs;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("options.pairs ", p.pairs(), " is not a known PairMode"));
+  }
+  switch (p.model()) {
+    case calib::v1::MEASUREMENT_MODEL_UNSPECIFIED:
+    case calib::v1::MEASUREMENT_MODEL_DISTANCE:
+      o.model = calibration::MeasurementModel::kDistance;
+      break;
+    case calib::v1::MEASUREMENT_MODEL_POSITION:
+      o.model = calibration::MeasurementModel::kPosition;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("options.model ", p.model(), " is not a known MeasurementModel"));
+  }
+  switch (p.loss()) {
+    case calib::v1::LOSS_UNSPECIFIED:
+    case calib::v1::LOSS_NONE:
+      o.loss = calibration::Loss::kNone;
+      break;
+    case calib::v1::LOSS_HUBER:
+      o.loss = calibration::Loss::kHuber;
+      break;
+    case calib::v1::LOSS_CAUCHY:
+      o.loss = calibration::Loss::kCauchy;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("options.loss ", p.loss(), " is not a known Loss"));
+  }
+  if (p.loss_scale_mm() != 0) o.loss_scale_mm = p.loss_scale_mm();
+  if (p.max_iterations() != 0) o.max_iterations = p.max_iterations();
+  if (p.function_tolerance() != 0) o.function_tolerance = p.function_tolerance();
+  if (p.parameter_tolerance() != 0) o.parameter_tolerance = p.parameter_tolerance();
+  if (p.gradient_tolerance() != 0) o.gradient_tolerance = p.gradient_tolerance();
+  o.k_folds = p.k_folds();
+  o.pinned_parameters.assign(p.pinned_parameters().begin(), p.pinned_parameters().end());
+  o.freed_parameters.assign(p.freed_parameters().begin(), p.freed_parameters().end());
+  if (p.identifiability_threshold() != 0) {
+    o.identifiability_threshold = p.identifiability_threshold();
+  }
+  if (p.has_min_pose_separation_deg()) o.min_pose_separation_deg = p.min_pose_separation_deg();
+  if (p.has_check_joint_limits()) o.check_joint_limits = p.check_joint_limits();
+
+  const calib::v1::Split& s = req.split();
+  if (s.has_test_fraction()) o.split.test_fraction = s.test_fraction();
+  if (s.has_seed()) o.split.seed = s.seed();
+  for (int id : s.train_pose_ids()) o.split.train_pose_ids.push_back(absl::StrCat(id));
+  for (int id : s.test_pose_ids()) o.split.test_pose_ids.push_back(absl::StrCat(id));
+  if (s.has_reference_pose_id()) o.split.reference_pose_id = absl::StrCat(s.reference_pose_id());
+  if (absl::Status st = o.Validate(); !st.ok()) return st;
+  return o;
+}
+
+void ResultToProto(const calibration::CalibrationResult& r,
+                   calib::v1::CalibrationResult* out) {
+  out->set_robot_name(r.robot_name);
+  out->set_method(MethodToProto(r.method));
+  out->set_pairs(PairsToProto(r.pairs));
+  out->set_model(ModelKindToProto(r.model));
+  out->set_nominal_model_text(kinematics::ModelToYaml(r.nominal_model));
+  out->set_calibrated_model_text(kinematics::ModelToYaml(r.calibrated_model));
+  for (const calibration::ParameterReport& p : r.parameters) {
+    calib::v1::ParameterReport* q = out->add_parameters();
+    q->set_name(p.name);
+    q->set_unit(p.unit);
+    q->set_nominal(p.nominal);
+    q->set_value(p.value);
+    q->set_delta(p.delta);
+    q->set_std_error(p.std_error);
+    q->set_identified(p.identified);
+    q->set_pinned(p.pinned);
+    q->set_freed(p.freed);
+    q->set_fixed_reason(p.fixed_reason);
+  }
+  StatsToProto(r.stats.train_before, out->mutable_stats()->mutable_train_before());
+  StatsToProto(r.stats.train_after, out->mutable_stats()->mutable_train_after());
+  StatsToProto(r.stats.test_before, out->mutable_stats()->mutable_test_before());
+  StatsToProto(r.stats.test_after, out->mutable_stats()->mutable_test_after());
+  for (const calibration::IterationRecord& it : r.history) {
+    calib::v1::IterationRecord* q = out->add_history();
+    q->set_iteration(it.iteration);
+    q->set_rms_mm(it.rms_mm);
+    q->set_test_rms_mm(it.test_rms_mm);
+    q->set_step_norm(it.step_norm);
+    q->set_lambda(it.lambda);
+    q->set_accepted(it.accepted);
+  }
+  const calibration::Diagnostics& d = r.diagnostics;
+  calib::v1::Diagnostics* dq = out->mutable_diagnostics();
+  dq->set_num_poses(d.num_poses);
+  dq->set_num_train_poses(d.num_train_poses);
+  dq->set_num_test_poses(d.num_test_poses);
+  dq->set_num_residuals(d.num_residuals);
+  dq->set_num_parameters(d.num_parameters);
+  dq->set_num_identified(d.num_identified);
+  dq->set_rank(d.rank);
+  dq->set_condition_number(d.condition_number);
+  dq->set_observability_index(d.observability_index);
+  dq->set_noise_sigma_mm(d.noise_sigma_mm);
+  dq->set_reference_pose_id(PoseIdToInt(d.reference_pose_id));
+  for (const std::string& id : d.train_pose_ids) dq->add_train_pose_ids(PoseIdToInt(id));
+  for (const std::string& id : d.test_pose_ids) dq->add_test_pose_ids(PoseIdToInt(id));
+  if (d.scanner_from_base.has_value()) {
+    calib::v1::RigidTransform* t = dq->mutable_scanner_from_base();
+    const Eigen::Matrix3d rot = d.scanner_from_base->rotation();
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) t->add_rotation(rot(i, j));
+    }
+    SetVec(d.scanner_from_base->translation(), t->mutable_translation_mm());
+  }
+  out->set_converged(r.converged);
+  out->set_termination_reason(r.termination_reason);
+  out->set_iterations(r.iterations);
+  if (r.kfold.has_value()) {
+    calib::v1::KFoldStats* k = out->mutable_kfold();
+    k->set_k(r.kfold->k);
+    for (const calibration::FoldResult& f : r.kfold->folds) {
+      calib::v1::FoldResult* fq = k->add_folds();
+      for (const std::string& id : f.test_pose_ids) fq->add_test_pose_ids(PoseIdToInt(id));
+      StatsToProto(f.test_before, fq->mutable_test_before());
+      StatsToProto(f.test_after, fq->mutable_test_after());
+      fq->set_converged(f.converged);
+    }
+    k->set_mean_test_rms_before_mm(r.kfold->mean_test_rms_before_mm);
+    k->set_mean_test_rms_after_mm(r.kfold->mean_test_rms_after_mm);
+    k->set_std_test_rms_after_mm(r.kfold->std_test_rms_after_mm);
+  }
+  out->set_result_json(calibration::ToJson(r, 2));
+}
+
+void JobToProto(const storage::JobRecord& r, const calib::v1::CalibrationResult* result,
+                calib::v1::Job* out) {
+  out->set_name(absl::StrCat("jobs/", r.job_id));
+  out->set_job_id(r.job_id);
+  out->set_session_id(r.session_id);
+  out->set_display_name(r.display_name);
+  out->set_state(static_cast<calib::v1::JobState>(static_cast<int>(r.state)));
+  out->set_done(storage::IsTerminal(r.state));
+  if (r.state == storage::JobState::kFailed || r.state == storage::JobState::kCancelled) {
+    out->mutable_error()->set_code(r.error_code);
+    out->mutable_error()->set_message(r.error_message);
+  }
+  if (result != nullptr) *out->mutable_result() = *result;
+  calib::v1::JobProgress* p = out->mutable_progress();
+  p->set_state(out->state());
+  p->set_iteration(r.iteration);
+  p->set_max_iterations(r.max_iterations);
+  p->set_rms_mm(r.rms_mm);
+  p->set_stage(r.stage);
+  if (!r.request_data.empty()) (void)out->mutable_request()->ParseFromString(r.request_data);
+  SetTimestamp(r.create_time_ms, out->mutable_create_time());
+  if (r.start_time_ms != 0) SetTimestamp(r.start_time_ms, out->mutable_start_time());
+  if (r.end_time_ms != 0) SetTimestamp(r.end_time_ms, out->mutable_end_time());
+  out->set_attempt(r.attempt);
+  out->set_capture_count(r.capture_count);
+}
+
+}  // namespace calib::server

@@ -1,0 +1,59 @@
+// calibd: the robot calibration service. See docs/server.md.
+#include <pthread.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "server/config.h"
+#include "server/server.h"
+
+int main(int argc, char** argv) {
+  // SIGTERM/SIGINT are taken synchronously by this thread (blocked everywhere else: every
+  // thread created later inherits the mask).
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  std::vector<std::string> args(argv, argv + argc);
+  absl::StatusOr<calib::server::ParsedCommandLine> parsed =
+      calib::server::ParseCommandLine(args, calib::server::ProcessEnv());
+  if (!parsed.ok()) {
+    std::cerr << "calibd: " << parsed.status().message() << "\n";
+    return 2;
+  }
+  if (parsed->exit_now) {
+    std::cout << parsed->message;
+    return parsed->exit_code;
+  }
+  const calib::server::ServerConfig& config = parsed->config;
+
+  auto logger = spdlog::stderr_color_mt("calibd");
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %^%l%$ %v");
+  spdlog::set_level(spdlog::level::from_str(config.log_level));
+  if (!config.config_file.empty()) spdlog::info("config file {}", config.config_file);
+
+  absl::StatusOr<std::unique_ptr<calib::server::CalibServer>> server =
+      calib::server::CalibServer::Start(config);
+  if (!server.ok()) {
+    spdlog::error("cannot start: {}", server.status().ToString());
+    return 1;
+  }
+  // Machine-readable line for scripts that start calibd on port 0.
+  std::fprintf(stdout, "calibd listening on %s\n", (*server)->address().c_str());
+  std::fflush(stdout);
+
+  int sig = 0;
+  sigwait(&signals, &sig);
+  spdlog::info("received {}", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+  (*server)->Shutdown(config.drain_seconds);
+  return 0;
+}

@@ -1,0 +1,107 @@
+#include "server/robot_registry.h"
+
+#include <string>
+#include <vector>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "calib/kinematics/model_file.h"
+#include "calib/kinematics/presets.h"
+
+namespace calib::server {
+namespace {
+
+absl::StatusOr<kinematics::RobotModel> ParseModelText(const std::string& text) {
+  const std::string trimmed(absl::StripAsciiWhitespace(text));
+  if (trimmed.empty()) {
+    return absl::InvalidArgumentError(
+        "model_text is empty: pass the text of a robot model file (YAML or JSON)");
+  }
+  return trimmed.front() == '{' ? kinematics::ParseModelJson(trimmed)
+                                : kinematics::ParseModelYaml(trimmed);
+}
+
+bool IsPreset(const std::string& name) {
+  for (const std::string& p : kinematics::PresetNames()) {
+    if (p == name) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+absl::StatusOr<RegisteredModel> RobotRegistry::Get(const std::string& name) const {
+  if (IsPreset(name)) {
+    absl::StatusOr<kinematics::RobotModel> m = kinematics::Preset(name);
+    if (!m.ok()) return m.status();
+    return RegisteredModel{*std::move(m), true, "built-in preset"};
+  }
+  absl::StatusOr<storage::RobotRecord> r = store_->GetRobot(name);
+  if (absl::IsNotFound(r.status())) {
+    std::vector<std::string> known = kinematics::PresetNames();
+    absl::StatusOr<std::vector<storage::RobotRecord>> custom = store_->ListRobots();
+    if (custom.ok()) {
+      for (const storage::RobotRecord& c : *custom) known.push_back(c.name);
+    }
+    return absl::NotFoundError(absl::StrCat("unknown robot model '", name, "' (known: ",
+                                            absl::StrJoin(known, ", "),
+                                            "); register one with CreateRobotModel"));
+  }
+  if (!r.ok()) return r.status();
+  absl::StatusOr<kinematics::RobotModel> m = ParseModelText(r->model_text);
+  if (!m.ok()) {
+    return absl::DataLossError(absl::StrCat("stored robot model '", name,
+                                            "' no longer parses: ", m.status().message()));
+  }
+  m->name = name;
+  return RegisteredModel{*std::move(m), false, r->description};
+}
+
+absl::StatusOr<std::vector<RegisteredModel>> RobotRegistry::List() const {
+  std::vector<RegisteredModel> out;
+  for (const std::string& p : kinematics::PresetNames()) {
+    absl::StatusOr<RegisteredModel> m = Get(p);
+    if (!m.ok()) return m.status();
+    out.push_back(*std::move(m));
+  }
+  absl::StatusOr<std::vector<storage::RobotRecord>> custom = store_->ListRobots();
+  if (!custom.ok()) return custom.status();
+  for (const storage::RobotRecord& c : *custom) {
+    absl::StatusOr<RegisteredModel> m = Get(c.name);
+    if (!m.ok()) return m.status();
+    out.push_back(*std::move(m));
+  }
+  return out;
+}
+
+absl::StatusOr<RegisteredModel> RobotRegistry::Create(const std::string& name,
+                                                      const std::string& model_text) const {
+  absl::StatusOr<kinematics::RobotModel> m = ParseModelText(model_text);
+  if (!m.ok()) return m.status();
+  if (!name.empty()) m->name = name;
+  if (m->name.empty()) {
+    return absl::InvalidArgumentError(
+        "the robot model has no name: set 'name' in the request or in the model file");
+  }
+  for (char ch : m->name) {
+    if (!(absl::ascii_isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' ||
+          ch == '.')) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "robot model name '", m->name, "' may only hold letters, digits, '-', '_', '.'"));
+    }
+  }
+  if (absl::Status s = m->Validate(); !s.ok()) return s;
+  if (IsPreset(m->name)) {
+    return absl::AlreadyExistsError(absl::StrCat(
+        "'", m->name, "' is a built-in preset: register the model under another name"));
+  }
+  storage::RobotRecord rec;
+  rec.name = m->name;
+  rec.model_text = kinematics::ModelToYaml(*m);
+  rec.description = "custom model";
+  if (absl::Status s = store_->CreateRobot(rec); !s.ok()) return s;
+  return RegisteredModel{*std::move(m), false, rec.description};
+}
+
+}  // namespace calib::server
