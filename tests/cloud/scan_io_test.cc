@@ -22,9 +22,10 @@ namespace fs = std::filesystem;
 class TempDir {
  public:
   TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("calib_cloud_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-             "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    path_ =
+        fs::temp_directory_path() /
+        ("calib_cloud_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -178,7 +179,9 @@ std::string BinaryPlyWithExtras(bool big_endian, const std::vector<Eigen::Vector
   s += big_endian ? "binary_big_endian" : "binary_little_endian";
   s += " 1.0\ncomment made by hand\nobj_info test\n"
        "element camera 2\nproperty list uchar int ids\nproperty float gain\n"
-       "element vertex " + std::to_string(pts.size()) + "\n"
+       "element vertex " +
+       std::to_string(pts.size()) +
+       "\n"
        "property uchar red\nproperty double z\nproperty short tag\nproperty double x\n"
        "property float confidence\nproperty double y\n"
        "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
@@ -244,8 +247,7 @@ TEST(PlyTest, AsciiWithExtrasCrlfAndNonFinite) {
       "element vertex 103\r\nproperty float x\r\nproperty float y\r\nproperty float z\r\n"
       "property uchar red\r\nend_header\r\n4 1 2 3 4\r\n";
   for (int i = 0; i < 100; ++i) {
-    s += std::to_string(i) + " " + std::to_string(-i) + " +" + std::to_string(2 * i) +
-         ".5 255\r\n";
+    s += std::to_string(i) + " " + std::to_string(-i) + " +" + std::to_string(2 * i) + ".5 255\r\n";
   }
   s += "nan 1 2 0\r\n1 inf 2 0\r\n1e2 2E1 -3.5e-1 7\r\n";
   CloudReport r;
@@ -302,7 +304,8 @@ TEST(PlyTest, HugeDeclaredCountIsRejectedBeforeAllocating) {
   // Under max_points but more than the bytes present.
   const std::string t =
       "ply\nformat binary_little_endian 1.0\nelement vertex 40000000\n"
-      "property float x\nproperty float y\nproperty float z\nend_header\n" + std::string(64, 'a');
+      "property float x\nproperty float y\nproperty float z\nend_header\n" +
+      std::string(64, 'a');
   r = ParseScan(t, ScanFormat::kPly, {});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("truncated"), std::string::npos) << r.status();
@@ -440,9 +443,11 @@ TEST(PcdTest, MalformedHeadersGiveReasons) {
   };
   const std::vector<Case> cases = {
       {"VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\n", "DATA"},
-      {"VERSION .7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 3\n", "SIZE has 2"},
+      {"VERSION .7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 3\n",
+       "SIZE has 2"},
       {"VERSION .7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\nDATA ascii\n1 2\n", "'z'"},
-      {"VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 2\nPOINTS 5\nDATA ascii\n",
+      {"VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 2\nPOINTS 5\nDATA "
+       "ascii\n",
        "POINTS 5"},
       {"VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA lz4\n", "DATA kind"},
       {"VERSION .7\nFIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 3\n", "TYPE"},
@@ -456,7 +461,8 @@ TEST(PcdTest, MalformedHeadersGiveReasons) {
        "POINTS 99999999999\n"
        "DATA binary\n",
        "max_points"},
-      {"VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWEIGHT 1\nDATA ascii\n", "unknown keyword"},
+      {"VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWEIGHT 1\nDATA ascii\n",
+       "unknown keyword"},
   };
   for (const Case& c : cases) {
     auto r = ParseScan(c.bytes, ScanFormat::kPcd, Few());

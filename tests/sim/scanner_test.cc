@@ -31,8 +31,8 @@ std::array<std::size_t, 6> CountLabels(const RenderedScan& scan) {
 // the solid tetrahedron in the jig frame at many steps.
 bool MarchHitsTetra(const feature::JigPose& pose, double leg, const Vector3d& p, int steps) {
   for (int i = 1; i < steps; ++i) {
-    const Vector3d x = pose.rotation.transpose() * ((static_cast<double>(i) / steps) * p -
-                                                    pose.apex_mm);
+    const Vector3d x =
+        pose.rotation.transpose() * ((static_cast<double>(i) / steps) * p - pose.apex_mm);
     if (x.minCoeff() > 1e-6 && x.sum() < leg - 1e-6) return true;
   }
   return false;
@@ -100,8 +100,9 @@ TEST(FacingPoseTest, AxisPointsAwayAndTiltIsExact) {
   // Tilt: the axis leaves the viewing direction by exactly tilt_deg; seeds pick the axis.
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const feature::JigPose pt = FacingPose(apex, 20.0, 10.0, seed);
-    const double ang = std::acos(std::clamp((pt.rotation * axis).dot(apex.normalized()), -1.0,
-                                            1.0)) * 180 / std::numbers::pi;
+    const double ang =
+        std::acos(std::clamp((pt.rotation * axis).dot(apex.normalized()), -1.0, 1.0)) * 180 /
+        std::numbers::pi;
     EXPECT_NEAR(ang, 20.0, 1e-9);
   }
   EXPECT_GT((FacingPose(apex, 20, 0, 1).rotation - FacingPose(apex, 20, 0, 2).rotation).norm(),

@@ -7,6 +7,11 @@
 // the tests check it against files written by PCL.
 #include "calib/cloud/scan_io.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <bit>
 #include <cctype>
@@ -39,7 +44,9 @@ absl::Status Malformed(std::string_view what, std::string_view detail) {
 // ---------------------------------------------------------------------------
 // Small text helpers.
 
-bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+bool IsSpace(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
+}
 
 // Parses a whole token as a double (accepts a leading '+', "nan", "inf").
 bool ParseDouble(std::string_view token, double* out) {
@@ -187,9 +194,9 @@ void LoadXyzRows(const char* base, std::uint64_t count, std::size_t stride,
   const std::size_t first = out->size();
   out->resize(first + count);
   Eigen::Vector3f* dst = out->data() + first;
-  const bool packed_floats = !swap && type[0] == Scalar::kFloat32 &&
-                             type[1] == Scalar::kFloat32 && type[2] == Scalar::kFloat32 &&
-                             offset[1] == offset[0] + 4 && offset[2] == offset[0] + 8;
+  const bool packed_floats = !swap && type[0] == Scalar::kFloat32 && type[1] == Scalar::kFloat32 &&
+                             type[2] == Scalar::kFloat32 && offset[1] == offset[0] + 4 &&
+                             offset[2] == offset[0] + 8;
   if (packed_floats && stride == 12 && offset[0] == 0) {
     std::memcpy(static_cast<void*>(dst), base, count * 12);
     return;
@@ -213,11 +220,11 @@ void LoadXyzRows(const char* base, std::uint64_t count, std::size_t stride,
 
 bool PlyScalarFromName(std::string_view name, Scalar* s) {
   static constexpr std::pair<std::string_view, Scalar> kNames[] = {
-      {"char", Scalar::kInt8},     {"int8", Scalar::kInt8},       {"uchar", Scalar::kUint8},
-      {"uint8", Scalar::kUint8},   {"short", Scalar::kInt16},     {"int16", Scalar::kInt16},
-      {"ushort", Scalar::kUint16}, {"uint16", Scalar::kUint16},   {"int", Scalar::kInt32},
-      {"int32", Scalar::kInt32},   {"uint", Scalar::kUint32},     {"uint32", Scalar::kUint32},
-      {"float", Scalar::kFloat32}, {"float32", Scalar::kFloat32}, {"double", Scalar::kFloat64},
+      {"char", Scalar::kInt8},      {"int8", Scalar::kInt8},       {"uchar", Scalar::kUint8},
+      {"uint8", Scalar::kUint8},    {"short", Scalar::kInt16},     {"int16", Scalar::kInt16},
+      {"ushort", Scalar::kUint16},  {"uint16", Scalar::kUint16},   {"int", Scalar::kInt32},
+      {"int32", Scalar::kInt32},    {"uint", Scalar::kUint32},     {"uint32", Scalar::kUint32},
+      {"float", Scalar::kFloat32},  {"float32", Scalar::kFloat32}, {"double", Scalar::kFloat64},
       {"float64", Scalar::kFloat64}};
   for (const auto& [n, t] : kNames) {
     if (n == name) {
@@ -231,8 +238,8 @@ bool PlyScalarFromName(std::string_view name, Scalar* s) {
 struct PlyProperty {
   std::string name;
   bool is_list = false;
-  Scalar type = Scalar::kFloat32;        // item type for lists
-  Scalar count_type = Scalar::kUint8;    // lists only
+  Scalar type = Scalar::kFloat32;      // item type for lists
+  Scalar count_type = Scalar::kUint8;  // lists only
 };
 
 struct PlyElement {
@@ -256,9 +263,10 @@ absl::Status ParsePly(std::string_view bytes, const ValidationOptions& options,
                       std::vector<Eigen::Vector3f>* out) {
   std::vector<std::string_view> lines;
   std::size_t body = 0;
-  if (!SplitHeader(bytes, [](std::string_view l) { return Strip(l) == "end_header"; },
-                   &lines, &body)) {
-    return Malformed("PLY", "no 'end_header' line; the header is incomplete or this is not a PLY file");
+  if (!SplitHeader(
+          bytes, [](std::string_view l) { return Strip(l) == "end_header"; }, &lines, &body)) {
+    return Malformed("PLY",
+                     "no 'end_header' line; the header is incomplete or this is not a PLY file");
   }
   if (lines.empty() || Strip(lines[0]) != "ply") {
     return Malformed("PLY", "the first line must be 'ply'");
@@ -310,8 +318,9 @@ absl::Status ParsePly(std::string_view bytes, const ValidationOptions& options,
         }
         p.name = std::string(w[2]);
       } else {
-        return Malformed("PLY", absl::StrCat(where, ": expected 'property TYPE NAME' or "
-                                                    "'property list COUNT_TYPE TYPE NAME'"));
+        return Malformed("PLY", absl::StrCat(where,
+                                             ": expected 'property TYPE NAME' or "
+                                             "'property list COUNT_TYPE TYPE NAME'"));
       }
       elements.back().properties.push_back(std::move(p));
     } else {
@@ -351,9 +360,8 @@ absl::Status ParsePly(std::string_view bytes, const ValidationOptions& options,
     }
   }
   if (vertex.count > options.max_points) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("scan declares ", vertex.count, " points, more than max_points = ",
-                     options.max_points));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "scan declares ", vertex.count, " points, more than max_points = ", options.max_points));
   }
 
   const std::string_view data = bytes.substr(body);
@@ -364,7 +372,8 @@ absl::Status ParsePly(std::string_view bytes, const ValidationOptions& options,
       const PlyElement& e = elements[ei];
       const bool is_vertex = ei == vertex_index;
       if (is_vertex) {
-        out->reserve(static_cast<std::size_t>(std::min<std::uint64_t>(e.count, data.size() / 6 + 1)));
+        out->reserve(
+            static_cast<std::size_t>(std::min<std::uint64_t>(e.count, data.size() / 6 + 1)));
       }
       for (std::uint64_t r = 0; r < e.count; ++r) {
         Eigen::Vector3f v = Eigen::Vector3f::Zero();
@@ -383,15 +392,16 @@ absl::Status ParsePly(std::string_view bytes, const ValidationOptions& options,
             }
             for (std::uint64_t k = 0; k < n; ++k) {
               if (!tok.Next(&t)) {
-                return Malformed("PLY", absl::StrCat("truncated inside a list of ", e.name, " ", r));
+                return Malformed("PLY",
+                                 absl::StrCat("truncated inside a list of ", e.name, " ", r));
               }
             }
             continue;
           }
           double value = 0;
           if (!ParseDouble(t, &value)) {
-            return Malformed("PLY", absl::StrCat(e.name, " ", r, " property '", p.name, "': ",
-                                                 Quote(t), " is not a number"));
+            return Malformed("PLY", absl::StrCat(e.name, " ", r, " property '", p.name,
+                                                 "': ", Quote(t), " is not a number"));
           }
           if (is_vertex) {
             for (int a = 0; a < 3; ++a) {
@@ -414,10 +424,10 @@ absl::Status ParsePly(std::string_view bytes, const ValidationOptions& options,
       const std::size_t stride = e.FixedStride();
       const std::size_t remaining = data.size() - pos;
       if (stride > 0 && e.count > remaining / stride) {
-        return Malformed("PLY", absl::StrCat("truncated: the header declares ", e.count, " ",
-                                             e.name, " rows of ", stride, " bytes (",
-                                             e.count * stride, " bytes) but only ", remaining,
-                                             " bytes follow"));
+        return Malformed("PLY",
+                         absl::StrCat("truncated: the header declares ", e.count, " ", e.name,
+                                      " rows of ", stride, " bytes (", e.count * stride,
+                                      " bytes) but only ", remaining, " bytes follow"));
       }
       if (is_vertex) {
         std::size_t offset[3];
@@ -524,21 +534,32 @@ struct PcdField {
 bool PcdScalar(const PcdField& f, Scalar* s) {
   switch (f.type) {
     case 'F':
-      if (f.size == 4) *s = Scalar::kFloat32;
-      else if (f.size == 8) *s = Scalar::kFloat64;
-      else return false;
+      if (f.size == 4)
+        *s = Scalar::kFloat32;
+      else if (f.size == 8)
+        *s = Scalar::kFloat64;
+      else
+        return false;
       return true;
     case 'I':
-      if (f.size == 1) *s = Scalar::kInt8;
-      else if (f.size == 2) *s = Scalar::kInt16;
-      else if (f.size == 4) *s = Scalar::kInt32;
-      else return false;
+      if (f.size == 1)
+        *s = Scalar::kInt8;
+      else if (f.size == 2)
+        *s = Scalar::kInt16;
+      else if (f.size == 4)
+        *s = Scalar::kInt32;
+      else
+        return false;
       return true;
     case 'U':
-      if (f.size == 1) *s = Scalar::kUint8;
-      else if (f.size == 2) *s = Scalar::kUint16;
-      else if (f.size == 4) *s = Scalar::kUint32;
-      else return false;
+      if (f.size == 1)
+        *s = Scalar::kUint8;
+      else if (f.size == 2)
+        *s = Scalar::kUint16;
+      else if (f.size == 4)
+        *s = Scalar::kUint32;
+      else
+        return false;
       return true;
     default:
       return false;
@@ -593,9 +614,9 @@ absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
   if (fields.empty()) return Malformed("PCD", "no FIELDS line");
   if (sizes.size() != fields.size() || types.size() != fields.size() ||
       (!counts.empty() && counts.size() != fields.size())) {
-    return Malformed("PCD", absl::StrCat("FIELDS has ", fields.size(), " entries but SIZE has ",
-                                         sizes.size(), ", TYPE ", types.size(), " and COUNT ",
-                                         counts.size()));
+    return Malformed(
+        "PCD", absl::StrCat("FIELDS has ", fields.size(), " entries but SIZE has ", sizes.size(),
+                            ", TYPE ", types.size(), " and COUNT ", counts.size()));
   }
   std::size_t stride = 0;
   std::vector<Scalar> scalar(fields.size());
@@ -610,8 +631,8 @@ absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
     f.type = types[k][0];
     f.count = static_cast<std::size_t>(ct);
     if (!PcdScalar(f, &scalar[k]) && !(f.size == 8 && (f.type == 'I' || f.type == 'U'))) {
-      return Malformed("PCD", absl::StrCat("field '", f.name, "' has unsupported TYPE ", Quote(types[k]),
-                                           " with SIZE ", f.size));
+      return Malformed("PCD", absl::StrCat("field '", f.name, "' has unsupported TYPE ",
+                                           Quote(types[k]), " with SIZE ", f.size));
     }
     stride += f.size * f.count;
   }
@@ -637,8 +658,8 @@ absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
   }
   if (!have_points) points = width * height;
   if (have_width && have_points && width * height != points) {
-    return Malformed("PCD", absl::StrCat("POINTS ", points, " != WIDTH * HEIGHT = ", width, " * ",
-                                         height));
+    return Malformed(
+        "PCD", absl::StrCat("POINTS ", points, " != WIDTH * HEIGHT = ", width, " * ", height));
   }
   if (points > options.max_points) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -662,14 +683,15 @@ absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
       Eigen::Vector3f v;
       for (std::size_t c = 0; c < values_per_point; ++c) {
         if (!tok.Next(&t)) {
-          return Malformed("PCD", absl::StrCat("truncated: point ", i, " of ", points,
-                                               " is incomplete"));
+          return Malformed("PCD",
+                           absl::StrCat("truncated: point ", i, " of ", points, " is incomplete"));
         }
         for (int a = 0; a < 3; ++a) {
           if (c == xyz_col[a]) {
             double value = 0;
             if (!ParseDouble(t, &value)) {
-              return Malformed("PCD", absl::StrCat("point ", i, ": ", Quote(t), " is not a number"));
+              return Malformed("PCD",
+                               absl::StrCat("point ", i, ": ", Quote(t), " is not a number"));
             }
             v[a] = static_cast<float>(value);
           }
@@ -690,9 +712,9 @@ absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
   const bool swap = !kHostLittleEndian;  // PCD binary data is little-endian
   if (data_kind == "binary") {
     if (stride > 0 && points > data.size() / stride) {
-      return Malformed("PCD", absl::StrCat("truncated: ", points, " points of ", stride,
-                                           " bytes need ", points * stride, " bytes, only ",
-                                           data.size(), " follow the header"));
+      return Malformed(
+          "PCD", absl::StrCat("truncated: ", points, " points of ", stride, " bytes need ",
+                              points * stride, " bytes, only ", data.size(), " follow the header"));
     }
     LoadXyzRows(data.data(), points, stride, field_offset, type, swap, out);
     return absl::OkStatus();
@@ -702,15 +724,16 @@ absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
     const std::uint32_t compressed = LoadAs<std::uint32_t>(data.data(), swap);
     const std::uint32_t uncompressed = LoadAs<std::uint32_t>(data.data() + 4, swap);
     if (compressed > data.size() - 8) {
-      return Malformed("PCD", absl::StrCat("truncated: ", compressed, " compressed bytes declared, ",
-                                           data.size() - 8, " present"));
+      return Malformed("PCD",
+                       absl::StrCat("truncated: ", compressed, " compressed bytes declared, ",
+                                    data.size() - 8, " present"));
     }
     if (stride > 0 && points > std::numeric_limits<std::uint32_t>::max() / stride) {
       return Malformed("PCD", "binary_compressed data larger than 4 GB");
     }
     if (uncompressed != points * stride) {
-      return Malformed("PCD", absl::StrCat("uncompressed size ", uncompressed, " != POINTS * row size = ",
-                                           points, " * ", stride));
+      return Malformed("PCD", absl::StrCat("uncompressed size ", uncompressed,
+                                           " != POINTS * row size = ", points, " * ", stride));
     }
     if (points == 0) return absl::OkStatus();
     std::string raw(uncompressed, '\0');
@@ -725,7 +748,8 @@ absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
       const std::size_t base = static_cast<std::size_t>(points) * field_offset[a];
       const std::size_t sz = fields[xyz_field[a]].size;
       for (std::uint64_t i = 0; i < points; ++i) {
-        (*out)[first + i][a] = static_cast<float>(LoadScalar(raw.data() + base + i * sz, type[a], swap));
+        (*out)[first + i][a] =
+            static_cast<float>(LoadScalar(raw.data() + base + i * sz, type[a], swap));
       }
     }
     return absl::OkStatus();
@@ -763,8 +787,9 @@ absl::Status ParseXyz(std::string_view bytes, const ValidationOptions& options,
       while (p < end && !is_sep(*p)) ++p;
       const std::string_view tok(b, static_cast<std::size_t>(p - b));
       if (!ParseDouble(tok, &v[n])) {
-        return Malformed("XYZ", absl::StrCat("line ", line_no, ": ", Quote(tok),
-                                             " is not a number (comment header lines out with '#')"));
+        return Malformed("XYZ",
+                         absl::StrCat("line ", line_no, ": ", Quote(tok),
+                                      " is not a number (comment header lines out with '#')"));
       }
       ++n;
     }
@@ -774,8 +799,8 @@ absl::Status ParseXyz(std::string_view bytes, const ValidationOptions& options,
                                            " number(s), expected at least 3 (x y z)"));
     }
     if (out->size() >= options.max_points) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "scan has more than max_points = ", options.max_points, " points"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("scan has more than max_points = ", options.max_points, " points"));
     }
     out->emplace_back(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
   }
@@ -817,8 +842,8 @@ class OutFile {
     const int rc = std::fclose(f_);
     f_ = nullptr;
     if (!ok_ || rc != 0) {
-      return absl::InternalError(absl::StrCat("error writing ", path_,
-                                              " (disk full or I/O error)"));
+      return absl::InternalError(
+          absl::StrCat("error writing ", path_, " (disk full or I/O error)"));
     }
     return absl::OkStatus();
   }
@@ -920,8 +945,8 @@ absl::Status ValidateCloud(PointCloud& cloud, const ValidationOptions& options,
   if (report != nullptr) r.format = report->format;
   r.points_in = cloud.size();
   std::vector<Eigen::Vector3f>& pts = cloud.points;
-  const float limit = static_cast<float>(std::min<double>(options.max_abs_coordinate_mm,
-                                                          std::numeric_limits<float>::max()));
+  const float limit = static_cast<float>(
+      std::min<double>(options.max_abs_coordinate_mm, std::numeric_limits<float>::max()));
   std::size_t kept = 0;
   std::size_t bad_index = pts.size();
   float bad_value = 0;
@@ -967,8 +992,8 @@ absl::StatusOr<PointCloud> CloudFromPackedXyz(const float* xyz, std::size_t coun
         absl::StrCat("CloudFromPackedXyz: null buffer for ", count, " points"));
   }
   if (count > options.max_points) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "scan has ", count, " points, more than the ", options.max_points, " allowed (max_points)"));
+    return absl::InvalidArgumentError(absl::StrCat("scan has ", count, " points, more than the ",
+                                                   options.max_points, " allowed (max_points)"));
   }
   PointCloud cloud;
   cloud.points.resize(count);
@@ -977,7 +1002,9 @@ absl::StatusOr<PointCloud> CloudFromPackedXyz(const float* xyz, std::size_t coun
   return cloud;
 }
 
-absl::StatusOr<PointCloud> ParseScan(const std::string& bytes, ScanFormat format,
+namespace {
+
+absl::StatusOr<PointCloud> ParseView(std::string_view bytes, ScanFormat format,
                                      const ValidationOptions& options, CloudReport* report) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   if (format == ScanFormat::kUnknown) format = SniffFormat(bytes);
@@ -1005,13 +1032,76 @@ absl::StatusOr<PointCloud> ParseScan(const std::string& bytes, ScanFormat format
   return cloud;
 }
 
+// A read-only view of a whole file: memory-mapped (no copy, no zero-fill), or read into a
+// buffer when mapping is not possible (pipes, special files).
+class FileBytes {
+ public:
+  FileBytes() = default;
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  ~FileBytes() {
+    if (map_ != nullptr) ::munmap(map_, map_size_);
+  }
+
+  absl::Status Open(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": cannot open: ", std::strerror(errno)));
+    }
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      void* m = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ,
+                       MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (m != MAP_FAILED) {
+        map_ = m;
+        map_size_ = static_cast<std::size_t>(st.st_size);
+        ::close(fd);
+        return absl::OkStatus();
+      }
+    }
+    char buf[1 << 16];
+    for (;;) {
+      const ssize_t n = ::read(fd, buf, sizeof(buf));
+      if (n == 0) break;
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        const int err = errno;
+        ::close(fd);
+        return absl::InvalidArgumentError(absl::StrCat(path, ": read error: ", std::strerror(err)));
+      }
+      copy_.append(buf, static_cast<std::size_t>(n));
+    }
+    ::close(fd);
+    return absl::OkStatus();
+  }
+
+  std::string_view view() const {
+    if (map_ != nullptr) return std::string_view(static_cast<const char*>(map_), map_size_);
+    return copy_;
+  }
+
+ private:
+  void* map_ = nullptr;
+  std::size_t map_size_ = 0;
+  std::string copy_;
+};
+
+}  // namespace
+
+absl::StatusOr<PointCloud> ParseScan(const std::string& bytes, ScanFormat format,
+                                     const ValidationOptions& options, CloudReport* report) {
+  return ParseView(bytes, format, options, report);
+}
+
 absl::StatusOr<PointCloud> ReadScan(const std::string& path, const ValidationOptions& options,
                                     CloudReport* report, ScanFormat format) {
   if (format == ScanFormat::kUnknown) format = ScanFormatFromPath(path);
   if (format == ScanFormat::kUnknown) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        path, ": unknown scan format; use a .ply, .pcd, .xyz, .txt or .asc file or name the "
-              "format"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(path,
+                     ": unknown scan format; use a .ply, .pcd, .xyz, .txt or .asc file or name the "
+                     "format"));
   }
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
@@ -1020,27 +1110,9 @@ absl::StatusOr<PointCloud> ReadScan(const std::string& path, const ValidationOpt
   if (std::filesystem::is_directory(path, ec)) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": is a directory, not a scan file"));
   }
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot open: ", std::strerror(errno)));
-  }
-  std::string bytes;
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (!ec) bytes.reserve(static_cast<std::size_t>(size));
-  char buf[1 << 16];
-  std::size_t n;
-  if (!ec && size > 0) {
-    bytes.resize(static_cast<std::size_t>(size));
-    n = std::fread(bytes.data(), 1, bytes.size(), f);
-    bytes.resize(n);
-  }
-  while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) bytes.append(buf, n);
-  const bool read_error = std::ferror(f) != 0;
-  std::fclose(f);
-  if (read_error) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": read error"));
-  }
-  absl::StatusOr<PointCloud> cloud = ParseScan(bytes, format, options, report);
+  FileBytes file;
+  if (absl::Status s = file.Open(path); !s.ok()) return s;
+  absl::StatusOr<PointCloud> cloud = ParseView(file.view(), format, options, report);
   if (!cloud.ok()) {
     return absl::Status(cloud.status().code(), absl::StrCat(path, ": ", cloud.status().message()));
   }

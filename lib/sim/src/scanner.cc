@@ -79,8 +79,8 @@ class Rng {
 struct PlacedJig {
   Vector3d apex;
   Matrix3d rotation;
-  Matrix3d rotation_t;                      // rotation^T: scanner -> jig frame
-  Vector3d origin_jig = Vector3d::Zero();   // the scanner origin in the jig frame
+  Matrix3d rotation_t;                     // rotation^T: scanner -> jig frame
+  Vector3d origin_jig = Vector3d::Zero();  // the scanner origin in the jig frame
   double leg = 0.0;
   // Flange disc (when enabled): centre, unit normal towards the apex side, radius.
   bool has_flange = false;
@@ -247,9 +247,8 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
       return absl::InvalidArgumentError(
           absl::StrCat("RenderScan: pose ", k, " has non-finite apex_mm or rotation"));
     }
-    const double orth = (pose.rotation.transpose() * pose.rotation - Matrix3d::Identity())
-                            .cwiseAbs()
-                            .maxCoeff();
+    const double orth =
+        (pose.rotation.transpose() * pose.rotation - Matrix3d::Identity()).cwiseAbs().maxCoeff();
     if (orth > 1e-6 || pose.rotation.determinant() < 0) {
       return absl::InvalidArgumentError(absl::StrFormat(
           "RenderScan: pose %d rotation is not a proper rotation (|R^T R - I| = %.3g, det = "
@@ -264,15 +263,14 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
   const double disc_area = std::numbers::pi * options.flange_radius_mm * options.flange_radius_mm;
   const double wall_area = 4.0 * options.background_half_size_mm * options.background_half_size_mm;
   const double per_jig_area = 3 * face_area + (options.flange_plate ? disc_area : 0.0);
-  const double expected =
-      density * (static_cast<double>(poses.size()) * per_jig_area *
-                     (1.0 + options.outlier_fraction) +
-                 (options.background_wall ? wall_area : 0.0));
+  const double expected = density * (static_cast<double>(poses.size()) * per_jig_area *
+                                         (1.0 + options.outlier_fraction) +
+                                     (options.background_wall ? wall_area : 0.0));
   if (!(expected <= static_cast<double>(kMaxRenderedPoints))) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "RenderScan: the scene would sample %.3g points, more than %d; lower "
-        "density_pts_per_mm2 / target_points or the clutter sizes",
-        expected, kMaxRenderedPoints));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("RenderScan: the scene would sample %.3g points, more than %d; lower "
+                        "density_pts_per_mm2 / target_points or the clutter sizes",
+                        expected, kMaxRenderedPoints));
   }
 
   const Vector3d axis_jig = Vector3d::Ones().normalized();
@@ -432,8 +430,8 @@ feature::JigPose FacingPose(const Eigen::Vector3d& apex_mm, double tilt_deg, dou
                             std::uint64_t seed) {
   constexpr double kDeg = std::numbers::pi / 180.0;
   const Vector3d axis_jig = Vector3d::Ones().normalized();
-  Vector3d view = apex_mm.allFinite() && apex_mm.norm() > 1e-12 ? apex_mm.normalized()
-                                                                 : Vector3d::UnitZ();
+  Vector3d view =
+      apex_mm.allFinite() && apex_mm.norm() > 1e-12 ? apex_mm.normalized() : Vector3d::UnitZ();
   // Base rotation: the symmetry axis onto the viewing direction.
   const Matrix3d base = Eigen::Quaterniond::FromTwoVectors(axis_jig, view).toRotationMatrix();
   const Matrix3d spin =

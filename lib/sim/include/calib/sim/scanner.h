@@ -40,10 +40,10 @@ struct ScanOptions {
   double outlier_fraction = 0.0;  // outliers added, as a fraction of surface points
 
   // Clutter.
-  bool flange_plate = false;        // a disc behind each jig, in its base plane
-  double flange_radius_mm = 60.0;   // disc radius (centred on the base's centroid)
-  double flange_offset_mm = 5.0;    // disc distance behind the base plane
-  bool background_wall = false;     // a plane z = background_z_mm, facing the scanner
+  bool flange_plate = false;       // a disc behind each jig, in its base plane
+  double flange_radius_mm = 60.0;  // disc radius (centred on the base's centroid)
+  double flange_offset_mm = 5.0;   // disc distance behind the base plane
+  bool background_wall = false;    // a plane z = background_z_mm, facing the scanner
   double background_z_mm = 900.0;
   double background_half_size_mm = 150.0;
 
@@ -66,6 +66,30 @@ struct RenderedScan {
 
 // Renders the jigs (usually one) at the given poses. InvalidArgument for bad options or
 // an empty jig list.
+//
+// What is rendered, per jig k:
+//  - Faces: each face j is sampled uniformly with a fixed count round(density * L^2 / 2),
+//    unless hidden by hidden_faces_mask or back-facing (outward normal . apex >= 0, which
+//    includes edge-on). A sample is dropped when it falls in a hole (holes are per jig,
+//    centres uniform over the three faces, a hole removes points of its own face only) or
+//    when the segment from the scanner to it meets another primitive: the solid
+//    tetrahedron of another jig, any flange disc, or the background wall.
+//  - Flange (flange_plate): a disc of flange_radius_mm centred on the jig axis,
+//    flange_offset_mm beyond the base plane x + y + z = L, parallel to it, sampled at the
+//    same density, facing the scanner only if its apex-side normal does, occluded by the
+//    jig itself and all other primitives.
+//  - Outliers: round(outlier_fraction * (face + flange points kept for this jig)) points
+//    uniform in the jig's axis-aligned bounding box (scanner frame) inflated by 0.1 L on
+//    each side; no noise, no occlusion.
+//  - Every surface point gets Gaussian noise of noise_sigma_mm along its unit viewing ray.
+// Then the background wall (background_wall), occluded by the jigs and discs.
+//
+// Order: jig 0's face 0, 1, 2 points, its flange points, its outliers, then jig 1..., then
+// the wall. Each component draws from its own std::mt19937_64 stream derived from
+// (seed, jig index, component), and each sample consumes its draws whether or not it is
+// kept; so turning clutter on or off leaves the surviving face points bit-identical, and
+// a noise-free render gives the exact surface point of every noisy point.
+// A scene that would sample more than 50M points is rejected (InvalidArgument).
 absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
                                         const std::vector<feature::JigPose>& poses,
                                         const ScanOptions& options);

@@ -1,0 +1,110 @@
+// calib::sim virtual cell: a simulated calibration cell with ground truth (method.md 1, 4.1).
+//
+// The cell has
+//   - a "true" arm: by default the paper's identified RB5-850 (preset "rb5-850-table3"),
+//     while the controller (and the calibration) assume the nominal arm ("rb5-850");
+//   - a scanner placed as in the paper: it looks at the jig from `working_distance_mm`
+//     (700 mm) along the jig's symmetry axis at the home configuration; scanner frame:
+//     origin at the scanner, +z the viewing direction (calib/sim/scanner.h);
+//   - the cube-corner jig on the flange: its apex is the model's tool point (tool_mm) and its
+//     orientation in the flange frame is `flange_to_jig` (default: the shortest-arc rotation
+//     taking the jig's symmetry axis (1,1,1)/sqrt(3), apex -> base, onto the flange's +z, so
+//     with the paper's tool_z < 0 the apex points away from the flange, towards the scanner);
+//   - a seeded pose generator: per pose it draws an apex target uniformly in the field box
+//     (lateral +-field_mm/2 * field_fill, depth +-depth_range_mm/2 around the working
+//     distance) and a jig orientation that faces the scanner (FacingPose with a tilt up to
+//     max_tilt_deg and a spin in +-max_spin_deg), solves the inverse kinematics of the
+//     NOMINAL arm from the home configuration (damped Newton), and keeps the pose only if it
+//     is within the joint limits, not near a singularity, the TRUE apex is in the field and
+//     all three faces are seen at less than max_face_angle_deg from their normals;
+//   - measurement noise: the reported joints are the true joints plus Gaussian encoder
+//     noise (joint_noise_deg); the measured apex is the true apex (scanner frame) plus
+//     isotropic Gaussian noise (apex_noise_mm per axis); optionally a rendered scan of the
+//     jig at its true pose (render_scans; calib::sim::RenderScan) per pose.
+// Everything is deterministic for a given seed.
+#ifndef CALIB_SIM_CELL_H_
+#define CALIB_SIM_CELL_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "calib/feature/jig.h"
+#include "calib/kinematics/robot_model.h"
+#include "calib/sim/scanner.h"
+
+namespace calib::sim {
+
+struct CellOptions {
+  // Empty models mean the defaults: nominal = preset "rb5-850", true = "rb5-850-table3".
+  kinematics::RobotModel nominal;
+  kinematics::RobotModel true_model;
+
+  // Home configuration (the IK seed; defines the scanner placement). Empty: the RB5-850
+  // home (0, 0, 80, 105, -90, 0) deg, the tool pointing forward at about (558, -111, 536) mm.
+  std::vector<double> home_joints_deg;
+
+  // Scanner placement. If set, used as is (maps base coordinates to scanner coordinates);
+  // otherwise computed from the home configuration and working_distance_mm.
+  std::optional<Eigen::Isometry3d> scanner_from_base;
+  double working_distance_mm = 700.0;
+  double field_mm = 450.0;         // lateral field of view (square)
+  double field_fill = 0.8;         // fraction of the field used for apex targets
+  double depth_range_mm = 200.0;   // apex depth range around the working distance
+
+  // Jig orientation.
+  Eigen::Matrix3d flange_to_jig = Eigen::Matrix3d::Zero();  // zero: the default above
+  double max_tilt_deg = 20.0;
+  double max_spin_deg = 90.0;
+  double max_face_angle_deg = 80.0;  // a face seen more obliquely than this: pose rejected
+
+  int num_poses = 64;
+  double joint_noise_deg = 0.0;
+  double apex_noise_mm = 0.02;
+
+  bool render_scans = false;
+  feature::CubeCornerJig jig;
+  ScanOptions scan;  // its seed is combined with the pose index
+
+  std::uint64_t seed = 1;
+
+  // InvalidArgument naming the field.
+  absl::Status Validate() const;
+};
+
+struct CellPose {
+  std::string pose_id;                   // "p001", "p002", ...
+  std::vector<double> true_joints_deg;   // where the arm really is
+  std::vector<double> joints_deg;        // what the controller reports (with encoder noise)
+  Eigen::Vector3d true_apex_mm;          // scanner frame
+  Eigen::Vector3d measured_apex_mm;      // true + noise
+  feature::JigPose true_jig_pose;        // scanner frame
+  std::optional<RenderedScan> scan;      // when render_scans
+};
+
+struct VirtualCell {
+  kinematics::RobotModel nominal;
+  kinematics::RobotModel true_model;
+  Eigen::Isometry3d scanner_from_base = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3d flange_to_jig = Eigen::Matrix3d::Identity();
+  std::vector<CellPose> poses;
+  int rejected_candidates = 0;  // pose candidates the generator discarded
+};
+
+// Simulates the cell. Errors: InvalidArgument for bad options (or models whose joint counts
+// differ); FailedPrecondition when the generator cannot find num_poses valid poses (the
+// message says how many it found in how many tries: widen the field or the tilt).
+absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options);
+
+// The default flange -> jig rotation (see the file comment).
+Eigen::Matrix3d DefaultFlangeToJig();
+
+}  // namespace calib::sim
+
+#endif  // CALIB_SIM_CELL_H_

@@ -1,0 +1,264 @@
+#include "calib/sim/cell.h"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "calib/kinematics/forward_kinematics.h"
+#include "calib/kinematics/jacobian.h"
+#include "calib/kinematics/presets.h"
+
+namespace calib::sim {
+namespace {
+
+using Eigen::Isometry3d;
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Vector3d RotationLog(const Matrix3d& r) {
+  const Eigen::AngleAxisd aa(r);
+  return aa.axis() * aa.angle();
+}
+
+// Damped Newton IK of the tool pose (position + flange orientation). Returns false if it
+// does not converge.
+bool SolveIk(const kinematics::RobotModel& model, const Isometry3d& target,
+             std::vector<double>* q) {
+  const int n = model.num_joints();
+  for (int it = 0; it < 200; ++it) {
+    const Isometry3d t = kinematics::ToolPoseUnchecked(model, q->data());
+    Eigen::Matrix<double, 6, 1> e;
+    e.head<3>() = target.translation() - t.translation();
+    e.tail<3>() = RotationLog(target.linear() * t.linear().transpose());
+    if (e.head<3>().norm() < 1e-9 && e.tail<3>().norm() < 1e-12) return true;
+    auto jp = kinematics::ToolPoseJacobian(model, *q);
+    if (!jp.ok()) return false;
+    Eigen::MatrixXd jq(6, n);
+    for (int k = 0; k < n; ++k) jq.col(k) = jp->col(5 * k + 3);
+    // Scale position rows to be comparable with radians.
+    Eigen::Matrix<double, 6, 1> w;
+    w << 1e-3, 1e-3, 1e-3, 1, 1, 1;
+    const Eigen::MatrixXd a = w.asDiagonal() * jq;
+    const Eigen::VectorXd b = w.asDiagonal() * e;
+    Eigen::MatrixXd h = a.transpose() * a;
+    h.diagonal().array() += 1e-6;
+    Eigen::VectorXd dq = h.ldlt().solve(a.transpose() * b);
+    const double max_step = 0.3;  // rad per iteration
+    if (dq.cwiseAbs().maxCoeff() > max_step) dq *= max_step / dq.cwiseAbs().maxCoeff();
+    for (int k = 0; k < n; ++k) (*q)[static_cast<size_t>(k)] += dq[k] / kDeg;
+  }
+  return false;
+}
+
+double MinJointSingularValue(const kinematics::RobotModel& model, const std::vector<double>& q) {
+  auto jp = kinematics::ToolPoseJacobian(model, q);
+  Eigen::MatrixXd jq(6, model.num_joints());
+  for (int k = 0; k < model.num_joints(); ++k) jq.col(k) = jp->col(5 * k + 3);
+  jq.topRows(3) /= 500.0;  // per 500 mm of lever
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(jq);
+  return svd.singularValues().tail(1)[0];
+}
+
+}  // namespace
+
+Matrix3d DefaultFlangeToJig() {
+  return Eigen::Quaterniond::FromTwoVectors(Vector3d::Ones().normalized(), Vector3d::UnitZ())
+      .toRotationMatrix();
+}
+
+absl::Status CellOptions::Validate() const {
+  auto bad = [](const std::string& m) { return absl::InvalidArgumentError(m); };
+  if (num_poses < 3 || num_poses > 100000) {
+    return bad(absl::StrCat("num_poses must be in [3, 100000], got ", num_poses));
+  }
+  if (!(working_distance_mm > 50 && working_distance_mm < 10000)) {
+    return bad(absl::StrFormat("working_distance_mm must be in (50, 10000), got %g",
+                               working_distance_mm));
+  }
+  if (!(field_mm > 1 && field_mm < 10000)) {
+    return bad(absl::StrFormat("field_mm must be in (1, 10000), got %g", field_mm));
+  }
+  if (!(field_fill > 0 && field_fill <= 1)) {
+    return bad(absl::StrFormat("field_fill must be in (0, 1], got %g", field_fill));
+  }
+  if (!(depth_range_mm >= 0 && depth_range_mm < working_distance_mm)) {
+    return bad(absl::StrFormat("depth_range_mm must be in [0, working_distance_mm), got %g",
+                               depth_range_mm));
+  }
+  if (!(max_tilt_deg >= 0 && max_tilt_deg <= 60)) {
+    return bad(absl::StrFormat("max_tilt_deg must be in [0, 60], got %g", max_tilt_deg));
+  }
+  if (!(max_spin_deg >= 0 && max_spin_deg <= 180)) {
+    return bad(absl::StrFormat("max_spin_deg must be in [0, 180], got %g", max_spin_deg));
+  }
+  if (!(max_face_angle_deg > 0 && max_face_angle_deg <= 90)) {
+    return bad(absl::StrFormat("max_face_angle_deg must be in (0, 90], got %g",
+                               max_face_angle_deg));
+  }
+  if (!(joint_noise_deg >= 0 && joint_noise_deg < 10)) {
+    return bad(absl::StrFormat("joint_noise_deg must be in [0, 10), got %g", joint_noise_deg));
+  }
+  if (!(apex_noise_mm >= 0 && apex_noise_mm < 100)) {
+    return bad(absl::StrFormat("apex_noise_mm must be in [0, 100), got %g", apex_noise_mm));
+  }
+  if (!flange_to_jig.isZero(0) &&
+      !(flange_to_jig.allFinite() &&
+        (flange_to_jig * flange_to_jig.transpose() - Matrix3d::Identity()).norm() < 1e-9 &&
+        flange_to_jig.determinant() > 0)) {
+    return bad("flange_to_jig must be a rotation matrix (or zero for the default)");
+  }
+  if (scanner_from_base && !scanner_from_base->matrix().allFinite()) {
+    return bad("scanner_from_base is not finite");
+  }
+  if (render_scans) {
+    if (auto s = jig.Validate(); !s.ok()) return s;
+    if (auto s = scan.Validate(); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
+  if (auto s = options.Validate(); !s.ok()) return s;
+  VirtualCell cell;
+  cell.nominal = options.nominal.links.empty() ? kinematics::Rb5_850() : options.nominal;
+  cell.true_model =
+      options.true_model.links.empty() ? kinematics::Rb5_850Table3() : options.true_model;
+  if (auto s = cell.nominal.Validate(); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("nominal model: ", s.message()));
+  }
+  if (auto s = cell.true_model.Validate(); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("true model: ", s.message()));
+  }
+  const int n = cell.nominal.num_joints();
+  if (cell.true_model.num_joints() != n) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "the true model has %d joints, the nominal %d", cell.true_model.num_joints(), n));
+  }
+  std::vector<double> home = options.home_joints_deg;
+  if (home.empty()) {
+    if (n != 6) {
+      return absl::InvalidArgumentError(
+          "home_joints_deg is required for a model that does not have 6 joints");
+    }
+    home = {0, 0, 80, 105, -90, 0};
+  }
+  if (static_cast<int>(home.size()) != n) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "home_joints_deg has %d values, the model has %d joints", home.size(), n));
+  }
+  cell.flange_to_jig = options.flange_to_jig.isZero(0) ? DefaultFlangeToJig() : options.flange_to_jig;
+  const Vector3d axis_jig = Vector3d::Ones().normalized();  // apex -> base, jig frame
+
+  // Scanner placement.
+  const Isometry3d home_tool = kinematics::ToolPoseUnchecked(cell.nominal, home.data());
+  if (options.scanner_from_base) {
+    cell.scanner_from_base = *options.scanner_from_base;
+  } else {
+    const Vector3d view = (home_tool.linear() * cell.flange_to_jig * axis_jig).normalized();
+    const Vector3d origin = home_tool.translation() - options.working_distance_mm * view;
+    Vector3d x = Vector3d::UnitZ().cross(view);
+    if (x.norm() < 1e-6) x = view.unitOrthogonal();
+    x.normalize();
+    const Vector3d y = view.cross(x);
+    Isometry3d base_from_scanner = Isometry3d::Identity();
+    base_from_scanner.linear().col(0) = x;
+    base_from_scanner.linear().col(1) = y;
+    base_from_scanner.linear().col(2) = view;
+    base_from_scanner.translation() = origin;
+    cell.scanner_from_base = base_from_scanner.inverse();
+  }
+  const Isometry3d& t_sb = cell.scanner_from_base;
+  const Matrix3d home_jig_s = t_sb.linear() * home_tool.linear() * cell.flange_to_jig;
+  const Vector3d home_view_s = (home_jig_s * axis_jig).normalized();
+
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const double half_lat = 0.5 * options.field_mm * options.field_fill;
+  const double wd = options.working_distance_mm;
+  const double half_depth = 0.5 * options.depth_range_mm;
+  const double cos_face = std::cos(options.max_face_angle_deg * kDeg);
+  const int max_tries = 200 * options.num_poses;
+  int tries = 0;
+  while (static_cast<int>(cell.poses.size()) < options.num_poses && tries < max_tries) {
+    ++tries;
+    // Target apex and jig orientation in the scanner frame.
+    const Vector3d apex_s(half_lat * (2 * uni(rng) - 1), half_lat * (2 * uni(rng) - 1),
+                          wd + half_depth * (2 * uni(rng) - 1));
+    const Vector3d view = apex_s.normalized();
+    const double spin = options.max_spin_deg * (2 * uni(rng) - 1) * kDeg;
+    const double tilt = options.max_tilt_deg * uni(rng) * kDeg;
+    const double psi = 2 * std::numbers::pi * uni(rng);
+    const Vector3d p1 = view.unitOrthogonal();
+    const Vector3d tilt_axis = std::cos(psi) * p1 + std::sin(psi) * view.cross(p1);
+    const Matrix3d target_jig_s =
+        Eigen::AngleAxisd(tilt, tilt_axis).toRotationMatrix() *
+        Eigen::Quaterniond::FromTwoVectors(home_view_s, view).toRotationMatrix() *
+        Eigen::AngleAxisd(spin, home_view_s).toRotationMatrix() * home_jig_s;
+    Isometry3d target_tool_b = Isometry3d::Identity();
+    target_tool_b.linear() =
+        t_sb.linear().transpose() * target_jig_s * cell.flange_to_jig.transpose();
+    target_tool_b.translation() = t_sb.inverse() * apex_s;
+    std::vector<double> q = home;
+    if (!SolveIk(cell.nominal, target_tool_b, &q)) {
+      ++cell.rejected_candidates;
+      continue;
+    }
+    if (!kinematics::CheckJointLimits(cell.nominal, q).ok() ||
+        MinJointSingularValue(cell.nominal, q) < 0.02) {
+      ++cell.rejected_candidates;
+      continue;
+    }
+    // The true arm at these joints.
+    const Isometry3d true_tool_b = kinematics::ToolPoseUnchecked(cell.true_model, q.data());
+    const Vector3d true_apex_s = t_sb * true_tool_b.translation();
+    feature::JigPose jig_pose;
+    jig_pose.apex_mm = true_apex_s;
+    jig_pose.rotation = t_sb.linear() * true_tool_b.linear() * cell.flange_to_jig;
+    bool ok = std::abs(true_apex_s.x()) <= 0.5 * options.field_mm &&
+              std::abs(true_apex_s.y()) <= 0.5 * options.field_mm &&
+              std::abs(true_apex_s.z() - wd) <= half_depth + 50.0;
+    const Vector3d to_scanner = -true_apex_s.normalized();
+    for (int f = 0; f < 3 && ok; ++f) ok = jig_pose.FaceNormal(f).dot(to_scanner) >= cos_face;
+    if (!ok) {
+      ++cell.rejected_candidates;
+      continue;
+    }
+    CellPose pose;
+    pose.pose_id = absl::StrFormat("p%03d", cell.poses.size() + 1);
+    pose.true_joints_deg = q;
+    pose.joints_deg = q;
+    for (double& v : pose.joints_deg) v += options.joint_noise_deg * gauss(rng);
+    pose.true_apex_mm = true_apex_s;
+    pose.measured_apex_mm =
+        true_apex_s + options.apex_noise_mm * Vector3d(gauss(rng), gauss(rng), gauss(rng));
+    pose.true_jig_pose = jig_pose;
+    if (options.render_scans) {
+      ScanOptions so = options.scan;
+      so.seed = options.scan.seed * 1000003ULL + cell.poses.size();
+      auto scan = RenderScan(options.jig, {jig_pose}, so);
+      if (!scan.ok()) {
+        return absl::Status(scan.status().code(), absl::StrCat("rendering ", pose.pose_id, ": ",
+                                                               scan.status().message()));
+      }
+      pose.scan = std::move(*scan);
+    }
+    cell.poses.push_back(std::move(pose));
+  }
+  if (static_cast<int>(cell.poses.size()) < options.num_poses) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "found only %d of %d valid poses in %d tries (IK failures, joint limits, field or face "
+        "visibility); widen field_mm / max_tilt_deg or check home_joints_deg",
+        cell.poses.size(), options.num_poses, tries));
+  }
+  return cell;
+}
+
+}  // namespace calib::sim
