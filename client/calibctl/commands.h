@@ -1,0 +1,38 @@
+// calibctl's command groups. Each Add*Commands registers subcommands on the app; a
+// subcommand's callback stores the action to run in `ctx.action`, which main() runs after
+// parsing, so a usage error never half-runs a command.
+#ifndef CALIB_CLIENT_CALIBCTL_COMMANDS_H_
+#define CALIB_CLIENT_CALIBCTL_COMMANDS_H_
+
+#include <functional>
+#include <string>
+
+#include "CLI/CLI.hpp"
+#include "absl/status/status.h"
+
+namespace calibctl {
+
+// Exit codes (documented in docs/cli.md).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitError = 1;  // the server, a job or the input failed
+inline constexpr int kExitUsage = 2;  // bad command line
+
+struct Context {
+  std::string server = "127.0.0.1:50051";  // --server / CALIB_SERVER
+  double timeout_s = 30.0;                 // per-call deadline of unary calls
+  bool quiet = false;                      // no progress output on stderr
+  std::function<int()> action;             // set by the chosen subcommand
+};
+
+// Prints "calibctl: CODE: message" on stderr and returns kExitError (or kExitUsage for
+// problems with the command line that only show after parsing).
+int Fail(const absl::Status& status);
+int UsageError(const std::string& message);
+
+void AddEstimateCommand(CLI::App& app, Context& ctx);
+void AddServiceCommands(CLI::App& app, Context& ctx);  // robots, sessions, captures, ...
+void AddSimulateCommands(CLI::App& app, Context& ctx);  // simulate, demo
+
+}  // namespace calibctl
+
+#endif  // CALIB_CLIENT_CALIBCTL_COMMANDS_H_

@@ -1,0 +1,129 @@
+// calibctl estimate FILE [--json]: the jig apex of a scan file, offline (no server).
+#include <chrono>
+#include <iostream>
+#include <string>
+
+#include "absl/strings/str_format.h"
+#include "calib/cloud/scan_io.h"
+#include "calib/feature/apex.h"
+#include "commands.h"
+#include "nlohmann/json.hpp"
+#include "output.h"
+
+namespace calibctl {
+namespace {
+
+struct EstimateArgs {
+  std::string file;
+  bool json = false;
+  std::string strategy = "refined";
+  double leg_length_mm = 50.0;
+  std::uint64_t seed = 1;
+  std::string format;  // "" = from the extension
+};
+
+nlohmann::json Vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+int RunEstimate(const EstimateArgs& args) {
+  calib::cloud::ScanFormat format = calib::cloud::ScanFormat::kUnknown;
+  if (!args.format.empty()) {
+    format = calib::cloud::ScanFormatFromName(args.format);
+    if (format == calib::cloud::ScanFormat::kUnknown) {
+      return UsageError("--format must be ply, pcd or xyz, got '" + args.format + "'");
+    }
+  }
+  absl::StatusOr<calib::feature::ApexStrategy> strategy =
+      calib::feature::ParseApexStrategy(args.strategy);
+  if (!strategy.ok()) return UsageError(std::string(strategy.status().message()));
+
+  calib::cloud::CloudReport report;
+  absl::StatusOr<calib::cloud::PointCloud> cloud =
+      calib::cloud::ReadScan(args.file, {}, &report, format);
+  if (!cloud.ok()) return Fail(cloud.status());
+
+  calib::feature::ApexOptions options;
+  options.strategy = *strategy;
+  options.jig.leg_length_mm = args.leg_length_mm;
+  options.seed = args.seed;
+  const auto t0 = std::chrono::steady_clock::now();
+  absl::StatusOr<calib::feature::ApexResult> result =
+      calib::feature::EstimateApex(*cloud, options);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!result.ok()) return Fail(result.status());
+  const calib::feature::ApexResult& r = *result;
+
+  if (args.json) {
+    nlohmann::json j;
+    j["file"] = args.file;
+    j["format"] = calib::cloud::ScanFormatName(report.format);
+    j["points_in"] = report.points_in;
+    j["non_finite_dropped"] = report.non_finite_dropped;
+    j["apex_mm"] = Vec(r.apex_mm);
+    j["face_normals"] = nlohmann::json::array();
+    j["faces"] = nlohmann::json::array();
+    for (const auto& face : r.faces) {
+      j["face_normals"].push_back(Vec(face.normal));
+      j["faces"].push_back({{"normal", Vec(face.normal)},
+                            {"centroid_mm", Vec(face.centroid_mm)},
+                            {"point_count", face.num_points},
+                            {"rms_residual_mm", face.rms_residual_mm}});
+    }
+    j["rotation"] = nlohmann::json::array();
+    for (int row = 0; row < 3; ++row) {
+      j["rotation"].push_back(
+          {r.rotation(row, 0), r.rotation(row, 1), r.rotation(row, 2)});
+    }
+    j["face_angles_deg"] = r.face_angles_deg;
+    j["orthogonality_error_deg"] = r.orthogonality_error_deg;
+    j["condition_number"] = r.condition_number;
+    j["strategy"] = std::string(calib::feature::ApexStrategyName(r.strategy));
+    j["seed"] = r.seed;
+    j["points_used"] = r.points_used;
+    j["refine_iterations"] = r.refine_iterations;
+    j["estimate_ms"] = ms;
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+
+  std::cout << absl::StrFormat("scan      %s (%s, %d points, %d non-finite dropped)\n",
+                               args.file, calib::cloud::ScanFormatName(report.format),
+                               report.points_in, report.non_finite_dropped);
+  std::cout << absl::StrFormat("apex_mm   %.4f %.4f %.4f\n", r.apex_mm.x(), r.apex_mm.y(),
+                               r.apex_mm.z());
+  Table faces({"face", "normal_x", "normal_y", "normal_z", "points", "rms_mm"});
+  for (int f = 0; f < 3; ++f) {
+    const auto& face = r.faces[f];
+    faces.AddRow({std::to_string(f), Fixed(face.normal.x(), 6), Fixed(face.normal.y(), 6),
+                  Fixed(face.normal.z(), 6), std::to_string(face.num_points),
+                  Fixed(face.rms_residual_mm, 4)});
+  }
+  faces.Print(std::cout);
+  std::cout << absl::StrFormat(
+      "face angles %.3f %.3f %.3f deg (orthogonality error %.3f deg), condition %.3f\n",
+      r.face_angles_deg[0], r.face_angles_deg[1], r.face_angles_deg[2],
+      r.orthogonality_error_deg, r.condition_number);
+  std::cout << absl::StrFormat("strategy %s, seed %d, %d points used, %d refine passes, %.1f ms\n",
+                               calib::feature::ApexStrategyName(r.strategy), r.seed,
+                               r.points_used, r.refine_iterations, ms);
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddEstimateCommand(CLI::App& app, Context& ctx) {
+  auto args = std::make_shared<EstimateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "estimate", "estimate the jig apex of a scan file, offline (no server needed)");
+  cmd->add_option("FILE", args->file, "scan file: .ply, .pcd, .xyz/.txt")->required();
+  cmd->add_flag("--json", args->json, "print JSON (apex_mm, face_normals, quality figures)");
+  cmd->add_option("--strategy", args->strategy, "refined | paper")->capture_default_str();
+  cmd->add_option("--leg-length-mm", args->leg_length_mm, "jig edge length, mm")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "seed of the estimator's sampling")
+      ->capture_default_str();
+  cmd->add_option("--format", args->format, "ply | pcd | xyz (default: from the extension)");
+  cmd->callback([&ctx, args] { ctx.action = [args] { return RunEstimate(*args); }; });
+}
+
+}  // namespace calibctl

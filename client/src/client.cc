@@ -1,0 +1,351 @@
+#include "calib/client/client.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <thread>
+#include <utility>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "calib/cloud/scan_io.h"
+
+namespace calib::client {
+
+absl::Status WaitForConnected(Connection& connection, absl::Duration timeout,
+                              const std::string& address);  // grpc_connection.cc
+
+namespace {
+
+constexpr std::size_t kMaxChunkBytes = 4 * 1024 * 1024;
+
+template <typename T>
+std::string Lower(const std::string& enum_name, std::string_view prefix) {
+  std::string s = enum_name;
+  if (s.rfind(prefix, 0) == 0) s = s.substr(prefix.size());
+  return absl::AsciiStrToLower(s);
+}
+
+}  // namespace
+
+absl::Status ConnectionOptions::Validate() const {
+  if (call_timeout <= absl::ZeroDuration() || call_timeout > absl::Hours(24)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "call_timeout is ", absl::FormatDuration(call_timeout), ", must be in (0, 24h]"));
+  }
+  if (upload_timeout <= absl::ZeroDuration() || upload_timeout > absl::Hours(24)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "upload_timeout is ", absl::FormatDuration(upload_timeout), ", must be in (0, 24h]"));
+  }
+  if (connect_timeout < absl::ZeroDuration() || connect_timeout > absl::Hours(24)) {
+    return absl::InvalidArgumentError(absl::StrCat("connect_timeout is ",
+                                                   absl::FormatDuration(connect_timeout),
+                                                   ", must be in [0, 24h]"));
+  }
+  if (chunk_bytes == 0 || chunk_bytes >= kMaxChunkBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("chunk_bytes is ", chunk_bytes,
+                     ", must be in (0, 4 MiB) (the gRPC message limit); the server's chunk "
+                     "limit is 1 MiB by default, e.g. use 262144"));
+  }
+  return absl::OkStatus();
+}
+
+const char* HealthStateName(HealthState state) {
+  switch (state) {
+    case HealthState::kServing:
+      return "SERVING";
+    case HealthState::kNotServing:
+      return "NOT_SERVING";
+    case HealthState::kServiceUnknown:
+      return "SERVICE_UNKNOWN";
+    case HealthState::kUnknown:
+      break;
+  }
+  return "UNKNOWN";
+}
+
+std::string CaptureStateName(v1::CaptureState state) {
+  return Lower<v1::CaptureState>(v1::CaptureState_Name(state), "CAPTURE_STATE_");
+}
+
+std::string JobStateName(v1::JobState state) {
+  return Lower<v1::JobState>(v1::JobState_Name(state), "JOB_STATE_");
+}
+
+Client::Client(std::shared_ptr<Connection> connection, ConnectionOptions options)
+    : connection_(std::move(connection)), options_(std::move(options)) {}
+
+absl::StatusOr<Client> Client::Connect(const std::string& address,
+                                       const ConnectionOptions& options) {
+  absl::StatusOr<std::shared_ptr<Connection>> connection = MakeConnection(address, options);
+  if (!connection.ok()) return connection.status();
+  if (absl::Status s = WaitForConnected(**connection, options.connect_timeout, address);
+      !s.ok()) {
+    return s;
+  }
+  return Client(*std::move(connection), options);
+}
+
+absl::StatusOr<HealthState> Client::CheckHealth(const std::string& service) {
+  return connection_->CheckHealth(service);
+}
+
+// --- Robot models -------------------------------------------------------------------
+
+absl::StatusOr<std::vector<v1::RobotModel>> Client::ListRobotModels() {
+  absl::StatusOr<v1::ListRobotModelsResponse> r = connection_->ListRobotModels({});
+  if (!r.ok()) return r.status();
+  return std::vector<v1::RobotModel>(r->robot_models().begin(), r->robot_models().end());
+}
+
+absl::StatusOr<v1::RobotModel> Client::GetRobotModel(const std::string& name) {
+  v1::GetRobotModelRequest request;
+  request.set_name(name);
+  return connection_->GetRobotModel(request);
+}
+
+absl::StatusOr<v1::RobotModel> Client::CreateRobotModel(const std::string& model_text,
+                                                        const std::string& name) {
+  v1::CreateRobotModelRequest request;
+  request.set_name(name);
+  request.set_model_text(model_text);
+  return connection_->CreateRobotModel(request);
+}
+
+// --- Sessions -----------------------------------------------------------------------
+
+absl::StatusOr<v1::Session> Client::CreateSession(const std::string& robot_model,
+                                                  const std::string& display_name,
+                                                  double jig_leg_length_mm) {
+  v1::CreateSessionRequest request;
+  request.set_robot_model(robot_model);
+  request.set_display_name(display_name);
+  request.mutable_jig()->set_leg_length_mm(jig_leg_length_mm);
+  return connection_->CreateSession(request);
+}
+
+absl::StatusOr<v1::Session> Client::GetSession(const std::string& session_id) {
+  v1::GetSessionRequest request;
+  request.set_session_id(session_id);
+  return connection_->GetSession(request);
+}
+
+absl::StatusOr<std::vector<v1::Session>> Client::ListSessions() {
+  std::vector<v1::Session> all;
+  v1::ListSessionsRequest request;
+  request.set_page_size(1000);
+  do {
+    absl::StatusOr<v1::ListSessionsResponse> page = connection_->ListSessions(request);
+    if (!page.ok()) return page.status();
+    all.insert(all.end(), page->sessions().begin(), page->sessions().end());
+    request.set_page_token(page->next_page_token());
+  } while (!request.page_token().empty());
+  return all;
+}
+
+absl::Status Client::DeleteSession(const std::string& session_id) {
+  v1::DeleteSessionRequest request;
+  request.set_session_id(session_id);
+  return connection_->DeleteSession(request);
+}
+
+// --- Captures -----------------------------------------------------------------------
+
+absl::StatusOr<v1::Capture> Client::UploadCapture(const std::string& session_id, int pose_id,
+                                                  absl::Span<const double> joints_deg,
+                                                  absl::Span<const float> xyz_mm) {
+  if (xyz_mm.size() % 3 != 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "point buffer has ", xyz_mm.size(), " floats, not a multiple of 3 (x, y, z per point)"));
+  }
+  if (absl::Status s = options_.Validate(); !s.ok()) return s;
+  const std::size_t total_bytes = xyz_mm.size() * sizeof(float);
+  const char* bytes = reinterpret_cast<const char*>(xyz_mm.data());
+  const std::size_t chunk = options_.chunk_bytes;
+  bool header_sent = false;
+  std::size_t offset = 0;
+  // The points go out as they are in memory: the wire format is little-endian float32,
+  // which is the host format on every platform we build for.
+  static_assert(std::endian::native == std::endian::little, "big-endian host: byte-swap here");
+  auto next = [&](v1::UploadCaptureRequest& message) {
+    if (!header_sent) {
+      header_sent = true;
+      v1::UploadCaptureHeader* h = message.mutable_header();
+      h->set_session_id(session_id);
+      h->set_pose_id(pose_id);
+      h->mutable_joints_deg()->Add(joints_deg.begin(), joints_deg.end());
+      h->set_point_format(v1::POINT_FORMAT_XYZ_F32_LE);
+      h->set_point_count(static_cast<std::int64_t>(xyz_mm.size() / 3));
+      return true;
+    }
+    if (offset >= total_bytes) return false;
+    const std::size_t n = std::min(chunk, total_bytes - offset);
+    message.set_chunk(bytes + offset, n);
+    offset += n;
+    return true;
+  };
+  absl::StatusOr<v1::UploadCaptureResponse> response = connection_->UploadCapture(next);
+  if (!response.ok()) return response.status();
+  return std::move(*response->mutable_capture());
+}
+
+absl::StatusOr<v1::Capture> Client::UploadCaptureFile(const std::string& session_id,
+                                                      int pose_id,
+                                                      absl::Span<const double> joints_deg,
+                                                      const std::string& scan_path) {
+  absl::StatusOr<cloud::PointCloud> cloud = cloud::ReadScan(scan_path);
+  if (!cloud.ok()) return cloud.status();
+  const float* data = cloud->points.empty() ? nullptr : cloud->points.front().data();
+  return UploadCapture(session_id, pose_id, joints_deg,
+                       absl::Span<const float>(data, 3 * cloud->points.size()));
+}
+
+absl::StatusOr<v1::Capture> Client::AddMeasuredCapture(const std::string& session_id,
+                                                       int pose_id,
+                                                       absl::Span<const double> joints_deg,
+                                                       double x_mm, double y_mm, double z_mm) {
+  v1::AddMeasuredCaptureRequest request;
+  request.set_session_id(session_id);
+  request.set_pose_id(pose_id);
+  request.mutable_joints_deg()->Add(joints_deg.begin(), joints_deg.end());
+  request.mutable_apex_mm()->set_x(x_mm);
+  request.mutable_apex_mm()->set_y(y_mm);
+  request.mutable_apex_mm()->set_z(z_mm);
+  return connection_->AddMeasuredCapture(request);
+}
+
+absl::StatusOr<v1::Capture> Client::GetCapture(const std::string& session_id, int pose_id) {
+  v1::GetCaptureRequest request;
+  request.set_session_id(session_id);
+  request.set_pose_id(pose_id);
+  return connection_->GetCapture(request);
+}
+
+absl::StatusOr<std::vector<v1::Capture>> Client::ListCaptures(const std::string& session_id) {
+  std::vector<v1::Capture> all;
+  v1::ListCapturesRequest request;
+  request.set_session_id(session_id);
+  request.set_page_size(1000);
+  do {
+    absl::StatusOr<v1::ListCapturesResponse> page = connection_->ListCaptures(request);
+    if (!page.ok()) return page.status();
+    all.insert(all.end(), page->captures().begin(), page->captures().end());
+    request.set_page_token(page->next_page_token());
+  } while (!request.page_token().empty());
+  return all;
+}
+
+absl::Status Client::DeleteCapture(const std::string& session_id, int pose_id) {
+  v1::DeleteCaptureRequest request;
+  request.set_session_id(session_id);
+  request.set_pose_id(pose_id);
+  return connection_->DeleteCapture(request);
+}
+
+// --- Jobs ---------------------------------------------------------------------------
+
+absl::StatusOr<v1::Job> Client::SubmitCalibration(const std::string& session_id) {
+  v1::SubmitCalibrationRequest request;
+  request.set_session_id(session_id);
+  return SubmitCalibration(request);
+}
+
+absl::StatusOr<v1::Job> Client::SubmitCalibration(const v1::SubmitCalibrationRequest& request) {
+  return connection_->SubmitCalibration(request);
+}
+
+absl::StatusOr<v1::Job> Client::GetJob(const std::string& job_id) {
+  v1::GetJobRequest request;
+  request.set_job_id(job_id);
+  return connection_->GetJob(request);
+}
+
+absl::StatusOr<std::vector<v1::Job>> Client::ListJobs(const std::string& session_id) {
+  std::vector<v1::Job> all;
+  v1::ListJobsRequest request;
+  request.set_session_id(session_id);
+  request.set_page_size(1000);
+  do {
+    absl::StatusOr<v1::ListJobsResponse> page = connection_->ListJobs(request);
+    if (!page.ok()) return page.status();
+    all.insert(all.end(), page->jobs().begin(), page->jobs().end());
+    request.set_page_token(page->next_page_token());
+  } while (!request.page_token().empty());
+  return all;
+}
+
+absl::StatusOr<v1::Job> Client::CancelJob(const std::string& job_id) {
+  v1::CancelJobRequest request;
+  request.set_job_id(job_id);
+  return connection_->CancelJob(request);
+}
+
+absl::StatusOr<v1::Job> Client::Watch(
+    const std::string& job_id, const std::function<bool(const v1::JobProgress&)>& on_progress) {
+  v1::WatchJobRequest request;
+  request.set_job_id(job_id);
+  bool have_final = false;
+  bool stopped = false;
+  v1::Job final_job;
+  absl::Status status =
+      connection_->WatchJob(request, [&](const v1::WatchJobResponse& message) {
+        if (message.done()) {
+          have_final = true;
+          final_job = message.job();
+          if (on_progress) on_progress(message.job().progress());
+          return false;
+        }
+        if (on_progress && !on_progress(message.progress())) {
+          stopped = true;
+          return false;
+        }
+        return true;
+      });
+  if (have_final) return final_job;
+  if (!status.ok()) return status;
+  if (stopped) {
+    return absl::CancelledError(
+        absl::StrCat("stopped watching job ", job_id, " (it keeps running on the server)"));
+  }
+  return absl::UnavailableError(absl::StrCat(
+      "the watch stream of job ", job_id, " ended before the job was done; watch again"));
+}
+
+absl::StatusOr<v1::Job> Client::Wait(
+    const std::string& job_id, const std::function<bool(const v1::JobProgress&)>& on_progress,
+    const WaitOptions& options) {
+  const absl::Time deadline = absl::Now() + options.timeout;
+  absl::Status last = absl::OkStatus();
+  while (true) {
+    absl::StatusOr<v1::Job> job = Watch(job_id, on_progress);
+    if (job.ok()) return job;
+    last = job.status();
+    // Only transport trouble is retried: a server restart (UNAVAILABLE), a stream the
+    // server dropped while draining (UNAVAILABLE / CANCELLED / ABORTED), a broken call.
+    const absl::StatusCode code = last.code();
+    const bool retry = code == absl::StatusCode::kUnavailable ||
+                       code == absl::StatusCode::kAborted ||
+                       code == absl::StatusCode::kInternal ||
+                       code == absl::StatusCode::kUnknown ||
+                       (code == absl::StatusCode::kCancelled &&
+                        last.message().find("stopped watching") == std::string_view::npos);
+    if (!retry) return last;
+    if (absl::Now() + options.retry_interval > deadline) break;
+    absl::SleepFor(options.retry_interval);
+  }
+  return absl::DeadlineExceededError(
+      absl::StrCat("job ", job_id, " not done within ", absl::FormatDuration(options.timeout),
+                   " (last error: ", last.ToString(), "); it may still be running: `calibctl "
+                   "jobs get ", job_id, "`"));
+}
+
+absl::StatusOr<v1::CalibrationResult> Client::GetResult(const std::string& job_id) {
+  v1::GetJobResultRequest request;
+  request.set_job_id(job_id);
+  return connection_->GetJobResult(request);
+}
+
+}  // namespace calib::client
