@@ -570,17 +570,25 @@ struct RefineState {
   int passes = 0;
 };
 
-// One selection pass over `local` (points relative to the local origin): accumulates the
-// per-face moments of the points inside each face's band and triangle.
-void SelectInliers(const std::vector<Eigen::Vector3f>& local, double leg, double margin,
+// One selection pass over every `stride`-th cloud point: accumulates the per-face moments
+// of the points inside each face's band and triangle. Coordinates are taken relative to
+// `origin` (a float point near the apex, so the float subtraction is exact or nearly) and only
+// points within `reach` of it are looked at further. No allocation: the cloud is read in
+// place.
+void SelectInliers(const std::vector<Eigen::Vector3f>& cloud, std::size_t stride,
+                   const Eigen::Vector3f& origin, float reach, double leg, double margin,
                    RefineState* st) {
   const Matrix3d rt = st->rotation.transpose();
   const Vector3d a = st->apex_local;
   const std::array<double, 3> band = st->band;
   const double limit = leg + margin;
+  const float reach2 = reach * reach;
   // Accumulate the 10 unique entries per face (upper triangle of [y;1][y;1]^T).
   std::array<std::array<double, 10>, 3> acc{};
-  for (const Eigen::Vector3f& pf : local) {
+  const std::size_t n = cloud.size();
+  for (std::size_t i = 0; i < n; i += stride) {
+    const Eigen::Vector3f pf = cloud[i] - origin;
+    if (pf.squaredNorm() > reach2) continue;
     const Vector3d y = pf.cast<double>();
     const Vector3d q = rt * (y - a);
     int best = -1;
@@ -754,6 +762,10 @@ absl::Status ApexOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat(
         "ApexOptions.max_refine_iterations must be in [1, 100], got ", max_refine_iterations));
   }
+  if (coarse_refine_points < 1000) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "ApexOptions.coarse_refine_points must be >= 1000, got ", coarse_refine_points));
+  }
   if (min_cloud_points < 10) {
     return absl::InvalidArgumentError(
         absl::StrCat("ApexOptions.min_cloud_points must be >= 10, got ", min_cloud_points));
@@ -902,43 +914,48 @@ absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
     st.apex_local = Vector3d::Zero();
     st.rotation = NearestRotation(axes);
     st.band = {o.initial_band_mm, o.initial_band_mm, o.initial_band_mm};
-    // The only full-resolution pass: keep the points within reach of the jig.
-    const double reach = leg + o.edge_margin_mm + 2.0 * o.initial_band_mm;
-    const double reach2 = reach * reach;
-    std::vector<Eigen::Vector3f> local;
-    local.reserve(std::min<std::size_t>(n, 1 << 20));
+    // The local frame is at origin_f (a float, so cloud - origin_f is exact); the
+    // hypothesis apex is at origin_rest in it.
     const Eigen::Vector3f origin_f = origin.cast<float>();
     const Vector3d origin_rest = origin - origin_f.cast<double>();
-    for (const Eigen::Vector3f& p : cloud.points) {
-      const Eigen::Vector3f d = p - origin_f;
-      if (d.squaredNorm() <= reach2) local.push_back(d);
-    }
-    // The local frame is at origin_f (exactly representable); the hypothesis apex is at
-    // origin_rest in it.
     st.apex_local = origin_rest;
-    Vector3d prev_apex = st.apex_local;
-    for (int pass = 0; pass < o.max_refine_iterations; ++pass) {
-      SelectInliers(local, leg, o.edge_margin_mm, &st);
-      ++st.passes;
-      bool enough = true;
+    const auto reach = static_cast<float>(leg + o.edge_margin_mm + 2.0 * o.initial_band_mm);
+    // One pass: select, fit, narrow the bands. Returns false when a face lost its points.
+    bool converged = false;
+    auto pass = [&](std::size_t stride) -> bool {
+      const Vector3d before = st.apex_local;
+      SelectInliers(cloud.points, stride, origin_f, reach, leg, o.edge_margin_mm, &st);
       for (int j = 0; j < 3; ++j) {
-        if (st.moments[static_cast<std::size_t>(j)].count() < 3) enough = false;
+        if (st.moments[static_cast<std::size_t>(j)].count() < 3) return false;
       }
-      if (!enough) break;
       RigidFit(st.moments, &st.apex_local, &st.rotation);
       bool band_narrowed = false;
       for (int j = 0; j < 3; ++j) {
-        st.rms[static_cast<std::size_t>(j)] =
-            RigidRms(st.moments[static_cast<std::size_t>(j)], st.apex_local, st.rotation, j);
-        const double old_band = st.band[static_cast<std::size_t>(j)];
-        const double new_band = std::clamp(o.band_sigmas * st.rms[static_cast<std::size_t>(j)],
-                                           o.min_band_mm, old_band);
-        if (new_band < 0.9 * old_band) band_narrowed = true;
-        st.band[static_cast<std::size_t>(j)] = new_band;
+        const auto js = static_cast<std::size_t>(j);
+        st.rms[js] = RigidRms(st.moments[js], st.apex_local, st.rotation, j);
+        const double new_band =
+            std::clamp(o.band_sigmas * st.rms[js], o.min_band_mm, st.band[js]);
+        if (new_band < 0.9 * st.band[js]) band_narrowed = true;
+        st.band[js] = new_band;
       }
-      const double moved = (st.apex_local - prev_apex).norm();
-      prev_apex = st.apex_local;
-      if (pass > 0 && moved < o.convergence_mm && !band_narrowed) break;
+      converged = (st.apex_local - before).norm() < o.convergence_mm && !band_narrowed;
+      return true;
+    };
+    // Coarse stage on every stride-th point, until stable; then full resolution.
+    const std::size_t stride =
+        n > o.coarse_refine_points ? n / o.coarse_refine_points : std::size_t{1};
+    bool ok = true;
+    if (stride > 1) {
+      for (int k = 0; k < o.max_refine_iterations && ok; ++k) {
+        ok = pass(stride);
+        if (converged) break;
+      }
+    }
+    converged = false;
+    for (int k = 0; k < o.max_refine_iterations && ok; ++k) {
+      ok = pass(1);
+      ++st.passes;
+      if (converged || (stride > 1 && k >= 1)) break;
     }
     result.refine_iterations = st.passes;
     result.apex_mm = origin_f.cast<double>() + st.apex_local;

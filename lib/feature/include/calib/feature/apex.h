@@ -23,8 +23,8 @@
 //    and fits the jig as one rigid body (apex + rotation: 6 unknowns, the three faces
 //    exactly orthogonal by construction) by Gauss-Newton on the point-to-face distances,
 //    in double precision, narrowing the band and repeating until the pose is stable
-//    (typically 3 or 4 passes). Only the first pass touches every point of the cloud; the
-//    next ones only the points near the jig. Its accuracy is at the least-squares floor
+//    (typically 3 or 4 passes). On large clouds the first passes use every k-th point and
+//    only the last two read the full cloud. Its accuracy is at the least-squares floor
 //    (sigma / sqrt(points per face)): well under a micrometre for typical scans.
 //
 // Both strategies draw their samples from a random subsample of at most
@@ -167,8 +167,13 @@ struct ApexOptions {
   // (and on the correct side of the two other faces, within the band).
   double edge_margin_mm = 1.0;
 
-  // Full-resolution passes (select inliers + rigid fit), at most; the loop ends earlier
-  // when the apex moves less than convergence_mm and the band no longer narrows.
+  // Clouds larger than this are first refined on every k-th point (k = size /
+  // coarse_refine_points) until the pose is stable; then two full-resolution passes
+  // finish. Smaller clouds are refined at full resolution only.
+  std::size_t coarse_refine_points = 100000;
+
+  // Passes (select inliers + rigid fit) per stage, at most; a stage ends earlier when the
+  // apex moves less than convergence_mm and the bands no longer narrow.
   int max_refine_iterations = 6;
   double convergence_mm = 1e-4;
 
@@ -241,7 +246,7 @@ struct ApexResult {
   ApexStrategy strategy = ApexStrategy::kRefined;
   std::size_t points_in = 0;    // points of the input cloud
   std::size_t points_used = 0;  // points in the final fit (face inliers, or sample points)
-  int refine_iterations = 0;    // full-resolution passes (0 for kPaper)
+  int refine_iterations = 0;    // full-resolution refinement passes (0 for kPaper)
 
   // JigPose view of the result.
   JigPose Pose() const { return JigPose{apex_mm, rotation}; }

@@ -1,0 +1,19 @@
+# Benchmark programs: they print figures; they never pass or fail on time.
+
+# feature_bench compares with PCL. PCL's CMake config drags in VTK (whose Debian config
+# needs MPI), so the few PCL libraries used are located directly.
+find_path(CALIB_PCL_INCLUDE_DIR pcl/segmentation/sac_segmentation.h PATH_SUFFIXES pcl-1.13)
+find_library(CALIB_PCL_COMMON pcl_common)
+find_library(CALIB_PCL_SAC pcl_sample_consensus)
+find_library(CALIB_PCL_SEGMENTATION pcl_segmentation)
+find_library(CALIB_PCL_FILTERS pcl_filters)
+if(CALIB_PCL_INCLUDE_DIR AND CALIB_PCL_COMMON AND CALIB_PCL_SAC AND CALIB_PCL_SEGMENTATION
+   AND CALIB_PCL_FILTERS)
+  add_executable(feature_bench feature_bench.cc)
+  target_include_directories(feature_bench SYSTEM PRIVATE ${CALIB_PCL_INCLUDE_DIR})
+  target_link_libraries(feature_bench PRIVATE calib::feature calib::sim
+    ${CALIB_PCL_SEGMENTATION} ${CALIB_PCL_SAC} ${CALIB_PCL_FILTERS} ${CALIB_PCL_COMMON})
+  calib_set_warnings(feature_bench)
+else()
+  message(STATUS "PCL not found: feature_bench (PCL peer comparison) is not built")
+endif()
