@@ -516,6 +516,40 @@ TEST(PcdTest, CompressedWithLiteralOnlyLzfAndCorruption) {
   }
 }
 
+TEST(ParseScanTest, RandomGarbageAfterPlausibleHeadersNeverCrashes) {
+  const std::vector<std::string> prefixes = {
+      "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\n",
+      "ply\nformat binary_big_endian 1.0\nelement vertex 5\nproperty list uchar float x\n",
+      "ply\nformat binary_little_endian 1.0\nelement vertex 300\nproperty double x\n"
+      "property double y\nproperty double z\nend_header\n",
+      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 300\nDATA binary\n",
+      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 300\nDATA binary_compressed\n",
+      "VERSION .7\nFIELDS x y z\n",
+      "1 2 3\n",
+      ""};
+  std::mt19937_64 rng(17);
+  for (const std::string& prefix : prefixes) {
+    for (int trial = 0; trial < 400; ++trial) {
+      std::string s = prefix;
+      const std::size_t n = rng() % 4000;
+      for (std::size_t i = 0; i < n; ++i) {
+        // Half printable text (so text parsers get far), half raw bytes.
+        s.push_back(trial % 2 ? static_cast<char>(rng() & 0xff)
+                              : " \n0123456789.-+eE,#nanif"[rng() % 24]);
+      }
+      for (ScanFormat f :
+           {ScanFormat::kUnknown, ScanFormat::kPly, ScanFormat::kPcd, ScanFormat::kXyz}) {
+        auto r = ParseScan(s, f, Few());
+        if (r.ok()) {
+          EXPECT_GT(r->size(), 0u);
+        } else {
+          EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << r.status();
+        }
+      }
+    }
+  }
+}
+
 TEST(ReadScanTest, FileErrorsNameTheFile) {
   TempDir dir;
   auto r = ReadScan(dir.File("missing.ply"));
