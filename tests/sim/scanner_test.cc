@@ -271,32 +271,36 @@ TEST(RenderScanTest, OcclusionByAnotherJigIsExact) {
   ScanOptions opt;
   opt.density_pts_per_mm2 = 2.0;
   opt.noise_sigma_mm = 0.0;
-  // Jig 1 far behind jig 0 on nearly the same line of sight.
-  const feature::JigPose front = FacingPose({0, 0, 600}, 0, 0, 1);
+  // Jig 0 far behind jig 1 on nearly the same line of sight. Jig 0 draws the same samples
+  // whether or not jig 1 is there (streams are per jig), so the points dropped are known.
   const feature::JigPose rear = FacingPose({10, 5, 750}, 0, 25, 1);
+  const feature::JigPose front = FacingPose({0, 0, 600}, 0, 0, 1);
   auto alone = RenderScan(Jig(), {rear}, opt);
-  auto both = RenderScan(Jig(), {front, rear}, opt);
+  auto both = RenderScan(Jig(), {rear, front}, opt);
   ASSERT_TRUE(alone.ok() && both.ok());
   const std::size_t full = alone->cloud.size();
-  const std::size_t n_front = 3 * 2500;
+  const std::size_t n_front = 3 * 2500;  // nothing hides the front jig
   ASSERT_GT(both->cloud.size(), n_front);
   const std::size_t rear_kept = both->cloud.size() - n_front;
   EXPECT_LT(rear_kept, full * 9 / 10) << "the front jig should hide part of the rear one";
   EXPECT_GT(rear_kept, 0u);
-  // Every emitted rear point is visible by an independent marching test, and the rear
-  // points that were dropped are exactly those the march finds hidden (modulo points
-  // within a march step of the silhouette).
-  std::size_t hidden_by_march = 0;
+  // The kept rear points are a subsequence of the unoccluded render; every dropped point
+  // is hidden according to an independent marching test and every kept one is not
+  // (a march misses a hit only within a step of the silhouette).
+  std::size_t k = 0;
+  std::size_t disagree = 0;
   for (std::size_t i = 0; i < full; ++i) {
-    const Vector3d p = alone->cloud.points[i].cast<double>();
-    if (MarchHitsTetra(front, kLeg, p, 4000)) ++hidden_by_march;
+    const bool kept = k < rear_kept && both->cloud.points[k] == alone->cloud.points[i];
+    if (kept) ++k;
+    const bool hidden = MarchHitsTetra(front, kLeg, alone->cloud.points[i].cast<double>(), 4000);
+    if (kept) {
+      ASSERT_FALSE(hidden) << "point " << i << " is behind the front jig but was emitted";
+    } else if (!hidden) {
+      ++disagree;
+    }
   }
-  for (std::size_t i = n_front; i < both->cloud.size(); ++i) {
-    const Vector3d p = both->cloud.points[i].cast<double>();
-    ASSERT_FALSE(MarchHitsTetra(front, kLeg, p, 4000)) << "point " << i << " is behind a face";
-  }
-  EXPECT_NEAR(static_cast<double>(full - rear_kept), static_cast<double>(hidden_by_march),
-              0.01 * full + 5);
+  EXPECT_EQ(k, rear_kept) << "kept points are not a subsequence of the unoccluded render";
+  EXPECT_LT(disagree, full / 500 + 3) << "dropped points the march finds visible";
 }
 
 TEST(RenderScanTest, FlangeDiscIsBehindTheBaseAndShadowed) {

@@ -51,6 +51,13 @@ class Rng {
  public:
   explicit Rng(std::uint64_t seed) : engine_(seed) {}
   double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  // Two uniforms in [0, 1) with 32-bit resolution from one draw (2^-32 of a 50 mm leg is
+  // 1e-8 mm): half the generator cost for positions.
+  void Uniform2(double* a, double* b) {
+    const std::uint64_t r = engine_();
+    *a = static_cast<double>(r >> 32) * 0x1.0p-32;
+    *b = static_cast<double>(r & 0xFFFFFFFFull) * 0x1.0p-32;
+  }
   // Marsaglia's polar method: no trigonometry, one log and one sqrt per pair.
   double Normal() {
     if (has_spare_) {
@@ -59,8 +66,9 @@ class Rng {
     }
     double x, y, r2;
     do {
-      x = 2.0 * Uniform() - 1.0;
-      y = 2.0 * Uniform() - 1.0;
+      Uniform2(&x, &y);
+      x = 2.0 * x - 1.0;
+      y = 2.0 * y - 1.0;
       r2 = x * x + y * y;
     } while (r2 >= 1.0 || r2 == 0.0);
     const double f = std::sqrt(-2.0 * std::log(r2) / r2);
@@ -344,8 +352,8 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
       }
       Rng rng(SubSeed(options.seed, k, kStreamFace0 + j));
       for (std::size_t i = 0; i < n_face; ++i) {
-        double u = rng.Uniform();
-        double v = rng.Uniform();
+        double u, v;
+        rng.Uniform2(&u, &v);
         const double g = rng.Normal();
         if (u + v > 1.0) {
           u = 1.0 - u;
@@ -372,8 +380,9 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
       for (std::size_t i = 0; i < n; ++i) {
         double a, b;  // uniform in the unit disc, by rejection from the square
         do {
-          a = 2.0 * rng.Uniform() - 1.0;
-          b = 2.0 * rng.Uniform() - 1.0;
+          rng.Uniform2(&a, &b);
+          a = 2.0 * a - 1.0;
+          b = 2.0 * b - 1.0;
         } while (a * a + b * b > 1.0);
         const double g = rng.Normal();
         const Vector3d p =
@@ -415,8 +424,10 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
     const std::size_t n = CountFor(density, wall_area);
     Rng rng(SubSeed(options.seed, poses.size(), kStreamWall));
     for (std::size_t i = 0; i < n; ++i) {
-      const double x = wall.half * (2.0 * rng.Uniform() - 1.0);
-      const double y = wall.half * (2.0 * rng.Uniform() - 1.0);
+      double x, y;
+      rng.Uniform2(&x, &y);
+      x = wall.half * (2.0 * x - 1.0);
+      y = wall.half * (2.0 * y - 1.0);
       const double g = rng.Normal();
       const Vector3d p(x, y, wall.z);
       if (Occluded(placed, wall, owner, p)) continue;
