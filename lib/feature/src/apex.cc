@@ -44,23 +44,49 @@ std::string Vec(const Vector3d& v) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Voxel-grid neighbourhood search over a (small) point set.
+// Voxel-grid neighbourhood search over a (small) point set. Cells of side `cell_mm`; a
+// dense cell array (counting sort, O(n)) when the bounding box has few enough cells, else
+// a hash of the occupied cells.
 // ---------------------------------------------------------------------------------------
 class Grid {
  public:
   Grid(const std::vector<Vector3d>& points, double cell_mm)
       : points_(points), inv_cell_(1.0 / cell_mm) {
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      keyed[i] = {Key(Cell(points[i])), static_cast<std::uint32_t>(i)};
+    lo_ = Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Vector3d hi = -lo_;
+    for (const Vector3d& p : points) {
+      lo_ = lo_.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const Vector3d extent = ((hi - lo_) * inv_cell_).array().floor() + 1.0;
+    const double cells = extent.prod();
+    const std::size_t n = points.size();
+    std::vector<std::uint64_t> keys(n);
+    if (cells <= static_cast<double>(std::max<std::size_t>(4 * n, 1 << 20))) {
+      dense_ = true;
+      for (int k = 0; k < 3; ++k) dims_[k] = static_cast<std::int64_t>(extent[k]);
+      const auto num_cells = static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]);
+      start_.assign(num_cells + 1, 0);
+      for (std::size_t i = 0; i < n; ++i) {
+        keys[i] = DenseIndex(Cell(points[i]));
+        ++start_[keys[i] + 1];
+      }
+      for (std::size_t c = 0; c < num_cells; ++c) start_[c + 1] += start_[c];
+      order_.resize(n);
+      std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+      for (std::size_t i = 0; i < n; ++i) order_[fill[keys[i]]++] = static_cast<std::uint32_t>(i);
+      return;
+    }
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      keyed[i] = {SparseKey(Cell(points[i])), static_cast<std::uint32_t>(i)};
     }
     std::sort(keyed.begin(), keyed.end());
-    order_.resize(keyed.size());
-    cells_.reserve(keyed.size() / 4 + 1);
+    order_.resize(n);
     std::size_t begin = 0;
-    for (std::size_t i = 0; i < keyed.size(); ++i) {
+    for (std::size_t i = 0; i < n; ++i) {
       order_[i] = keyed[i].second;
-      if (i + 1 == keyed.size() || keyed[i + 1].first != keyed[i].first) {
+      if (i + 1 == n || keyed[i + 1].first != keyed[i].first) {
         cells_[keyed[i].first] = {static_cast<std::uint32_t>(begin),
                                   static_cast<std::uint32_t>(i + 1)};
         begin = i + 1;
@@ -68,7 +94,7 @@ class Grid {
     }
   }
 
-  // Indices of the points within `radius` (<= cell size) of `centre`, appended to `out`.
+  // Indices of the points within `radius` (<= cell size) of `centre`, into `out`.
   void Radius(const Vector3d& centre, double radius, std::vector<std::uint32_t>* out) const {
     out->clear();
     const double r2 = radius * radius;
@@ -76,9 +102,24 @@ class Grid {
     for (std::int64_t dx = -1; dx <= 1; ++dx) {
       for (std::int64_t dy = -1; dy <= 1; ++dy) {
         for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(Key({c[0] + dx, c[1] + dy, c[2] + dz}));
-          if (it == cells_.end()) continue;
-          for (std::uint32_t k = it->second.first; k < it->second.second; ++k) {
+          const std::array<std::int64_t, 3> cc = {c[0] + dx, c[1] + dy, c[2] + dz};
+          std::uint32_t begin = 0;
+          std::uint32_t end = 0;
+          if (dense_) {
+            if (cc[0] < 0 || cc[1] < 0 || cc[2] < 0 || cc[0] >= dims_[0] || cc[1] >= dims_[1] ||
+                cc[2] >= dims_[2]) {
+              continue;
+            }
+            const std::uint64_t idx = DenseIndex(cc);
+            begin = start_[idx];
+            end = start_[idx + 1];
+          } else {
+            const auto it = cells_.find(SparseKey(cc));
+            if (it == cells_.end()) continue;
+            begin = it->second.first;
+            end = it->second.second;
+          }
+          for (std::uint32_t k = begin; k < end; ++k) {
             const std::uint32_t idx = order_[k];
             if ((points_[idx] - centre).squaredNorm() <= r2) out->push_back(idx);
           }
@@ -90,16 +131,20 @@ class Grid {
  private:
   static constexpr std::int64_t kHalfRange = 1 << 20;
 
+  // Cell coordinates relative to the bounding box's corner, clamped to the key range.
   std::array<std::int64_t, 3> Cell(const Vector3d& p) const {
     std::array<std::int64_t, 3> c;
     for (int k = 0; k < 3; ++k) {
-      const double v = std::floor(p[k] * inv_cell_);
-      c[k] = static_cast<std::int64_t>(
-          std::clamp(v, -static_cast<double>(kHalfRange) + 2, static_cast<double>(kHalfRange) - 2));
+      const double v = std::floor((p[k] - lo_[k]) * inv_cell_);
+      c[k] = static_cast<std::int64_t>(std::clamp(v, -static_cast<double>(kHalfRange) + 2,
+                                                  static_cast<double>(kHalfRange) - 2));
     }
     return c;
   }
-  static std::uint64_t Key(const std::array<std::int64_t, 3>& c) {
+  std::uint64_t DenseIndex(const std::array<std::int64_t, 3>& c) const {
+    return static_cast<std::uint64_t>((c[2] * dims_[1] + c[1]) * dims_[0] + c[0]);
+  }
+  static std::uint64_t SparseKey(const std::array<std::int64_t, 3>& c) {
     return (static_cast<std::uint64_t>(c[0] + kHalfRange) << 42) |
            (static_cast<std::uint64_t>(c[1] + kHalfRange) << 21) |
            static_cast<std::uint64_t>(c[2] + kHalfRange);
@@ -107,6 +152,10 @@ class Grid {
 
   const std::vector<Vector3d>& points_;
   double inv_cell_;
+  Vector3d lo_;
+  bool dense_ = false;
+  std::array<std::int64_t, 3> dims_ = {0, 0, 0};
+  std::vector<std::uint32_t> start_;  // dense: cell c holds order_[start_[c], start_[c+1])
   std::vector<std::uint32_t> order_;
   absl::flat_hash_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> cells_;
 };

@@ -85,7 +85,7 @@ struct ApexOptions {
 
   // The sample sets are drawn from a random subsample of at most this many cloud points
   // (the whole cloud when it is smaller). Larger: more robust on cluttered scans, slower.
-  std::size_t sample_cloud_points = 40000;
+  std::size_t sample_cloud_points = 20000;
 
   // kPaper: number of 4-point sample sets drawn.
   int num_samples = 4000;
