@@ -301,6 +301,13 @@ TEST(PlyTest, HugeDeclaredCountIsRejectedBeforeAllocating) {
   auto r = ParseScan(s, ScanFormat::kPly, {});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("max_points"), std::string::npos) << r.status();
+  // A property-less element with 2^64 - 1 rows before the vertices costs nothing.
+  std::string e =
+      "ply\nformat ascii 1.0\nelement junk 18446744073709551615\nelement vertex 1\n"
+      "property float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n";
+  auto one = ParseScan(e, ScanFormat::kPly, Few());
+  ASSERT_TRUE(one.ok()) << one.status();
+  EXPECT_EQ(one->points[0], Eigen::Vector3f(1, 2, 3));
   // Under max_points but more than the bytes present.
   const std::string t =
       "ply\nformat binary_little_endian 1.0\nelement vertex 40000000\n"

@@ -371,6 +371,7 @@ absl::Status ParsePly(std::string_view bytes, const ValidationOptions& options,
     for (std::size_t ei = 0; ei <= vertex_index; ++ei) {
       const PlyElement& e = elements[ei];
       const bool is_vertex = ei == vertex_index;
+      if (e.properties.empty()) continue;  // empty rows (also guards a 2^64 row count)
       if (is_vertex) {
         out->reserve(
             static_cast<std::size_t>(std::min<std::uint64_t>(e.count, data.size() / 6 + 1)));
