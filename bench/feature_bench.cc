@@ -10,8 +10,9 @@
 //     near each other, then a double-precision LS refit of each face on inliers re-selected
 //     from the full cloud, twice, and Eq. 2.
 // and prints, per scan size: median time, apex error mean +- std (max) in micrometres,
-// failures, and the speed ratio PCL / ours. This is a program that prints figures, not a
-// pass/fail test.
+// failures, and the speed ratio PCL / ours. Ours: the median of 3 runs per scan; PCL: one
+// run per scan (it takes seconds); then the median over the scans. This is a program that
+// prints figures, not a pass/fail test.
 //
 // Usage: feature_bench [--quick] [--points N] [--seeds N]
 //   --quick: 3 seeds, no 1M rows; --points N: only scans of N face points (with and
@@ -298,10 +299,16 @@ int main(int argc, char** argv) {
         ApexOptions options;
         options.strategy = row == &refined ? ApexStrategy::kRefined : ApexStrategy::kPaper;
         options.seed = static_cast<std::uint64_t>(s);
-        const double t0 = NowMs();
-        const absl::StatusOr<calib::feature::ApexResult> r =
-            calib::feature::EstimateApex(scan->cloud, options);
-        row->times_ms.push_back(NowMs() - t0);
+        // The median of 3 runs on this scan (the machine is shared; the result is
+        // deterministic, so the runs only differ in time).
+        std::vector<double> runs;
+        absl::StatusOr<calib::feature::ApexResult> r = absl::UnknownError("not run");
+        for (int rep = 0; rep < 3; ++rep) {
+          const double t0 = NowMs();
+          r = calib::feature::EstimateApex(scan->cloud, options);
+          runs.push_back(NowMs() - t0);
+        }
+        row->times_ms.push_back(Median(runs));
         if (r.ok()) {
           row->errors_um.push_back((r->apex_mm - pose.apex_mm).norm() * 1e3);
         } else {

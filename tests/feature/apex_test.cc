@@ -272,6 +272,84 @@ TEST(EstimateApexTest, RobustToHolesWallAndDensity) {
   }
 }
 
+// "No failures when three faces are visible": many poses (tilts up to 30 deg, the apex
+// anywhere in a 300 x 300 x 200 mm volume), densities and clutter.
+TEST(EstimateApexTest, NoFailuresOverManyPoses) {
+  const CubeCornerJig jig;
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> xy(-150.0, 150.0), z(600.0, 800.0), tilt(0.0, 30.0),
+      spin(0.0, 360.0);
+  int failures = 0;
+  double worst_um = 0.0;
+  for (int s = 1; s <= 40; ++s) {
+    const JigPose pose =
+        sim::FacingPose(Vector3d(xy(rng), xy(rng), z(rng)), tilt(rng), spin(rng),
+                        static_cast<std::uint64_t>(s));
+    sim::ScanOptions so = BaseScan(static_cast<std::uint64_t>(s), 5000 + 1000 * (s % 20),
+                                   /*cluttered=*/s % 2 == 0);
+    so.holes = s % 3;
+    const Case c = Render(jig, pose, so);
+    ApexOptions options;
+    options.seed = static_cast<std::uint64_t>(s);
+    const absl::StatusOr<ApexResult> r = EstimateApex(c.scan.cloud, options);
+    if (!r.ok()) {
+      ++failures;
+      ADD_FAILURE() << "seed " << s << ": " << r.status();
+      continue;
+    }
+    const double err = (r->apex_mm - pose.apex_mm).norm();
+    const double floor_err = (LsFloorApex(c.scan, pose.apex_mm) - pose.apex_mm).norm();
+    worst_um = std::max(worst_um, err * 1e3);
+    // Per scan: never far from the floor (a wrong corner or a bad inlier set would be
+    // millimetres off).
+    EXPECT_LT(err, std::max(3.0 * floor_err, 0.003)) << "seed " << s;
+  }
+  std::printf("40 poses: %d failures, worst apex error %.3f um\n", failures, worst_um);
+}
+
+// A corner whose faces are not orthogonal (made here, not by the simulator, which only
+// renders perfect jigs) fails the orthogonality gate with the numbers.
+TEST(EstimateApexTest, NonOrthogonalCornerFailsTheGate) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 50.0);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  // Face normals: e_x, e_y, and e_z tilted by 3 deg towards e_x.
+  const double t = 3.0 / kRadToDeg;
+  const std::array<Vector3d, 3> axes = {Vector3d::UnitX(), Vector3d::UnitY(),
+                                        Vector3d(std::sin(t), 0.0, std::cos(t))};
+  const Matrix3d to_scanner =
+      sim::FacingPose(Vector3d(10.0, -20.0, 700.0), 0.0, 0.0, 1).rotation;
+  const Vector3d apex(10.0, -20.0, 700.0);
+  cloud::PointCloud cloud;
+  for (int j = 0; j < 3; ++j) {
+    // In-plane basis of face j.
+    const Vector3d n = axes[static_cast<std::size_t>(j)];
+    const Vector3d e1 = j == 0 ? Vector3d::UnitY() : Vector3d::UnitX();
+    const Vector3d b1 = (e1 - e1.dot(n) * n).normalized();
+    const Vector3d b2 = n.cross(b1);
+    int made = 0;
+    while (made < 8000) {
+      const double a = u(rng), b = u(rng);
+      if (a + b > 50.0) continue;
+      // Keep the triangle in the positive octant side of the other faces.
+      const Vector3d p = a * (b1.dot(Vector3d::Ones()) >= 0 ? b1 : Vector3d(-b1)) +
+                         b * (b2.dot(Vector3d::Ones()) >= 0 ? b2 : Vector3d(-b2));
+      const Vector3d q = p + noise(rng) * n;
+      cloud.points.push_back((to_scanner * q + apex).cast<float>());
+      ++made;
+    }
+  }
+  const absl::StatusOr<ApexResult> r = EstimateApex(cloud, ApexOptions{});
+  ASSERT_EQ(r.status().code(), absl::StatusCode::kFailedPrecondition) << r.status();
+  EXPECT_THAT(r.status().message(), HasSubstr("not orthogonal"));
+  // With the gate relaxed it is accepted, and reports the 3 deg error it measured.
+  ApexOptions relaxed;
+  relaxed.max_orthogonality_error_deg = 5.0;
+  const absl::StatusOr<ApexResult> ok = EstimateApex(cloud, relaxed);
+  ASSERT_TRUE(ok.ok()) << ok.status();
+  EXPECT_NEAR(ok->orthogonality_error_deg, 3.0, 0.3);
+}
+
 TEST(EstimateApexTest, OtherLegLength) {
   CubeCornerJig jig;
   jig.leg_length_mm = 40.0;
