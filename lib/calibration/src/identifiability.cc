@@ -125,7 +125,8 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
     // Dependencies of the fixed columns on the chosen ones (least squares on scaled cols).
     Eigen::MatrixXd chosen_cols(m, static_cast<Eigen::Index>(chosen.size()));
     for (size_t i = 0; i < chosen.size(); ++i) chosen_cols.col(static_cast<Eigen::Index>(i)) = scaled.col(chosen[i]);
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(chosen_cols);
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
+    if (!chosen.empty()) qr.compute(chosen_cols);
     const char* what = problem.model == MeasurementModel::kDistance ? "distances" : "positions";
     for (int c = 0; c < np; ++c) {
       ParameterIdentifiability& pi = report->parameters[static_cast<size_t>(c)];
@@ -141,6 +142,8 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
       } else if (zero[static_cast<size_t>(c)]) {
         pi.relative_diagonal = 0;
         pi.reason = absl::StrCat("zero column: no effect on ", what);
+      } else if (chosen.empty()) {
+        pi.reason = "not identifiable: no parameter was chosen";
       } else {
         const Eigen::VectorXd coef = qr.solve(scaled.col(c));
         const double resid = (chosen_cols * coef - scaled.col(c)).norm();
