@@ -23,6 +23,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <string_view>
 #include <system_error>
 
@@ -187,11 +188,37 @@ double LoadScalar(const char* p, Scalar s, bool swap) {
   return 0.0;
 }
 
+// Asks the kernel for transparent huge pages on the 2 MB-aligned interior of a fresh,
+// not yet touched buffer: a 12 MB cloud then costs 6 page faults instead of 3000 (which
+// dominate filling a new buffer on virtual machines). A hint only; errors are ignored.
+void AdviseHugePages(const void* data, std::size_t bytes) {
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  if (bytes < 2 * kHuge) return;
+  const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t b = (begin + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t e = (begin + bytes) & ~(kHuge - 1);
+  if (e > b) ::madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+// Reserves room for `n` more points, hinting huge pages when the buffer is new.
+void ReservePoints(std::vector<Eigen::Vector3f>* v, std::size_t n) {
+  const std::size_t want = v->size() + n;
+  if (want <= v->capacity()) return;
+  v->reserve(want);
+  AdviseHugePages(v->data() + v->size(), (v->capacity() - v->size()) * sizeof(Eigen::Vector3f));
+}
+
 // Reads `count` points with x, y, z at the given byte offsets of rows `stride` bytes apart.
 void LoadXyzRows(const char* base, std::uint64_t count, std::size_t stride,
                  const std::size_t offset[3], const Scalar type[3], bool swap,
                  std::vector<Eigen::Vector3f>* out) {
   const std::size_t first = out->size();
+  ReservePoints(out, static_cast<std::size_t>(count));
   out->resize(first + count);
   Eigen::Vector3f* dst = out->data() + first;
   const bool packed_floats = !swap && type[0] == Scalar::kFloat32 && type[1] == Scalar::kFloat32 &&
@@ -373,8 +400,8 @@ absl::Status ParsePly(std::string_view bytes, const ValidationOptions& options,
       const bool is_vertex = ei == vertex_index;
       if (e.properties.empty()) continue;  // empty rows (also guards a 2^64 row count)
       if (is_vertex) {
-        out->reserve(
-            static_cast<std::size_t>(std::min<std::uint64_t>(e.count, data.size() / 6 + 1)));
+        ReservePoints(
+            out, static_cast<std::size_t>(std::min<std::uint64_t>(e.count, data.size() / 6 + 1)));
       }
       for (std::uint64_t r = 0; r < e.count; ++r) {
         Eigen::Vector3f v = Eigen::Vector3f::Zero();
@@ -679,7 +706,8 @@ absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
     }
     Tokenizer tok(data);
     std::string_view t;
-    out->reserve(static_cast<std::size_t>(std::min<std::uint64_t>(points, data.size() / 6 + 1)));
+    ReservePoints(out,
+                  static_cast<std::size_t>(std::min<std::uint64_t>(points, data.size() / 6 + 1)));
     for (std::uint64_t i = 0; i < points; ++i) {
       Eigen::Vector3f v;
       for (std::size_t c = 0; c < values_per_point; ++c) {
@@ -744,6 +772,7 @@ absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
     }
     // Column-major: each field's values for all points, one field after the other.
     const std::size_t first = out->size();
+    ReservePoints(out, static_cast<std::size_t>(points));
     out->resize(first + points);
     for (int a = 0; a < 3; ++a) {
       const std::size_t base = static_cast<std::size_t>(points) * field_offset[a];
@@ -764,7 +793,7 @@ absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
 
 absl::Status ParseXyz(std::string_view bytes, const ValidationOptions& options,
                       std::vector<Eigen::Vector3f>* out) {
-  out->reserve(std::min<std::size_t>(bytes.size() / 12 + 1, options.max_points));
+  ReservePoints(out, std::min<std::size_t>(bytes.size() / 12 + 1, options.max_points));
   std::size_t pos = 0;
   std::size_t line_no = 0;
   while (pos < bytes.size()) {
@@ -997,6 +1026,7 @@ absl::StatusOr<PointCloud> CloudFromPackedXyz(const float* xyz, std::size_t coun
                                                    options.max_points, " allowed (max_points)"));
   }
   PointCloud cloud;
+  ReservePoints(&cloud.points, count);
   cloud.points.resize(count);
   if (count > 0) std::memcpy(static_cast<void*>(cloud.points.data()), xyz, count * 12);
   if (absl::Status s = ValidateCloud(cloud, options, report); !s.ok()) return s;
@@ -1033,15 +1063,17 @@ absl::StatusOr<PointCloud> ParseView(std::string_view bytes, ScanFormat format,
   return cloud;
 }
 
-// A read-only view of a whole file: memory-mapped (no copy, no zero-fill), or read into a
-// buffer when mapping is not possible (pipes, special files).
+// The bytes of a whole file. A regular file is read with read(2) into an anonymous
+// mapping backed by huge pages where the kernel allows (see AdviseHugePages). The file itself is
+// not mapped on purpose: a file truncated while mapped would raise SIGBUS instead of an error.
+// Other files (pipes, devices) are read into a string.
 class FileBytes {
  public:
   FileBytes() = default;
   FileBytes(const FileBytes&) = delete;
   FileBytes& operator=(const FileBytes&) = delete;
   ~FileBytes() {
-    if (map_ != nullptr) ::munmap(map_, map_size_);
+    if (map_ != nullptr) ::munmap(map_, capacity_);
   }
 
   absl::Status Open(const std::string& path) {
@@ -1050,16 +1082,46 @@ class FileBytes {
       return absl::InvalidArgumentError(
           absl::StrCat(path, ": cannot open: ", std::strerror(errno)));
     }
+    absl::Status status = Read(fd, path);
+    ::close(fd);
+    return status;
+  }
+
+  std::string_view view() const {
+    if (map_ != nullptr) return std::string_view(static_cast<const char*>(map_), size_);
+    return copy_;
+  }
+
+ private:
+  absl::Status Read(int fd, const std::string& path) {
     struct stat st {};
     if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
-      void* m = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ,
-                       MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      capacity_ = static_cast<std::size_t>(st.st_size) + 1;  // +1: a growing file shows
+      void* m =
+          ::mmap(nullptr, capacity_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
       if (m != MAP_FAILED) {
         map_ = m;
-        map_size_ = static_cast<std::size_t>(st.st_size);
-        ::close(fd);
+        AdviseHugePages(map_, capacity_);
+        char* buf = static_cast<char*>(map_);
+        while (size_ < capacity_) {
+          const ssize_t n = ::read(fd, buf + size_, capacity_ - size_);
+          if (n == 0) break;
+          if (n < 0) {
+            if (errno == EINTR) continue;
+            return absl::InvalidArgumentError(
+                absl::StrCat(path, ": read error: ", std::strerror(errno)));
+          }
+          size_ += static_cast<std::size_t>(n);
+        }
+        if (size_ == capacity_) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(path,
+                           ": the file grew while being read; read it again when the "
+                           "writer has finished"));
+        }
         return absl::OkStatus();
       }
+      capacity_ = 0;
     }
     char buf[1 << 16];
     for (;;) {
@@ -1067,24 +1129,17 @@ class FileBytes {
       if (n == 0) break;
       if (n < 0) {
         if (errno == EINTR) continue;
-        const int err = errno;
-        ::close(fd);
-        return absl::InvalidArgumentError(absl::StrCat(path, ": read error: ", std::strerror(err)));
+        return absl::InvalidArgumentError(
+            absl::StrCat(path, ": read error: ", std::strerror(errno)));
       }
       copy_.append(buf, static_cast<std::size_t>(n));
     }
-    ::close(fd);
     return absl::OkStatus();
   }
 
-  std::string_view view() const {
-    if (map_ != nullptr) return std::string_view(static_cast<const char*>(map_), map_size_);
-    return copy_;
-  }
-
- private:
   void* map_ = nullptr;
-  std::size_t map_size_ = 0;
+  std::size_t capacity_ = 0;
+  std::size_t size_ = 0;
   std::string copy_;
 };
 
