@@ -16,8 +16,12 @@ FROM debian:bookworm-slim AS builder
 ENV DEBIAN_FRONTEND=noninteractive
 
 # Dependencies first, in their own layer: it only rebuilds when the dependency script changes.
+# mkdir: the slim image excludes /usr/share/man, and openjdk's postinst (pulled in by
+# libpcl-dev -> libvtk9-dev -> default-jdk) fails without /usr/share/man/man1 (Debian #863199).
 COPY scripts/install-deps.sh /src/scripts/install-deps.sh
-RUN /src/scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
+RUN mkdir -p /usr/share/man/man1 \
+ && /src/scripts/install-deps.sh \
+ && rm -rf /var/lib/apt/lists/*
 
 COPY . /src
 WORKDIR /src
