@@ -17,3 +17,8 @@ if(CALIB_PCL_INCLUDE_DIR AND CALIB_PCL_COMMON AND CALIB_PCL_SAC AND CALIB_PCL_SE
 else()
   message(STATUS "PCL not found: feature_bench (PCL peer comparison) is not built")
 endif()
+
+# calibration_bench: time and accuracy of a 64-pose identification, per variant.
+add_executable(calibration_bench calibration_bench.cc)
+target_link_libraries(calibration_bench PRIVATE calib::calibration calib::sim)
+calib_set_warnings(calibration_bench)
