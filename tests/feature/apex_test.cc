@@ -469,6 +469,23 @@ TEST(EstimateApexTest, BadInputIsInvalidArgument) {
   r = EstimateApex(with_nan, ApexOptions{});
   EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(r.status().message(), HasSubstr("non-finite"));
+
+  // In a cloud larger than the hypothesis subsample, a single bad point is still found
+  // (by the full-resolution pass, or the explicit check of kPaper).
+  const Case big = Render(CubeCornerJig{}, RandomPose(2), BaseScan(2, 60000, true));
+  ASSERT_GT(big.scan.cloud.size(), 3 * ApexOptions{}.sample_cloud_points);
+  for (const ApexStrategy strategy : {ApexStrategy::kRefined, ApexStrategy::kPaper}) {
+    for (const float bad : {std::numeric_limits<float>::quiet_NaN(),
+                            std::numeric_limits<float>::infinity()}) {
+      cloud::PointCloud cloud = big.scan.cloud;
+      cloud.points[cloud.size() / 2 + 1].y() = bad;
+      ApexOptions options;
+      options.strategy = strategy;
+      r = EstimateApex(cloud, options);
+      EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << r.status();
+      EXPECT_THAT(r.status().message(), HasSubstr("non-finite"));
+    }
+  }
 }
 
 TEST(ApexOptionsTest, ValidateNamesTheBadField) {

@@ -617,6 +617,7 @@ struct RefineState {
   std::array<FaceMoments, 3> moments;
   std::array<double, 3> rms;
   int passes = 0;
+  std::size_t non_finite = 0;  // non-finite points seen by the last pass
 };
 
 // One selection pass over every `stride`-th cloud point: accumulates the per-face moments
@@ -637,7 +638,10 @@ void SelectInliers(const std::vector<Eigen::Vector3f>& cloud, std::size_t stride
   const std::size_t n = cloud.size();
   for (std::size_t i = 0; i < n; i += stride) {
     const Eigen::Vector3f pf = cloud[i] - origin;
-    if (pf.squaredNorm() > reach2) continue;
+    if (!(pf.squaredNorm() <= reach2)) {
+      if (!pf.allFinite()) ++st->non_finite;
+      continue;
+    }
     const Vector3d y = pf.cast<double>();
     const Vector3d q = rt * (y - a);
     int best = -1;
@@ -695,6 +699,13 @@ void FreePlane(const FaceMoments& fm, const Vector3d& outward, Vector3d* normal,
   if (n.dot(outward) < 0.0) n = -n;
   *normal = n;
   *centroid = mean;
+}
+
+absl::Status NonFiniteError(std::size_t count) {
+  return absl::InvalidArgumentError(absl::StrCat(
+      "the cloud has ", count, count == 1 ? " point" : " points (at least)",
+      " with a non-finite (NaN or Inf) coordinate: drop such points first (the scan readers "
+      "of calib::cloud do)"));
 }
 
 absl::Status CheckGates(const ApexResult& r, const ApexOptions& o) {
@@ -851,13 +862,17 @@ absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
   } else {
     for (std::size_t k = 0; k < n_sub; ++k) sub.push_back(cloud.points[rng() % n].cast<double>());
   }
+  // Non-finite coordinates: checked here on the subsample; kRefined's full-resolution
+  // passes see every point, kPaper checks the rest of the cloud explicitly.
   Vector3d centre = Vector3d::Zero();
   for (const Vector3d& p : sub) {
-    if (!p.allFinite()) {
-      return absl::InvalidArgumentError(
-          "the cloud has a non-finite (NaN or Inf) coordinate: drop such points first");
-    }
+    if (!p.allFinite()) return NonFiniteError(1);
     centre += p;
+  }
+  if (o.strategy == ApexStrategy::kPaper && n_sub < n) {
+    std::size_t bad = 0;
+    for (const Eigen::Vector3f& p : cloud.points) bad += p.allFinite() ? 0 : 1;
+    if (bad > 0) return NonFiniteError(bad);
   }
   centre /= static_cast<double>(sub.size());
   for (Vector3d& p : sub) p -= centre;
@@ -971,9 +986,12 @@ absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
     const auto reach = static_cast<float>(leg + o.edge_margin_mm + 2.0 * o.initial_band_mm);
     // One pass: select, fit, narrow the bands. Returns false when a face lost its points.
     bool converged = false;
+    double moved = 0.0;
     auto pass = [&](std::size_t stride) -> bool {
       const Vector3d before = st.apex_local;
+      st.non_finite = 0;
       SelectInliers(cloud.points, stride, origin_f, reach, leg, o.edge_margin_mm, &st);
+      if (st.non_finite > 0) return false;
       for (int j = 0; j < 3; ++j) {
         if (st.moments[static_cast<std::size_t>(j)].count() < 3) return false;
       }
@@ -987,7 +1005,8 @@ absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
         if (new_band < 0.9 * st.band[js]) band_narrowed = true;
         st.band[js] = new_band;
       }
-      converged = (st.apex_local - before).norm() < o.convergence_mm && !band_narrowed;
+      moved = (st.apex_local - before).norm();
+      converged = moved < o.convergence_mm && !band_narrowed;
       return true;
     };
     // Coarse stage on every stride-th point, until stable; then full resolution.
@@ -1000,12 +1019,19 @@ absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
         if (converged) break;
       }
     }
+    // Full resolution. After a converged coarse stage one pass suffices unless it moved
+    // the pose by a noticeable fraction of the band (then the inlier set may change).
     converged = false;
     for (int k = 0; k < o.max_refine_iterations && ok; ++k) {
       ok = pass(1);
       ++st.passes;
-      if (converged || (stride > 1 && k >= 1)) break;
+      if (converged) break;
+      if (stride > 1) {
+        const double min_band = *std::min_element(st.band.begin(), st.band.end());
+        if (k >= 1 || moved < 0.05 * min_band) break;
+      }
     }
+    if (st.non_finite > 0) return NonFiniteError(st.non_finite);
     result.refine_iterations = st.passes;
     result.apex_mm = origin_f.cast<double>() + st.apex_local;
     result.rotation = st.rotation;

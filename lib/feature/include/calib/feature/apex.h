@@ -24,7 +24,7 @@
 //    exactly orthogonal by construction) by Gauss-Newton on the point-to-face distances,
 //    in double precision, narrowing the band and repeating until the pose is stable
 //    (typically 3 or 4 passes). On large clouds the first passes use every k-th point and
-//    only the last two read the full cloud. Its accuracy is at the least-squares floor
+//    only the last one or two read the full cloud. Its accuracy is at the least-squares floor
 //    (sigma / sqrt(points per face)): well under a micrometre for typical scans.
 //
 // Both strategies draw their samples from a random subsample of at most
@@ -168,8 +168,9 @@ struct ApexOptions {
   double edge_margin_mm = 1.0;
 
   // Clouds larger than this are first refined on every k-th point (k = size /
-  // coarse_refine_points) until the pose is stable; then two full-resolution passes
-  // finish. Smaller clouds are refined at full resolution only.
+  // coarse_refine_points) until the pose is stable; then one full-resolution pass
+  // finishes (two if the first moved the pose by more than 5 % of the band). Smaller
+  // clouds are refined at full resolution only.
   std::size_t coarse_refine_points = 100000;
 
   // Passes (select inliers + rigid fit) per stage, at most; a stage ends earlier when the
