@@ -5,6 +5,7 @@
 #include <exception>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -17,8 +18,8 @@
 namespace calib::server {
 
 JobRunner::JobRunner(storage::Store* store, const RobotRegistry* robots,
-                     const ServerConfig& config)
-    : store_(store), robots_(robots), config_(config) {}
+                     const ServerConfig& config, RunnerHooks hooks)
+    : store_(store), robots_(robots), config_(config), hooks_(std::move(hooks)) {}
 
 JobRunner::~JobRunner() { Shutdown(absl::ZeroDuration()); }
 
@@ -235,6 +236,7 @@ void JobRunner::RunJob(const std::string& job_id) {
     (void)store_->UpdateJobProgress(job_id, it.iteration, max_iterations, it.rms_mm,
                                     "identifying");
     Bump();
+    if (hooks_.on_progress) hooks_.on_progress(job_id, it.iteration);
     return !should_stop();
   };
   absl::StatusOr<calibration::CalibrationResult> result;

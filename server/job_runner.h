@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <set>
 #include <string>
 #include <thread>
@@ -28,9 +29,16 @@
 
 namespace calib::server {
 
+// Test hooks (empty in production).
+struct RunnerHooks {
+  // Called on the worker thread at every solver iteration, before the stop checks.
+  std::function<void(const std::string& job_id, int iteration)> on_progress;
+};
+
 class JobRunner {
  public:
-  JobRunner(storage::Store* store, const RobotRegistry* robots, const ServerConfig& config);
+  JobRunner(storage::Store* store, const RobotRegistry* robots, const ServerConfig& config,
+            RunnerHooks hooks = {});
   ~JobRunner();
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
@@ -61,6 +69,7 @@ class JobRunner {
   storage::Store* store_;
   const RobotRegistry* robots_;
   ServerConfig config_;
+  RunnerHooks hooks_;
 
   absl::Mutex mu_;
   absl::CondVar work_cv_;

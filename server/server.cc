@@ -99,7 +99,8 @@ std::string CalibServer::address() const {
   return absl::StrCat(host, ":", impl_->port);
 }
 
-absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConfig& config) {
+absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConfig& config,
+                                                                RunnerHooks hooks) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
   auto impl = std::make_unique<Impl>();
   impl->config = config;
@@ -115,7 +116,8 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   if (!store.ok()) return store.status();
   impl->store = *std::move(store);
   impl->robots = std::make_unique<RobotRegistry>(impl->store.get());
-  impl->runner = std::make_unique<JobRunner>(impl->store.get(), impl->robots.get(), config);
+  impl->runner = std::make_unique<JobRunner>(impl->store.get(), impl->robots.get(), config,
+                                             std::move(hooks));
   absl::StatusOr<int> recovered = impl->runner->Recover();
   if (!recovered.ok()) return recovered.status();
 
@@ -158,8 +160,8 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
     health->SetServingStatus(kCalibrationServiceName, true);
   }
   impl->runner->Start();
-  spdlog::info("calibd listening on {} (data {}, schema v{}, {} workers, {} job(s) recovered)",
-               listen, db_path, storage::kLatestSchemaVersion, config.workers, *recovered);
+  spdlog::info("calibd listening on {}:{} (data {}, schema v{}, {} workers, {} job(s) recovered)",
+               config.bind, impl->port, db_path, storage::kLatestSchemaVersion, config.workers, *recovered);
   return std::unique_ptr<CalibServer>(new CalibServer(std::move(impl)));
 }
 

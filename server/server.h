@@ -8,6 +8,7 @@
 
 #include "absl/status/statusor.h"
 #include "server/config.h"
+#include "server/job_runner.h"
 
 namespace calib::server {
 
@@ -17,7 +18,9 @@ class CalibServer {
   // starts the workers and listens on bind:port (port 0: a free port, see port()).
   // Errors: Internal/FailedPrecondition from the store, Unavailable when the port cannot
   // be bound.
-  static absl::StatusOr<std::unique_ptr<CalibServer>> Start(const ServerConfig& config);
+  // `hooks` are for tests only.
+  static absl::StatusOr<std::unique_ptr<CalibServer>> Start(const ServerConfig& config,
+                                                            RunnerHooks hooks = {});
   ~CalibServer();
 
   int port() const;

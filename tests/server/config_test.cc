@@ -1,0 +1,139 @@
+#include "server/config.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <grpcpp/support/status.h>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "server/status_convert.h"
+
+namespace calib::server {
+namespace {
+
+using ::testing::HasSubstr;
+
+EnvLookup FakeEnv(std::map<std::string, std::string> vars) {
+  return [vars](const std::string& name) -> std::optional<std::string> {
+    auto it = vars.find(name);
+    if (it == vars.end()) return std::nullopt;
+    return it->second;
+  };
+}
+
+std::string WriteFile(const std::string& name, const std::string& text) {
+  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(Config, Defaults) {
+  auto p = ParseCommandLine({"calibd"}, FakeEnv({}));
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->config.port, 50051);
+  EXPECT_EQ(p->config.bind, "0.0.0.0");
+  EXPECT_EQ(p->config.data_dir, "./calib-data");
+  EXPECT_EQ(p->config.log_level, "info");
+  EXPECT_FALSE(p->exit_now);
+}
+
+TEST(Config, FlagOverEnvOverFileOverDefault) {
+  const std::string file = WriteFile("calibd_cfg_test.yaml",
+                                     "port: 6000\nbind: 127.0.0.1\nworkers: 3\n"
+                                     "data_dir: /tmp/from-file\nmax_sessions: 7\n"
+                                     "feature:\n  strategy: paper\n  seed: 9\n");
+  // File only.
+  auto a = ParseCommandLine({"calibd", "--config", file}, FakeEnv({}));
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->config.port, 6000);
+  EXPECT_EQ(a->config.workers, 3);
+  EXPECT_EQ(a->config.max_sessions, 7);
+  EXPECT_EQ(a->config.feature_strategy, "paper");
+  EXPECT_EQ(a->config.feature_seed, 9u);
+  EXPECT_EQ(a->config.config_file, file);
+  // Env over file (config file named by env too).
+  auto b = ParseCommandLine(
+      {"calibd"}, FakeEnv({{"CALIBD_CONFIG", file}, {"CALIBD_PORT", "7000"},
+                           {"CALIBD_DATA_DIR", "/tmp/from-env"}, {"CALIBD_LOG_LEVEL", "warn"}}));
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_EQ(b->config.port, 7000);
+  EXPECT_EQ(b->config.data_dir, "/tmp/from-env");
+  EXPECT_EQ(b->config.workers, 3);  // still from the file
+  EXPECT_EQ(b->config.log_level, "warn");
+  // Flags over env.
+  auto c = ParseCommandLine({"calibd", "--port", "8000", "--workers", "5", "--config", file,
+                             "--drain-seconds", "2.5", "--max-scan-points", "1000"},
+                            FakeEnv({{"CALIBD_PORT", "7000"}, {"CALIBD_WORKERS", "4"}}));
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->config.port, 8000);
+  EXPECT_EQ(c->config.workers, 5);
+  EXPECT_DOUBLE_EQ(c->config.drain_seconds, 2.5);
+  EXPECT_EQ(c->config.max_scan_points, 1000);
+  std::remove(file.c_str());
+}
+
+TEST(Config, ErrorsNameTheProblem) {
+  auto bad_flag = ParseCommandLine({"calibd", "--port", "abc"}, FakeEnv({}));
+  EXPECT_EQ(bad_flag.status().code(), absl::StatusCode::kInvalidArgument);
+  auto unknown_flag = ParseCommandLine({"calibd", "--prot", "1"}, FakeEnv({}));
+  EXPECT_EQ(unknown_flag.status().code(), absl::StatusCode::kInvalidArgument);
+  auto range = ParseCommandLine({"calibd", "--port", "70000"}, FakeEnv({}));
+  EXPECT_THAT(range.status().message(), HasSubstr("port 70000"));
+  auto env = ParseCommandLine({"calibd"}, FakeEnv({{"CALIBD_WORKERS", "many"}}));
+  EXPECT_THAT(env.status().message(), HasSubstr("CALIBD_WORKERS"));
+  auto level = ParseCommandLine({"calibd", "--log-level", "loud"}, FakeEnv({}));
+  EXPECT_THAT(level.status().message(), HasSubstr("log_level"));
+  auto missing = ParseCommandLine({"calibd", "--config", "/no/such/file.yaml"}, FakeEnv({}));
+  EXPECT_EQ(missing.status().code(), absl::StatusCode::kNotFound);
+
+  ServerConfig c;
+  absl::Status typo = ApplyConfigYaml("prot: 5\n", "cfg.yaml", c);
+  EXPECT_EQ(typo.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(typo.message(), HasSubstr("unknown key 'prot' (line 1)"));
+  absl::Status bad_value = ApplyConfigYaml("port: [1, 2]\n", "cfg.yaml", c);
+  EXPECT_THAT(bad_value.message(), HasSubstr("'port'"));
+  absl::Status bad_yaml = ApplyConfigYaml("port: : :\n  - x", "cfg.yaml", c);
+  EXPECT_EQ(bad_yaml.code(), absl::StatusCode::kInvalidArgument);
+  absl::Status feature_typo = ApplyConfigYaml("feature:\n  sead: 3\n", "cfg.yaml", c);
+  EXPECT_THAT(feature_typo.message(), HasSubstr("feature.sead"));
+  EXPECT_TRUE(ApplyConfigYaml("", "empty.yaml", c).ok());
+}
+
+TEST(Config, HelpExitsCleanly) {
+  auto p = ParseCommandLine({"calibd", "--help"}, FakeEnv({}));
+  ASSERT_TRUE(p.ok());
+  EXPECT_TRUE(p->exit_now);
+  EXPECT_THAT(p->message, HasSubstr("--data-dir"));
+  EXPECT_THAT(p->message, HasSubstr("CALIBD_PORT"));
+}
+
+TEST(StatusConvert, KeepsCodeAndMessage) {
+  for (absl::StatusCode code :
+       {absl::StatusCode::kInvalidArgument, absl::StatusCode::kNotFound,
+        absl::StatusCode::kAlreadyExists, absl::StatusCode::kFailedPrecondition,
+        absl::StatusCode::kResourceExhausted, absl::StatusCode::kAborted,
+        absl::StatusCode::kCancelled, absl::StatusCode::kDeadlineExceeded,
+        absl::StatusCode::kInternal, absl::StatusCode::kDataLoss}) {
+    const absl::Status s(code, "what to do");
+    const grpc::Status g = ToGrpcStatus(s);
+    EXPECT_EQ(static_cast<int>(g.error_code()), static_cast<int>(code));
+    EXPECT_EQ(g.error_message(), "what to do");
+    EXPECT_EQ(FromGrpcStatus(g), s);
+  }
+  EXPECT_TRUE(ToGrpcStatus(absl::OkStatus()).ok());
+  EXPECT_EQ(ToGrpcStatus(absl::InvalidArgumentError("x")).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_STREQ(GrpcCodeName(grpc::StatusCode::RESOURCE_EXHAUSTED), "RESOURCE_EXHAUSTED");
+  calib::v1::ErrorStatus e;
+  ToErrorStatus(absl::FailedPreconditionError("too few"), &e);
+  EXPECT_EQ(e.code(), 9);
+  EXPECT_EQ(e.message(), "too few");
+}
+
+}  // namespace
+}  // namespace calib::server
