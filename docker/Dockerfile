@@ -63,6 +63,9 @@ RUN groupadd --system --gid 10001 calib \
  && mkdir -p /data \
  && chown calib:calib /data
 
+# PATH as in the official image (a locally imported base may carry no environment at all).
+ENV PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+
 # Only the data directory is fixed by the image (it is the volume). Port, bind address, log
 # level, workers are left to calibd's defaults (50051, 0.0.0.0, info) so that a config file
 # (CALIBD_CONFIG) can set them: an env var here would override the file (flag > env > file).

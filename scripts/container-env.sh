@@ -34,10 +34,10 @@ calib_pick_engine() {
   export ENGINE BUILDER
 }
 
-# Installs buildah/podman/runc/debootstrap when missing (Debian packages).
+# Installs buildah/podman/runc/debootstrap/catatonit (pod infra for kube play) when missing.
 calib_install_podman_tools() {
   local missing=()
-  for p in buildah podman runc debootstrap; do
+  for p in buildah podman runc debootstrap catatonit; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" \
       || missing+=("$p")
   done

@@ -4,7 +4,9 @@
 #      ConfigMap (same pod spec as the StatefulSet: non-root, read-only root fs, /tmp emptyDir,
 #      config file from the ConfigMap), host network, calibd on 127.0.0.1:PORT;
 #   2. podman kube play; wait for `calibctl health` (overall and calib.v1.CalibrationService);
-#   3. podman kube down; remove the claim's volume (unless --keep).
+#   3. non-root + read-only root checks; create a session; podman kube down; play again on the
+#      same volume; the session must still be there;
+#   4. podman kube down; remove the claim's volume (unless --keep).
 #
 #   scripts/container-kube-play.sh [--port N] [--calibctl PATH] [--keep]
 # Needs the image (scripts/container-build.sh), kubectl, node with deploy/validate installed
@@ -38,14 +40,18 @@ podman image exists "$CALIB_IMAGE" || {
   echo "container-kube-play: image $CALIB_IMAGE not found; run scripts/container-build.sh" >&2; exit 2; }
 
 KUBE=$CALIB_CONTAINER_CACHE/calibd-pod.yaml
-kubectl kustomize deploy/overlays/dev \
-  | node deploy/validate/podman-pod.mjs --port "$PORT" --image "$CALIB_IMAGE" >"$KUBE"
-node deploy/validate/validate.mjs "$KUBE" | tail -n1
+render() {  # $1: extra podman-pod.mjs args
+  # shellcheck disable=SC2086
+  kubectl kustomize deploy/overlays/dev \
+    | node deploy/validate/podman-pod.mjs --port "$PORT" --image "$CALIB_IMAGE" ${1:-} >"$KUBE"
+  node deploy/validate/validate.mjs "$KUBE" | tail -n1
+}
 SERVER=127.0.0.1:$PORT
+ctl() { "$CALIBCTL" --server "$SERVER" "$@"; }
 
 cleanup() {
   local rc=$?
-  if [ "$rc" -ne 0 ]; then podman pod logs --tail 30 calibd >&2 2>&1 || podman logs --tail 30 calibd-calibd >&2 2>&1 || true; fi
+  if [ "$rc" -ne 0 ]; then podman logs --tail 30 calibd-calibd >&2 2>&1 || true; fi
   if [ "$KEEP" -eq 0 ]; then
     podman kube down "$KUBE" >/dev/null 2>&1 || true
     podman volume rm -f calibd-data >/dev/null 2>&1 || true
@@ -54,16 +60,44 @@ cleanup() {
 }
 trap cleanup EXIT
 
-start=$(date +%s%N)
-calib_log "podman kube play $KUBE"
-podman kube play "$KUBE"
-deadline=$(( $(date +%s) + 60 ))
-until "$CALIBCTL" --server "$SERVER" --timeout 2 health >/dev/null 2>&1; do
-  [ "$(date +%s)" -lt "$deadline" ] || { echo "container-kube-play: not SERVING after 60 s" >&2; exit 1; }
-  sleep 0.5
-done
-calib_log "SERVING on $SERVER after $(( ($(date +%s%N) - start) / 1000000 )) ms"
-"$CALIBCTL" --server "$SERVER" health --service calib.v1.CalibrationService
-"$CALIBCTL" --server "$SERVER" robots
+if ctl --timeout 2 health >/dev/null 2>&1; then
+  echo "container-kube-play: something already answers on $SERVER; pick another --port" >&2
+  exit 2
+fi
+if podman volume exists calibd-data; then
+  echo "container-kube-play: volume calibd-data exists (a previous --keep run?); remove it: podman volume rm calibd-data" >&2
+  exit 2
+fi
+
+play() {
+  local start deadline
+  start=$(date +%s%N)
+  calib_log "podman kube play $KUBE"
+  podman kube play "$KUBE" >/dev/null
+  deadline=$(( $(date +%s) + 60 ))
+  until ctl --timeout 2 health >/dev/null 2>&1; do
+    [ "$(date +%s)" -lt "$deadline" ] || { echo "container-kube-play: not SERVING after 60 s" >&2; return 1; }
+    sleep 0.5
+  done
+  calib_log "SERVING on $SERVER after $(( ($(date +%s%N) - start) / 1000000 )) ms"
+}
+
+render ""
+play
+ctl health --service calib.v1.CalibrationService
 podman ps --pod --format '{{.Names}} {{.Status}} {{.PodName}}'
+[ "$(podman exec calibd-calibd id -u)" != 0 ] || { echo "container-kube-play: runs as root" >&2; exit 1; }
+if podman exec calibd-calibd sh -c 'touch /rootfs-write-test' 2>/dev/null; then
+  echo "container-kube-play: root filesystem is writable" >&2; exit 1
+fi
+calib_log "non-root, read-only root filesystem"
+SESSION=$(ctl sessions create --name kube-play-check | tail -n1)
+calib_log "created session $SESSION"
+
+calib_log "podman kube down; play again on the same volume"
+podman kube down "$KUBE" >/dev/null
+render --no-claims
+play
+ctl sessions get "$SESSION" >/dev/null || { echo "container-kube-play: session $SESSION lost" >&2; exit 1; }
+calib_log "session $SESSION survived kube down/play"
 calib_log "container-kube-play: PASS"

@@ -5,22 +5,25 @@
 //   - each volumeClaimTemplate becomes a PersistentVolumeClaim "<statefulset>-<claim>" (podman
 //     makes it a named volume, so data survives `podman kube down` / `kube play`);
 //   - ConfigMaps are kept; Namespaces, Services, NetworkPolicies are dropped;
-//   - the pod uses the host network and calibd binds to --bind/--port given here (loopback by
-//     default), the image is used as built locally (imagePullPolicy: Never).
+//   - the pod uses the host network (so no containerPort mappings) and calibd binds to
+//     --bind/--port given here (loopback by default), the image is used as built locally
+//     (imagePullPolicy: Never).
 //
 //   kubectl kustomize deploy/overlays/dev | node podman-pod.mjs [--port N] [--bind ADDR] [--image REF]
+//                                                             [--no-claims]
 import fs from "node:fs";
 import yaml from "js-yaml";
 
 function parseArgs(argv) {
-  const o = { port: 50052, bind: "127.0.0.1", image: "localhost/calibd:latest" };
+  const o = { port: 50052, bind: "127.0.0.1", image: "localhost/calibd:latest", claims: true };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const v = argv[i + 1];
     if (a === "--port") { o.port = Number(v); i++; }
     else if (a === "--bind") { o.bind = v; i++; }
     else if (a === "--image") { o.image = v; i++; }
-    else throw new Error(`unknown argument ${a} (use --port N, --bind ADDR, --image REF)`);
+    else if (a === "--no-claims") { o.claims = false; }
+    else throw new Error(`unknown argument ${a} (use --port N, --bind ADDR, --image REF, --no-claims)`);
   }
   if (!Number.isInteger(o.port) || o.port < 1 || o.port > 65535) {
     throw new Error(`--port must be an integer in 1..65535, got ${o.port}`);
@@ -45,7 +48,8 @@ function main() {
   spec.volumes = spec.volumes || [];
   for (const t of s.spec.volumeClaimTemplates || []) {
     const claim = `${s.metadata.name}-${t.metadata.name}`;
-    out.push({
+    // podman 4.3 refuses to play a PVC whose volume exists: --no-claims reuses the volume.
+    if (opt.claims) out.push({
       apiVersion: "v1",
       kind: "PersistentVolumeClaim",
       metadata: { name: claim, labels: t.metadata.labels || {} },
@@ -59,7 +63,8 @@ function main() {
     c.imagePullPolicy = "Never";
     c.env = (c.env || []).filter((e) => !["CALIBD_PORT", "CALIBD_BIND"].includes(e.name));
     c.env.push({ name: "CALIBD_PORT", value: String(opt.port) }, { name: "CALIBD_BIND", value: opt.bind });
-    for (const p of c.ports || []) if (p.name === "grpc") p.containerPort = opt.port;
+    // Host network: no port mappings (podman refuses them without a bridge network).
+    delete c.ports;
     for (const probe of ["startupProbe", "livenessProbe", "readinessProbe"]) {
       if (c[probe] && c[probe].grpc) c[probe].grpc.port = opt.port;
     }
