@@ -22,3 +22,14 @@ endif()
 add_executable(calibration_bench calibration_bench.cc)
 target_link_libraries(calibration_bench PRIVATE calib::calibration calib::sim)
 calib_set_warnings(calibration_bench)
+
+# upload_bench: calibd on loopback through calib::client (latency of a 1M-point upload +
+# estimate, MB/s with 1 and 4 clients). Starts the built calibd as a separate process.
+if(TARGET calibd AND TARGET calib::client)
+  add_executable(upload_bench upload_bench.cc ${PROJECT_SOURCE_DIR}/tests/client/process.cc)
+  target_include_directories(upload_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
+  target_link_libraries(upload_bench PRIVATE calib::client calib::sim absl::strings)
+  target_compile_definitions(upload_bench PRIVATE CALIBD_PATH="$<TARGET_FILE:calibd>")
+  add_dependencies(upload_bench calibd)
+  calib_set_warnings(upload_bench)
+endif()

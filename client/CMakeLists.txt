@@ -39,11 +39,8 @@ if(TARGET calib::proto)
     calibctl/output.cc
     calibctl/estimate_cmd.cc
     calibctl/dataset_reader.cc
-    calibctl/service_cmds.cc)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/lib/sim/include/calib/sim/dataset.h)
-    target_sources(calibctl PRIVATE calibctl/simulate_cmds.cc)
-    target_compile_definitions(calibctl PRIVATE CALIBCTL_HAVE_SIMULATE=1)
-  endif()
+    calibctl/service_cmds.cc
+    calibctl/simulate_cmds.cc)
   target_link_libraries(calibctl PRIVATE
     calib::client calib::feature calib::cloud calib::sim
     CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp absl::strings absl::str_format)

@@ -1,234 +1,61 @@
 #include "dataset_reader.h"
 
+#include <cctype>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <set>
 
-#include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_join.h"
-#include "absl/strings/str_split.h"
-#include "absl/strings/strip.h"
-#include "nlohmann/json.hpp"
+#include "calib/sim/dataset.h"
 
 namespace calibctl {
 namespace {
 
-namespace fs = std::filesystem;
-
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::vector<int> line_numbers;
-};
-
-absl::StatusOr<Csv> ReadCsv(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot open ", path.string()));
-  Csv csv;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    absl::string_view view = absl::StripAsciiWhitespace(line);
-    if (view.empty() || view.front() == '#') continue;
-    std::vector<std::string> cells;
-    for (absl::string_view c : absl::StrSplit(view, ',')) {
-      cells.emplace_back(absl::StripAsciiWhitespace(c));
-    }
-    if (csv.header.empty()) {
-      for (auto& c : cells) c = absl::AsciiStrToLower(c);
-      csv.header = std::move(cells);
-    } else {
-      csv.rows.push_back(std::move(cells));
-      csv.line_numbers.push_back(number);
-    }
-  }
-  if (csv.header.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat(path.string(), " is empty (no header)"));
-  }
-  return csv;
-}
-
-int Column(const Csv& csv, const std::string& name) {
-  for (std::size_t i = 0; i < csv.header.size(); ++i) {
-    if (csv.header[i] == name) return static_cast<int>(i);
-  }
-  return -1;
-}
-
-std::vector<int> JointColumns(const Csv& csv) {
-  std::vector<int> cols;
-  for (int j = 1;; ++j) {
-    const int c = Column(csv, absl::StrCat("q", j));
-    if (c < 0) break;
-    cols.push_back(c);
-  }
-  return cols;
-}
-
-absl::Status RowError(const fs::path& path, int line, const std::string& what) {
-  return absl::InvalidArgumentError(absl::StrCat(path.string(), ":", line, ": ", what));
-}
-
-absl::Status Number(const Csv& csv, std::size_t r, int col, const fs::path& path, double* out) {
-  const auto& row = csv.rows[r];
-  if (col >= static_cast<int>(row.size())) {
-    return RowError(path, csv.line_numbers[r],
-                    absl::StrCat("missing column '", csv.header[col], "'"));
-  }
-  if (!absl::SimpleAtod(row[col], out)) {
-    return RowError(path, csv.line_numbers[r],
-                    absl::StrCat("column '", csv.header[col], "': '", row[col],
-                                 "' is not a number"));
-  }
-  return absl::OkStatus();
-}
-
-absl::StatusOr<int> PoseId(const Csv& csv, std::size_t r, int col, const fs::path& path) {
-  double v = 0;
-  if (absl::Status s = Number(csv, r, col, path, &v); !s.ok()) return s;
-  if (v < 0 || v != static_cast<int>(v)) {
-    return RowError(path, csv.line_numbers[r],
-                    absl::StrCat("pose id ", csv.rows[r][col], " is not an integer >= 0"));
-  }
-  return static_cast<int>(v);
+// The trailing decimal number of a pose id ("p007" -> 7), or -1.
+int TrailingNumber(const std::string& id) {
+  std::size_t start = id.size();
+  while (start > 0 && std::isdigit(static_cast<unsigned char>(id[start - 1]))) --start;
+  if (start == id.size() || id.size() - start > 9) return -1;
+  int value = -1;
+  if (!absl::SimpleAtoi(id.substr(start), &value)) return -1;
+  return value;
 }
 
 }  // namespace
 
 absl::StatusOr<Dataset> ReadDataset(const std::string& dir, bool prefer_points) {
-  const fs::path root(dir);
-  std::error_code ec;
-  if (!fs::is_directory(root, ec)) {
-    return absl::NotFoundError(absl::StrCat("dataset directory ", dir, " does not exist"));
+  absl::StatusOr<calib::sim::Dataset> in = calib::sim::ReadDataset(dir);
+  if (!in.ok()) return in.status();
+  std::vector<int> ids;
+  std::set<int> distinct;
+  for (const auto& p : in->poses) {
+    ids.push_back(TrailingNumber(p.pose_id));
+    distinct.insert(ids.back());
   }
-  const fs::path poses_path = root / "poses.csv";
-  const fs::path points_path = root / "points.csv";
-  const bool have_poses = fs::exists(poses_path, ec);
-  const bool have_points = fs::exists(points_path, ec);
-  if (!have_poses && !have_points) {
-    return absl::NotFoundError(absl::StrCat(
-        "dataset directory ", dir,
-        " has neither poses.csv (pose,scan,q1..q6) nor points.csv (pose,x_mm,y_mm,z_mm)"));
-  }
-  Dataset dataset;
-  const fs::path meta = root / "dataset.json";
-  if (fs::exists(meta, ec)) {
-    std::ifstream in(meta);
-    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) {
-      return absl::InvalidArgumentError(absl::StrCat(meta.string(), " is not a JSON object"));
-    }
-    if (j.contains("robot_model") && j["robot_model"].is_string()) {
-      dataset.robot_model = j["robot_model"].get<std::string>();
-    }
-    if (j.contains("jig_leg_length_mm") && j["jig_leg_length_mm"].is_number()) {
-      dataset.jig_leg_length_mm = j["jig_leg_length_mm"].get<double>();
-    }
-  }
-
-  // Joints by pose id from poses.csv (needed by both modes).
-  std::map<int, std::vector<double>> joints_by_pose;
-  std::map<int, std::string> scan_by_pose;
-  std::vector<int> pose_order;
-  if (have_poses) {
-    absl::StatusOr<Csv> csv = ReadCsv(poses_path);
-    if (!csv.ok()) return csv.status();
-    const int pose_col = Column(*csv, "pose");
-    const int scan_col = Column(*csv, "scan");
-    const std::vector<int> q = JointColumns(*csv);
-    if (pose_col < 0 || q.empty()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          poses_path.string(), ": header must have 'pose' and q1..qN columns, got '",
-          absl::StrJoin(csv->header, ","), "'"));
-    }
-    for (std::size_t r = 0; r < csv->rows.size(); ++r) {
-      absl::StatusOr<int> id = PoseId(*csv, r, pose_col, poses_path);
-      if (!id.ok()) return id.status();
-      if (joints_by_pose.count(*id)) {
-        return RowError(poses_path, csv->line_numbers[r], absl::StrCat("duplicate pose ", *id));
-      }
-      std::vector<double> joints(q.size());
-      for (std::size_t j = 0; j < q.size(); ++j) {
-        if (absl::Status s = Number(*csv, r, q[j], poses_path, &joints[j]); !s.ok()) return s;
-      }
-      joints_by_pose[*id] = std::move(joints);
-      if (scan_col >= 0 && scan_col < static_cast<int>(csv->rows[r].size()) &&
-          !csv->rows[r][scan_col].empty()) {
-        const fs::path scan(csv->rows[r][scan_col]);
-        scan_by_pose[*id] = (scan.is_absolute() ? scan : root / scan).string();
-      }
-      pose_order.push_back(*id);
-    }
-  }
-
-  const bool use_points = have_points && (prefer_points || scan_by_pose.empty());
-  if (!use_points) {
-    for (int id : pose_order) {
-      auto scan = scan_by_pose.find(id);
-      if (scan == scan_by_pose.end()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(poses_path.string(), ": pose ", id, " has no scan file"));
-      }
-      DatasetPose pose;
-      pose.pose_id = id;
-      pose.joints_deg = joints_by_pose[id];
-      pose.scan_path = scan->second;
-      dataset.poses.push_back(std::move(pose));
-    }
-    return dataset;
-  }
-
-  absl::StatusOr<Csv> csv = ReadCsv(points_path);
-  if (!csv.ok()) return csv.status();
-  const int pose_col = Column(*csv, "pose");
-  const int x = Column(*csv, "x_mm"), y = Column(*csv, "y_mm"), z = Column(*csv, "z_mm");
-  const std::vector<int> q = JointColumns(*csv);
-  if (pose_col < 0 || x < 0 || y < 0 || z < 0) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        points_path.string(), ": header must have pose,x_mm,y_mm,z_mm, got '",
-        absl::StrJoin(csv->header, ","), "'"));
-  }
-  std::set<int> seen;
-  for (std::size_t r = 0; r < csv->rows.size(); ++r) {
-    absl::StatusOr<int> id = PoseId(*csv, r, pose_col, points_path);
-    if (!id.ok()) return id.status();
-    if (!seen.insert(*id).second) {
-      return RowError(points_path, csv->line_numbers[r], absl::StrCat("duplicate pose ", *id));
-    }
+  const bool numbered = distinct.size() == ids.size() && !distinct.count(-1);
+  Dataset out;
+  for (std::size_t i = 0; i < in->poses.size(); ++i) {
+    const calib::sim::DatasetPose& p = in->poses[i];
     DatasetPose pose;
-    pose.pose_id = *id;
-    pose.has_apex = true;
-    for (int k = 0; k < 3; ++k) {
-      if (absl::Status s = Number(*csv, r, std::array<int, 3>{x, y, z}[k], points_path,
-                                  &pose.apex_mm[k]);
-          !s.ok()) {
-        return s;
-      }
+    pose.pose_id = numbered ? ids[i] : static_cast<int>(i);
+    pose.name = p.pose_id;
+    pose.joints_deg = p.joints_deg;
+    if (p.apex_mm.has_value()) {
+      pose.has_apex = true;
+      pose.apex_mm = {p.apex_mm->x(), p.apex_mm->y(), p.apex_mm->z()};
     }
-    if (!q.empty()) {
-      pose.joints_deg.resize(q.size());
-      for (std::size_t j = 0; j < q.size(); ++j) {
-        if (absl::Status s = Number(*csv, r, q[j], points_path, &pose.joints_deg[j]); !s.ok()) {
-          return s;
-        }
-      }
-    } else {
-      auto it = joints_by_pose.find(*id);
-      if (it == joints_by_pose.end()) {
-        return RowError(points_path, csv->line_numbers[r],
-                        absl::StrCat("pose ", *id,
-                                     " has no joint angles (no q1..qN columns here and no row "
-                                     "in poses.csv)"));
-      }
-      pose.joints_deg = it->second;
+    if (!p.scan_file.empty() && !(prefer_points && pose.has_apex)) {
+      pose.scan_path = (std::filesystem::path(dir) / p.scan_file).string();
+      pose.has_apex = false;  // the server estimates it from the scan
     }
-    dataset.poses.push_back(std::move(pose));
+    if (pose.scan_path.empty() && !pose.has_apex) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "dataset ", dir, ": pose ", p.pose_id,
+          " has neither a scan file (poses.csv) nor a measured apex (points.csv)"));
+    }
+    out.poses.push_back(std::move(pose));
   }
-  return dataset;
+  return out;
 }
 
 }  // namespace calibctl

@@ -1,8 +1,5 @@
-// Reading a dataset directory (the format of docs/dataset.md, written by `calibctl
-// simulate` and calib::sim): `poses.csv` with the header `pose,scan,q1,...,qN` (scan: a
-// file name relative to the directory, joint angles in degrees), and/or `points.csv` with
-// `pose,x_mm,y_mm,z_mm[,q1..qN]` (measured apex positions; joint angles from its own q
-// columns or else from poses.csv). Columns are found by name, so extra columns are fine.
+// A dataset directory (calib/sim/dataset.h: poses.csv with scans, and/or points.csv with
+// measured apexes) as the upload command needs it: integer pose ids, absolute scan paths.
 #ifndef CALIB_CLIENT_CALIBCTL_DATASET_READER_H_
 #define CALIB_CLIENT_CALIBCTL_DATASET_READER_H_
 
@@ -16,23 +13,24 @@ namespace calibctl {
 
 struct DatasetPose {
   int pose_id = 0;
+  std::string name;  // the dataset's pose id, e.g. "p001"
   std::vector<double> joints_deg;
-  std::string scan_path;  // absolute or relative to the cwd; empty when has_apex
-  bool has_apex = false;  // from points.csv
+  std::string scan_path;  // empty: upload the measured apex
+  bool has_apex = false;
   std::array<double, 3> apex_mm = {0, 0, 0};
 };
 
 struct Dataset {
   std::vector<DatasetPose> poses;  // in file order
-  // From an optional `dataset.json` ({"robot_model": ..., "jig_leg_length_mm": ...});
-  // empty / 0 when absent.
-  std::string robot_model;
+  std::string robot_model;         // unknown from the directory: the --robot flag decides
   double jig_leg_length_mm = 0.0;
 };
 
-// Reads `dir`. Prefers scans (poses.csv with a scan column) when both files exist and
-// `prefer_points` is false. NotFound when neither file exists; InvalidArgument naming the
-// file and line for a malformed row (bad number, missing column, duplicate pose id).
+// Reads `dir` with calib::sim::ReadDataset. Pose ids become integers: the number in the
+// id ("p007" -> 7, "12" -> 12) when every id has one and they are distinct, else the
+// 0-based row index. A pose with a scan uploads the scan unless `prefer_points` and it
+// has a measured apex. Errors are ReadDataset's (NotFound, InvalidArgument with file and
+// line), or InvalidArgument for a pose with neither scan nor apex.
 absl::StatusOr<Dataset> ReadDataset(const std::string& dir, bool prefer_points = false);
 
 }  // namespace calibctl

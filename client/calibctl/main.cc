@@ -38,9 +38,7 @@ int main(int argc, char** argv) {
 
   calibctl::AddEstimateCommand(app, ctx);
   calibctl::AddServiceCommands(app, ctx);
-#ifdef CALIBCTL_HAVE_SIMULATE
   calibctl::AddSimulateCommands(app, ctx);
-#endif
 
   try {
     app.parse(argc, argv);

@@ -317,6 +317,7 @@ struct Args {
   std::string model_out;
   std::string service = "";
   int parallel = 2;
+  bool use_points = false;
   // calibrate
   std::string method;
   std::string pairs;
@@ -613,9 +614,11 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
     up->add_option("-j,--parallel", a->parallel, "concurrent uploads")
         ->check(CLI::Range(1, 16))
         ->capture_default_str();
+    up->add_flag("--use-points", a->use_points,
+                 "send points.csv's measured apexes even where a scan exists");
     up->add_flag("--json", a->json, "print the summary as JSON");
     Bind(up, ctx, [a, &ctx](Client& c) {
-      absl::StatusOr<Dataset> dataset = ReadDataset(a->file);
+      absl::StatusOr<Dataset> dataset = ReadDataset(a->file, a->use_points);
       if (!dataset.ok()) return Fail(dataset.status());
       std::string session_id = a->session;
       if (session_id.empty()) {

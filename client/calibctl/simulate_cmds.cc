@@ -1,0 +1,160 @@
+// calibctl simulate OUTDIR (a virtual RB5-850 cell's dataset) and calibctl demo (simulate,
+// upload, calibrate and report against a running calibd).
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "calib/sim/cell.h"
+#include "calib/sim/dataset.h"
+#include "commands.h"
+#include "dataset_reader.h"
+#include "output.h"
+#include "service_cmds.h"
+
+namespace calibctl {
+namespace {
+
+struct SimArgs {
+  std::string out_dir;
+  int poses = 64;
+  std::uint64_t seed = 1;
+  bool no_scans = false;
+  double apex_noise_mm = 0.02;
+  double scan_noise_mm = 0.02;
+  double density = 4.0;
+  double joint_noise_deg = 0.0;
+  // demo
+  std::string robot = "rb5-850";
+  int parallel = 2;
+  bool keep = false;
+  bool json = false;
+};
+
+absl::StatusOr<calib::sim::VirtualCell> Simulate(const SimArgs& a) {
+  calib::sim::CellOptions options;
+  options.num_poses = a.poses;
+  options.seed = a.seed;
+  options.apex_noise_mm = a.apex_noise_mm;
+  options.joint_noise_deg = a.joint_noise_deg;
+  options.render_scans = !a.no_scans;
+  options.scan.noise_sigma_mm = a.scan_noise_mm;
+  options.scan.density_pts_per_mm2 = a.density;
+  options.scan.seed = a.seed;
+  return calib::sim::SimulateCell(options);
+}
+
+int RunSimulate(const SimArgs& a, const Context& ctx) {
+  const absl::Time t0 = absl::Now();
+  absl::StatusOr<calib::sim::VirtualCell> cell = Simulate(a);
+  if (!cell.ok()) return Fail(cell.status());
+  if (absl::Status s = calib::sim::WriteCellDataset(a.out_dir, *cell, !a.no_scans); !s.ok()) {
+    return Fail(s);
+  }
+  std::size_t points = 0;
+  for (const auto& p : cell->poses) points += p.scan ? p.scan->cloud.size() : 0;
+  if (!ctx.quiet) {
+    std::cerr << absl::StrFormat(
+        "simulated %s cell (true arm %s): %d poses%s in %.1f s -> %s\n", cell->nominal.name,
+        cell->true_model.name, cell->poses.size(),
+        a.no_scans ? " (measured apexes only)" : absl::StrCat(", ", points, " scan points"),
+        absl::ToDoubleSeconds(absl::Now() - t0), a.out_dir);
+  }
+  std::cout << a.out_dir << "\n";
+  return kExitOk;
+}
+
+int RunDemo(const SimArgs& a, const Context& ctx) {
+  std::string dir = a.out_dir;
+  bool remove = false;
+  if (dir.empty()) {
+    dir = (std::filesystem::temp_directory_path() /
+           absl::StrCat("calibctl-demo-", absl::ToUnixMicros(absl::Now())))
+              .string();
+    remove = !a.keep;
+  }
+  struct Cleanup {
+    std::string dir;
+    bool on;
+    ~Cleanup() {
+      std::error_code ec;
+      if (on) std::filesystem::remove_all(dir, ec);
+    }
+  } cleanup{dir, remove};
+
+  absl::StatusOr<calib::client::Client> client = ConnectClient(ctx);
+  if (!client.ok()) return Fail(client.status());
+  std::cerr << "1/4 simulating the virtual cell (" << a.poses << " poses, rendered scans)\n";
+  SimArgs sim = a;
+  sim.out_dir = dir;
+  Context quiet = ctx;
+  if (int rc = RunSimulate(sim, quiet); rc != kExitOk) return rc;
+  absl::StatusOr<Dataset> dataset = ReadDataset(dir);
+  if (!dataset.ok()) return Fail(dataset.status());
+
+  std::cerr << "2/4 uploading to calibd at " << ctx.server << "\n";
+  absl::StatusOr<calib::v1::Session> session =
+      client->CreateSession(a.robot, "calibctl demo", 0.0);
+  if (!session.ok()) return Fail(session.status());
+  absl::StatusOr<UploadSummary> summary =
+      UploadDataset(*client, session->session_id(), *dataset, a.parallel, !ctx.quiet);
+  if (!summary.ok()) return Fail(summary.status());
+  PrintUploadSummary(session->session_id(), *summary, std::cerr);
+
+  std::cerr << "3/4 calibrating\n";
+  absl::StatusOr<calib::v1::Job> job = client->SubmitCalibration(session->session_id());
+  if (!job.ok()) return Fail(job.status());
+  absl::StatusOr<calib::v1::Job> done = client->Wait(job->job_id(), ProgressPrinter(ctx.quiet));
+  if (!done.ok()) return Fail(done.status());
+  if (done->state() != calib::v1::JOB_STATE_SUCCEEDED) return JobExit(*done);
+
+  std::cerr << "4/4 result of job " << done->job_id() << "\n";
+  if (a.json) {
+    PrintJson(JobJson(*done));
+  } else {
+    std::cout << absl::StrFormat("session %s, job %s: %d scans uploaded (%d accepted) in %.1f s\n\n",
+                                 session->session_id(), done->job_id(), summary->total,
+                                 summary->accepted, summary->seconds);
+    PrintResultTables(done->result(), std::cout);
+  }
+  return kExitOk;
+}
+
+void AddSimOptions(CLI::App* cmd, SimArgs& a) {
+  cmd->add_option("--poses", a.poses, "number of poses")->check(CLI::Range(6, 1000))
+      ->capture_default_str();
+  cmd->add_option("--seed", a.seed, "seed of the simulation")->capture_default_str();
+  cmd->add_flag("--no-scans", a.no_scans, "no rendered scans: measured apexes only");
+  cmd->add_option("--apex-noise-mm", a.apex_noise_mm, "noise of the measured apexes, mm")
+      ->capture_default_str();
+  cmd->add_option("--scan-noise-mm", a.scan_noise_mm, "scanner noise along the ray, mm")
+      ->capture_default_str();
+  cmd->add_option("--density", a.density, "scan density, points per mm^2")
+      ->capture_default_str();
+  cmd->add_option("--joint-noise-deg", a.joint_noise_deg, "encoder noise, deg")
+      ->capture_default_str();
+}
+
+}  // namespace
+
+void AddSimulateCommands(CLI::App& app, Context& ctx) {
+  auto a = std::make_shared<SimArgs>();
+  CLI::App* sim = app.add_subcommand(
+      "simulate", "write the dataset of a virtual RB5-850 cell (rendered scans + truth)");
+  sim->add_option("OUTDIR", a->out_dir, "output directory")->required();
+  AddSimOptions(sim, *a);
+  sim->callback([&ctx, a] { ctx.action = [&ctx, a] { return RunSimulate(*a, ctx); }; });
+
+  CLI::App* demo = app.add_subcommand(
+      "demo", "simulate a cell, upload it to calibd, calibrate and print the result");
+  demo->add_option("--dir", a->out_dir, "dataset directory (default: a temporary one)");
+  demo->add_flag("--keep", a->keep, "keep the temporary dataset directory");
+  demo->add_option("--robot", a->robot, "robot model of the session")->capture_default_str();
+  demo->add_option("-j,--parallel", a->parallel, "concurrent uploads")->capture_default_str();
+  demo->add_flag("--json", a->json, "print the finished job as JSON");
+  AddSimOptions(demo, *a);
+  demo->callback([&ctx, a] { ctx.action = [&ctx, a] { return RunDemo(*a, ctx); }; });
+}
+
+}  // namespace calibctl

@@ -1,0 +1,30 @@
+# Tests of client/: the library over a fake connection, calibctl as a subprocess, and
+# calibd + calibctl as separate processes (integration).
+if(NOT TARGET calib::client)
+  return()
+endif()
+
+find_package(nlohmann_json CONFIG REQUIRED)
+
+calib_add_test(NAME client_test SOURCES client_test.cc LIBS calib::client)
+
+add_library(calib_test_process STATIC process.cc)
+target_link_libraries(calib_test_process PUBLIC absl::status absl::statusor absl::strings)
+calib_set_warnings(calib_test_process)
+
+calib_add_test(NAME calibctl_offline_test
+  SOURCES calibctl_offline_test.cc
+  LIBS calib_test_process calib::sim calib::cloud nlohmann_json::nlohmann_json)
+target_compile_definitions(calibctl_offline_test PRIVATE
+  CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
+add_dependencies(calibctl_offline_test calibctl)
+
+if(TARGET calibd)
+  calib_add_test(NAME client_integration_test
+    SOURCES integration_test.cc
+    LIBS calib::client calib_test_process calib::sim calib::cloud
+         nlohmann_json::nlohmann_json)
+  target_compile_definitions(client_integration_test PRIVATE
+    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
+  add_dependencies(client_integration_test calibd calibctl)
+endif()

@@ -1,0 +1,71 @@
+// Test helpers: run calibd and calibctl as separate processes.
+#ifndef CALIB_TESTS_CLIENT_PROCESS_H_
+#define CALIB_TESTS_CLIENT_PROCESS_H_
+
+#include <sys/types.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+
+namespace calib::testing {
+
+// A fresh temporary directory, removed (recursively) by the destructor.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// calibd as a child process on 127.0.0.1 and a free port (--port 0: the port is read
+// from calibd's "calibd listening on ADDR" line). Its stderr goes to `log_path()`.
+class CalibdProcess {
+ public:
+  CalibdProcess() = default;
+  ~CalibdProcess();  // SIGKILL if still running
+  CalibdProcess(const CalibdProcess&) = delete;
+  CalibdProcess& operator=(const CalibdProcess&) = delete;
+
+  // Starts `binary` with --data-dir data_dir --bind 127.0.0.1 --port 0 and `extra_args`,
+  // and waits (up to 30 s) for the listening line.
+  absl::Status Start(const std::string& binary, const std::string& data_dir,
+                     const std::vector<std::string>& extra_args = {});
+  // SIGTERM and wait; returns the exit code (or -signal).
+  absl::StatusOr<int> Stop();
+  // SIGKILL and wait.
+  void Kill9();
+  bool running() const { return pid_ > 0; }
+  const std::string& address() const { return address_; }
+  const std::string& log_path() const { return log_path_; }
+  std::string ReadLog() const;
+
+ private:
+  pid_t pid_ = -1;
+  int stdout_fd_ = -1;
+  std::string address_;
+  std::string log_path_;
+};
+
+struct RunResult {
+  int exit_code = -1;  // -signal when killed by a signal
+  std::string out;
+  std::string err;
+};
+
+// Runs `binary args...` to completion with extra environment variables; captures stdout
+// and stderr. Kills it after `timeout_s`.
+RunResult RunProcess(const std::string& binary, const std::vector<std::string>& args,
+                     const std::map<std::string, std::string>& env = {}, double timeout_s = 120);
+
+}  // namespace calib::testing
+
+#endif  // CALIB_TESTS_CLIENT_PROCESS_H_
