@@ -5,10 +5,10 @@
 //   * ours, kRefined (the default)            calib::feature::EstimateApex
 //   * ours, kPaper (the paper's algorithm)     calib::feature::EstimateApex
 //   * the LS floor: 3 PCA planes on the simulator's TRUE face labels + Eq. 2
-//   * PCL peer: pcl::SACSegmentation RANSAC plane, extracted one after the other (up to 5
-//     planes, so a flange plate does not push a face out), the most perpendicular triple
-//     near each other, then a double-precision LS refit of each face on inliers re-selected
-//     from the full cloud, twice, and Eq. 2.
+//   * PCL peer: pcl::SACSegmentation RANSAC plane (threshold 0.1 mm), planes extracted one
+//     after the other until three of them form a perpendicular corner (at most 5 planes, so
+//     a flange plate does not push a face out), then a double-precision LS refit of each
+//     face on inliers re-selected from the full cloud near the corner, twice, and Eq. 2.
 // and prints, per scan size: median time, apex error mean +- std (max) in micrometres,
 // failures, and the speed ratio PCL / ours. Ours: the median of 3 runs per scan; PCL: one
 // run per scan (it takes seconds); then the median over the scans. This is a program that
@@ -121,8 +121,37 @@ std::optional<Vector3d> PclPeer(const calib::cloud::PointCloud& cloud, double le
     Vector3d centroid;
   };
   std::vector<Found> found;
+  // Most perpendicular triple whose centroids are near its corner.
+  std::optional<std::array<Plane, 3>> best;
+  std::optional<Vector3d> best_apex;
+  auto select_triple = [&] {
+    double best_score = 0.1;  // max |n_i . n_j| allowed (about 6 deg)
+    for (std::size_t a = 0; a < found.size(); ++a) {
+      for (std::size_t b = a + 1; b < found.size(); ++b) {
+        for (std::size_t c = b + 1; c < found.size(); ++c) {
+          const double score = std::max({std::abs(found[a].plane.n.dot(found[b].plane.n)),
+                                         std::abs(found[a].plane.n.dot(found[c].plane.n)),
+                                         std::abs(found[b].plane.n.dot(found[c].plane.n))});
+          if (score >= best_score) continue;
+          const std::array<Plane, 3> tri = {found[a].plane, found[b].plane, found[c].plane};
+          const std::optional<Vector3d> apex = Intersect(tri);
+          if (!apex) continue;
+          if ((found[a].centroid - *apex).norm() > leg_mm ||
+              (found[b].centroid - *apex).norm() > leg_mm ||
+              (found[c].centroid - *apex).norm() > leg_mm) {
+            continue;
+          }
+          best_score = score;
+          best = tri;
+          best_apex = apex;
+        }
+      }
+    }
+  };
+  // Extract planes one after the other (largest first) until three of them form the
+  // corner, at most 5 (a flange plate is usually the largest).
   const std::size_t min_plane = std::max<std::size_t>(50, cloud.size() / 100);
-  for (int k = 0; k < 5 && rest->size() > min_plane; ++k) {
+  for (int k = 0; k < 5 && rest->size() > min_plane && !best; ++k) {
     pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
     pcl::ModelCoefficients coeff;
     seg.setInputCloud(rest);
@@ -131,9 +160,13 @@ std::optional<Vector3d> PclPeer(const calib::cloud::PointCloud& cloud, double le
     Vector3d n(coeff.values[0], coeff.values[1], coeff.values[2]);
     const double norm = n.norm();
     Vector3d c = Vector3d::Zero();
-    for (int i : inliers->indices) c += rest->points[static_cast<std::size_t>(i)].getVector3fMap().cast<double>();
+    for (int i : inliers->indices) {
+      c += rest->points[static_cast<std::size_t>(i)].getVector3fMap().cast<double>();
+    }
     c /= static_cast<double>(inliers->indices.size());
     found.push_back(Found{Plane{n / norm, -coeff.values[3] / norm}, c});
+    if (found.size() >= 3) select_triple();
+    if (best) break;
     pcl::ExtractIndices<pcl::PointXYZ> extract;
     extract.setInputCloud(rest);
     extract.setIndices(inliers);
@@ -141,31 +174,6 @@ std::optional<Vector3d> PclPeer(const calib::cloud::PointCloud& cloud, double le
     pcl::PointCloud<pcl::PointXYZ>::Ptr next(new pcl::PointCloud<pcl::PointXYZ>);
     extract.filter(*next);
     rest = next;
-  }
-  // Most perpendicular triple whose centroids are near its corner.
-  double best_score = 0.1;  // max |n_i . n_j| allowed (about 6 deg)
-  std::optional<std::array<Plane, 3>> best;
-  std::optional<Vector3d> best_apex;
-  for (std::size_t a = 0; a < found.size(); ++a) {
-    for (std::size_t b = a + 1; b < found.size(); ++b) {
-      for (std::size_t c = b + 1; c < found.size(); ++c) {
-        const double score = std::max({std::abs(found[a].plane.n.dot(found[b].plane.n)),
-                                       std::abs(found[a].plane.n.dot(found[c].plane.n)),
-                                       std::abs(found[b].plane.n.dot(found[c].plane.n))});
-        if (score >= best_score) continue;
-        const std::array<Plane, 3> tri = {found[a].plane, found[b].plane, found[c].plane};
-        const std::optional<Vector3d> apex = Intersect(tri);
-        if (!apex) continue;
-        if ((found[a].centroid - *apex).norm() > leg_mm ||
-            (found[b].centroid - *apex).norm() > leg_mm ||
-            (found[c].centroid - *apex).norm() > leg_mm) {
-          continue;
-        }
-        best_score = score;
-        best = tri;
-        best_apex = apex;
-      }
-    }
   }
   if (!best) return std::nullopt;
   // Double LS refit with inliers re-selected from the full cloud, twice.

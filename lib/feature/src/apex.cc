@@ -381,6 +381,7 @@ std::vector<PlaneSample> PatchSamples(const std::vector<Vector3d>& pts, const Gr
   const int saturated = 4 * o.min_group_support;
   const long max_draws = 20L * o.num_patches;
   int drawn = 0;
+  int explained_in_a_row = 0;
   for (long draw = 0; draw < max_draws && drawn < o.num_patches; ++draw) {
     const auto seed = static_cast<std::uint32_t>(rng() % pts.size());
     bool explained = false;
@@ -391,7 +392,12 @@ std::vector<PlaneSample> PatchSamples(const std::vector<Vector3d>& pts, const Gr
         break;
       }
     }
-    if (explained) continue;
+    if (explained) {
+      // Almost every point lies on a saturated plane: nothing left to discover.
+      if (++explained_in_a_row >= 1000) break;
+      continue;
+    }
+    explained_in_a_row = 0;
     ++drawn;
     grid.Radius(pts[seed], o.sample_radius_mm, &nbrs);
     if (static_cast<int>(nbrs.size()) < o.min_neighbours) continue;
