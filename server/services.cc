@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
@@ -212,6 +214,7 @@ grpc::Status CaptureServiceImpl::UploadCapture(
     return ToGrpcStatus(s);
   }
 
+  const absl::Time t_start = absl::Now();
   const int64_t expected_bytes = header.point_count() * 12;
   std::vector<float> xyz(static_cast<size_t>(header.point_count()) * 3);
   char* dst = reinterpret_cast<char*>(xyz.data());
@@ -251,6 +254,7 @@ grpc::Status CaptureServiceImpl::UploadCapture(
         "carried %d bytes (%.2f points); nothing was stored",
         header.point_count(), expected_bytes, received, static_cast<double>(received) / 12.0));
   }
+  const absl::Time t_received = absl::Now();
   int64_t non_finite = 0;
   int64_t first_bad = -1;
   for (int64_t i = 0; i < header.point_count(); ++i) {
@@ -309,8 +313,17 @@ grpc::Status CaptureServiceImpl::UploadCapture(
   }
   const std::string raw(reinterpret_cast<const char*>(xyz.data()),
                         static_cast<size_t>(expected_bytes));
+  const absl::Time t_store = absl::Now();
   absl::StatusOr<storage::CaptureRecord> stored = ctx_->store->CreateCapture(rec, raw);
   if (!stored.ok()) return ToGrpcStatus(stored.status());
+  spdlog::debug(
+      "upload {}/{}: {} points, receive {:.1f} ms, validate {:.1f} ms, estimate {:.1f} ms, "
+      "store {:.1f} ms, {}",
+      rec.session_id, rec.pose_id, rec.point_count,
+      absl::ToDoubleMilliseconds(t_received - t_start),
+      absl::ToDoubleMilliseconds(t0 - t_received), estimate_ms,
+      absl::ToDoubleMilliseconds(absl::Now() - t_store),
+      rec.state == storage::CaptureState::kAccepted ? "accepted" : "rejected");
   CaptureToProto(*stored, resp->mutable_capture());
   return grpc::Status::OK;
 }

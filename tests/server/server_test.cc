@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -108,7 +109,11 @@ Scan JigScan(const Eigen::Vector3d& apex, unsigned seed, bool with_jig = true) {
 
 class ServerTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { spdlog::set_level(spdlog::level::off); }
+  // CALIB_TEST_LOG=1 shows calibd's log (one line per RPC and job transition).
+  static void SetUpTestSuite() {
+    spdlog::set_level(std::getenv("CALIB_TEST_LOG") != nullptr ? spdlog::level::debug
+                                                               : spdlog::level::off);
+  }
 
   void SetUp() override {
     config_.port = 0;

@@ -44,7 +44,7 @@ struct OpenOptions {
   int target_schema_version = kLatestSchemaVersion;
   // How long a call waits for a lock held by another process, milliseconds.
   int busy_timeout_ms = 5000;
-  // zlib level for raw scans (1 fast .. 9 small). Scans are byte-shuffled first.
+  // zlib level for raw scans (1..9). Scans are byte-shuffled, then Huffman-coded.
   int scan_compression_level = 1;
 
   absl::Status Validate() const;
