@@ -5,6 +5,7 @@
 //   calibration_bench [--seeds N] [--repeats R] [--noise MM]
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -40,6 +41,14 @@ std::vector<Observation> ToObservations(const calib::sim::VirtualCell& cell) {
   return obs;
 }
 
+// CPU time of this process (user + system) in ms: less sensitive than wall time to other
+// processes competing for the 2 cores.
+double CpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -71,10 +80,10 @@ int main(int argc, char** argv) {
   std::printf("calibration_bench: 64 poses (1 ref + 50 train + 13 test), apex noise %.3f mm, "
               "%d seeds, %d timed repeats per seed\n\n",
               noise, seeds, repeats);
-  std::printf("| variant | time median [ms] | time min [ms] | iterations | identified | "
+  std::printf("| variant | wall median [ms] | wall min [ms] | CPU median [ms] | iterations | identified | "
               "test RMS before [mm] | test RMS after [mm] | true arm [mm] | after/true "
               "(mean, max) | test max after [mm] | train mean after [mm] |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<calib::sim::VirtualCell> cells;
   for (int s = 1; s <= seeds; ++s) {
     calib::sim::CellOptions co;
@@ -95,16 +104,18 @@ int main(int argc, char** argv) {
     o.loss = v.loss;
     o.loss_scale_mm = 0.05;
     o.split.test_fraction = 13.0 / 63.0;
-    std::vector<double> times;
+    std::vector<double> times, cpu_times;
     double iters = 0, ident = 0, before = 0, after = 0, truth = 0, ratio = 0, ratio_max = 0,
            test_max = 0, train_mean = 0;
     for (const auto& cell : cells) {
       const auto obs = ToObservations(cell);
       absl::StatusOr<calib::calibration::CalibrationResult> r;
       for (int k = 0; k < repeats; ++k) {
+        const double c0 = CpuMs();
         const auto t0 = std::chrono::steady_clock::now();
         r = calib::calibration::Calibrate(cell.nominal, obs, o);
         const auto t1 = std::chrono::steady_clock::now();
+        cpu_times.push_back(CpuMs() - c0);
         times.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
       }
       if (!r.ok()) {
@@ -132,9 +143,10 @@ int main(int argc, char** argv) {
       test_max += r->stats.test_after.max_abs_mm / n;
       train_mean += r->stats.train_after.mean_abs_mm / n;
     }
-    std::printf("| %s | %.2f | %.2f | %.1f | %.1f | %.4f | %.4f | %.4f | %.3f, %.3f | %.4f | "
+    std::printf("| %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.4f | %.4f | %.4f | %.3f, %.3f | %.4f | "
                 "%.4f |\n",
-                v.name, Median(times), *std::min_element(times.begin(), times.end()), iters,
+                v.name, Median(times), *std::min_element(times.begin(), times.end()),
+                Median(cpu_times), iters,
                 ident, before, after, truth, ratio, ratio_max, test_max, train_mean);
   }
   return 0;

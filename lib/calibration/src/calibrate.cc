@@ -217,10 +217,9 @@ struct RobustLoss {
   }
 };
 
-Eigen::MatrixXd Columns(const Eigen::MatrixXd& j, const std::vector<int>& free) {
-  Eigen::MatrixXd out(j.rows(), static_cast<Eigen::Index>(free.size()));
-  for (size_t i = 0; i < free.size(); ++i) out.col(static_cast<Eigen::Index>(i)) = j.col(free[i]);
-  return out;
+void Columns(const Eigen::MatrixXd& j, const std::vector<int>& free, Eigen::MatrixXd* out) {
+  out->resize(j.rows(), static_cast<Eigen::Index>(free.size()));
+  for (size_t i = 0; i < free.size(); ++i) out->col(static_cast<Eigen::Index>(i)) = j.col(free[i]);
 }
 
 // Norm of a step with lengths in mm and angles in degrees.
@@ -299,7 +298,7 @@ FitOutput FitLm(const Problem& problem, State state, const std::vector<int>& fre
   Eigen::MatrixXd jw;
   Eigen::VectorXd rw;
   auto weigh = [&]() {
-    jw = Columns(jfull, free);
+    Columns(jfull, free, &jw);
     rw = r;
     if (opt.loss != Loss::kNone) {
       for (Eigen::Index i = 0; i < r.size(); ++i) {
@@ -460,24 +459,42 @@ FitOutput FitPaper(const Problem& problem, State state, const std::vector<int>& 
 }
 
 // Standard errors (sandwich with per-pose apex noise; see calibrate.h) in internal units.
+// With M = J^T J = D Ms D (D: column norms) and Ms = L L^T:
+//   (J^T J)^-1 J^T G = D^-1 L^-T L^-1 D^-1 J^T G,   |Q^T G|^2 = |L^-1 D^-1 J^T G|^2.
 Eigen::VectorXd StandardErrors(const Problem& problem, const State& state,
                                const std::vector<int>& free, double* sigma_out) {
   Eigen::VectorXd r;
-  Eigen::MatrixXd jfull;
-  Evaluate(problem, state, &r, &jfull);
-  const Eigen::MatrixXd j = Columns(jfull, free);
-  const Eigen::MatrixXd g = MeasurementJacobian(problem);
+  Eigen::MatrixXd j;
+  Evaluate(problem, state, &r, &j);
+  Columns(Eigen::MatrixXd(j), free, &j);
   const Eigen::Index p = j.cols();
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(j);
-  const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(j.rows(), p);
-  const double trace = g.squaredNorm() - (q.transpose() * g).squaredNorm();
+  const Eigen::MatrixXd jtj = j.transpose() * j;
+  const Eigen::VectorXd d = jtj.diagonal().cwiseMax(1e-300).cwiseSqrt();
+  const Eigen::MatrixXd ms = d.cwiseInverse().asDiagonal() * jtj * d.cwiseInverse().asDiagonal();
+  const Eigen::MatrixXd jg = d.cwiseInverse().asDiagonal() * TransposeTimesMeasurementJacobian(problem, j);
+  Eigen::LLT<Eigen::MatrixXd> llt(ms);
+  Eigen::MatrixXd x, bs;
+  if (llt.info() == Eigen::Success) {
+    x = llt.matrixL().solve(jg);
+    bs = llt.matrixU().solve(x);
+  } else {  // numerically singular: least-squares fallback
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(ms);
+    bs = cod.solve(jg);
+    x = Eigen::MatrixXd::Zero(p, jg.cols());
+    const Eigen::MatrixXd proj = jg.transpose() * bs;  // G^T H G restricted: trace below
+    const double tr = proj.trace();
+    const double trace = MeasurementJacobianSquaredNorm(problem) - tr;
+    const double sigma2 = trace > 0 ? r.squaredNorm() / trace : 0.0;
+    *sigma_out = std::sqrt(sigma2);
+    Eigen::VectorXd se(p);
+    for (Eigen::Index i = 0; i < p; ++i) se[i] = std::sqrt(bs.row(i).squaredNorm() * sigma2) / d[i];
+    return se;
+  }
+  const double trace = MeasurementJacobianSquaredNorm(problem) - x.squaredNorm();
   const double sigma2 = trace > 0 ? r.squaredNorm() / trace : 0.0;
   *sigma_out = std::sqrt(sigma2);
-  const Eigen::MatrixXd jtj = j.transpose() * j;
-  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> inv(jtj);
-  const Eigen::MatrixXd b = inv.solve(j.transpose() * g);  // (J^T J)^-1 J^T G
   Eigen::VectorXd se(p);
-  for (Eigen::Index i = 0; i < p; ++i) se[i] = std::sqrt(b.row(i).squaredNorm() * sigma2);
+  for (Eigen::Index i = 0; i < p; ++i) se[i] = std::sqrt(bs.row(i).squaredNorm() * sigma2) / d[i];
   return se;
 }
 

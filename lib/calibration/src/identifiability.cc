@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "absl/strings/str_cat.h"
@@ -44,44 +45,45 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
   Evaluate(problem, state, &r, &j);
   const int m = static_cast<int>(j.rows());
 
-  // Column scaling.
-  Eigen::VectorXd norms = j.colwise().norm().transpose();
-  const double max_norm = norms.maxCoeff();
-  const double zero_tol = 1e-10 * std::max(max_norm, 1e-300);
+  // Column scaling: j becomes the scaled Jacobian (unit columns; zero columns stay zero).
+  const Eigen::VectorXd norms = j.colwise().norm().transpose();
+  const double zero_tol = 1e-10 * std::max(norms.maxCoeff(), 1e-300);
   std::vector<bool> zero(static_cast<size_t>(nc), false);
-  Eigen::MatrixXd w(m, nc);  // working (deflated) columns, scaled to unit norm
   for (int c = 0; c < nc; ++c) {
     if (norms[c] <= zero_tol) {
       zero[static_cast<size_t>(c)] = true;
-      w.col(c).setZero();
+      j.col(c).setZero();
     } else {
-      w.col(c) = j.col(c) / norms[c];
+      j.col(c) /= norms[c];
     }
   }
-  const Eigen::MatrixXd scaled = w;
+  Eigen::MatrixXd w = j;  // working columns, deflated as columns are chosen
 
   // Greedy pivoted Gram-Schmidt (with re-orthogonalisation): forced columns first
-  // (transform, then user-freed), then the largest remaining residual norm.
+  // (transform, then user-freed), then the largest remaining residual norm. q holds the
+  // orthonormal basis, rmat the R factor (scaled chosen columns = q rmat).
   std::vector<int> chosen;
   std::vector<double> diag(static_cast<size_t>(nc), 0.0);
   std::vector<bool> used(static_cast<size_t>(nc), false);
-  Eigen::MatrixXd q(m, 0);
+  Eigen::MatrixXd q(m, nc);
+  Eigen::MatrixXd rmat = Eigen::MatrixXd::Zero(nc, nc);
+  int nq = 0;
   auto take = [&](int c) {
+    const int k = static_cast<int>(chosen.size());
     Eigen::VectorXd v = w.col(c);
-    for (int pass = 0; pass < 2; ++pass) {
-      if (q.cols() > 0) v -= q * (q.transpose() * v);
-    }
+    if (nq > 0) v -= q.leftCols(nq) * (q.leftCols(nq).transpose() * v);  // re-orthogonalise
     const double nv = v.norm();
     diag[static_cast<size_t>(c)] = nv;
     used[static_cast<size_t>(c)] = true;
     chosen.push_back(c);
+    if (nq > 0) rmat.col(k).head(nq) = q.leftCols(nq).transpose() * j.col(c);
     if (nv > 1e-14) {
-      q.conservativeResize(Eigen::NoChange, q.cols() + 1);
-      q.col(q.cols() - 1) = v / nv;
-      // Deflate the remaining columns.
+      q.col(nq) = v / nv;
+      rmat(nq, k) = q.col(nq).dot(j.col(c));
       for (int o = 0; o < nc; ++o) {
-        if (!used[static_cast<size_t>(o)]) w.col(o) -= q.col(q.cols() - 1) * q.col(q.cols() - 1).dot(w.col(o));
+        if (!used[static_cast<size_t>(o)]) w.col(o) -= q.col(nq) * q.col(nq).dot(w.col(o));
       }
+      ++nq;
     }
   };
   for (int c = np; c < nc; ++c) take(c);
@@ -122,11 +124,9 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
     report->parameters.assign(static_cast<size_t>(np), {});
     report->identifiable_indices.clear();
     report->num_residuals = m;
-    // Dependencies of the fixed columns on the chosen ones (least squares on scaled cols).
-    Eigen::MatrixXd chosen_cols(m, static_cast<Eigen::Index>(chosen.size()));
-    for (size_t i = 0; i < chosen.size(); ++i) chosen_cols.col(static_cast<Eigen::Index>(i)) = scaled.col(chosen[i]);
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
-    if (!chosen.empty()) qr.compute(chosen_cols);
+    const int nk = static_cast<int>(chosen.size());
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> rqr;
+    if (nk > 0 && nq > 0) rqr.compute(rmat.topLeftCorner(nq, nk));
     const char* what = problem.model == MeasurementModel::kDistance ? "distances" : "positions";
     for (int c = 0; c < np; ++c) {
       ParameterIdentifiability& pi = report->parameters[static_cast<size_t>(c)];
@@ -142,18 +142,19 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
       } else if (zero[static_cast<size_t>(c)]) {
         pi.relative_diagonal = 0;
         pi.reason = absl::StrCat("zero column: no effect on ", what);
-      } else if (chosen.empty()) {
+      } else if (nk == 0 || nq == 0) {
         pi.reason = "not identifiable: no parameter was chosen";
       } else {
-        const Eigen::VectorXd coef = qr.solve(scaled.col(c));
-        const double resid = (chosen_cols * coef - scaled.col(c)).norm();
-        std::vector<int> order(chosen.size());
-        for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+        // Its scaled column ~ (chosen scaled columns) coef: q rmat coef = q q^T col.
+        const Eigen::VectorXd coef = rqr.solve(q.leftCols(nq).transpose() * j.col(c));
+        const double resid = w.col(c).norm();
+        std::vector<int> order(static_cast<size_t>(nk));
+        for (int i = 0; i < nk; ++i) order[static_cast<size_t>(i)] = i;
         std::sort(order.begin(), order.end(), [&](int a, int b) {
           return std::abs(coef[a]) > std::abs(coef[b]);
         });
         std::string names;
-        const double top = order.empty() ? 0 : std::abs(coef[order[0]]);
+        const double top = std::abs(coef[order[0]]);
         for (size_t i = 0; i < order.size() && i < 4; ++i) {
           if (std::abs(coef[order[i]]) < 0.05 * top) break;
           absl::StrAppend(&names, names.empty() ? "" : ", ",
@@ -166,11 +167,15 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
       }
     }
     report->rank = static_cast<int>(report->identifiable_indices.size());
-    // Condition number and observability index of the scaled identifiable model columns.
-    if (report->rank > 0) {
-      Eigen::MatrixXd a(m, report->rank);
-      for (int i = 0; i < report->rank; ++i) a.col(i) = scaled.col(report->identifiable_indices[static_cast<size_t>(i)]);
-      Eigen::JacobiSVD<Eigen::MatrixXd> svd(a);
+    // Condition number and observability index of the scaled identifiable model columns:
+    // their singular values are those of the matching columns of the R factor.
+    if (report->rank > 0 && nq > 0) {
+      Eigen::MatrixXd a(nq, report->rank);
+      int col = 0;
+      for (int k = 0; k < nk; ++k) {
+        if (chosen[static_cast<size_t>(k)] < np) a.col(col++) = rmat.col(k).head(nq);
+      }
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(a.leftCols(col));
       const Eigen::VectorXd sv = svd.singularValues();
       const double smin = sv[sv.size() - 1];
       report->condition_number = smin > 0 ? sv[0] / smin : std::numeric_limits<double>::infinity();

@@ -91,28 +91,40 @@ void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* resid
   }
 }
 
-Eigen::MatrixXd MeasurementJacobian(const Problem& problem) {
+Eigen::MatrixXd TransposeTimesMeasurementJacobian(const Problem& problem,
+                                                  const Eigen::MatrixXd& a) {
   const auto& obs = *problem.observations;
   const int k = static_cast<int>(problem.poses.size());
+  if (problem.model == MeasurementModel::kPosition) return -a.transpose();
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(a.cols(), 3 * k);
   const int m = problem.num_residuals();
-  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(m, 3 * k);
-  if (problem.model == MeasurementModel::kDistance) {
-    for (int r = 0; r < m; ++r) {
-      const auto [a, b] = problem.pair_list[static_cast<size_t>(r)];
-      const Eigen::Vector3d d =
-          obs[static_cast<size_t>(problem.poses[static_cast<size_t>(b)])].apex_mm -
-          obs[static_cast<size_t>(problem.poses[static_cast<size_t>(a)])].apex_mm;
-      const double l = d.norm();
-      if (l <= 0) continue;
-      const Eigen::RowVector3d u = (d / l).transpose();
-      // residual = l_model - |P_b - P_a|
-      g.block<1, 3>(r, 3 * b) = -u;
-      g.block<1, 3>(r, 3 * a) = u;
-    }
-  } else {
-    g = -Eigen::MatrixXd::Identity(m, 3 * k);
+  for (int r = 0; r < m; ++r) {
+    const auto [ia, ib] = problem.pair_list[static_cast<size_t>(r)];
+    const Eigen::Vector3d d =
+        obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ib)])].apex_mm -
+        obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ia)])].apex_mm;
+    const double l = d.norm();
+    if (l <= 0) continue;
+    // residual = l_model - |P_b - P_a|: d/dP_b = -u^T, d/dP_a = +u^T.
+    const Eigen::RowVector3d u = (d / l).transpose();
+    const Eigen::VectorXd col = a.row(r).transpose();
+    out.middleCols<3>(3 * ib).noalias() -= col * u;
+    out.middleCols<3>(3 * ia).noalias() += col * u;
   }
-  return g;
+  return out;
+}
+
+double MeasurementJacobianSquaredNorm(const Problem& problem) {
+  const auto& obs = *problem.observations;
+  if (problem.model == MeasurementModel::kPosition) return problem.num_residuals();
+  double s = 0;
+  for (const auto& [ia, ib] : problem.pair_list) {
+    const Eigen::Vector3d d =
+        obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ib)])].apex_mm -
+        obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ia)])].apex_mm;
+    if (d.norm() > 0) s += 2.0;
+  }
+  return s;
 }
 
 void ApplyStep(const std::vector<int>& free, const Eigen::VectorXd& step, State* state) {

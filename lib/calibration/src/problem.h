@@ -52,8 +52,11 @@ struct State {
 void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* residuals,
               Eigen::MatrixXd* jacobian);
 
-// d(residuals)/d(apex measurements): num_residuals x 3 * poses.size().
-Eigen::MatrixXd MeasurementJacobian(const Problem& problem);
+// d(residuals)/d(apex measurements) G (num_residuals x 3 * poses.size()), used through its
+// structure (two unit vectors per distance row): A^T G for an m x p matrix A, and |G|_F^2.
+Eigen::MatrixXd TransposeTimesMeasurementJacobian(const Problem& problem,
+                                                  const Eigen::MatrixXd& a);
+double MeasurementJacobianSquaredNorm(const Problem& problem);
 
 // Adds `step` (internal units) on the columns `free` to the state.
 void ApplyStep(const std::vector<int>& free, const Eigen::VectorXd& step, State* state);
