@@ -350,6 +350,25 @@ TEST(EstimateApexTest, NonOrthogonalCornerFailsTheGate) {
   EXPECT_NEAR(ok->orthogonality_error_deg, 3.0, 0.3);
 }
 
+// Stray points far away (a reflection metres off, the floor) make the bounding box huge;
+// the estimate must not change (the neighbourhood grid then hashes its occupied cells).
+TEST(EstimateApexTest, FarStrayPointsDoNotMatter) {
+  const CubeCornerJig jig;
+  const JigPose pose = RandomPose(11);
+  const Case c = Render(jig, pose, BaseScan(11, 15000, true));
+  cloud::PointCloud cloud = c.scan.cloud;
+  const absl::StatusOr<ApexResult> plain = EstimateApex(cloud, ApexOptions{});
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<float> u(-5000.0f, 5000.0f);
+  for (int i = 0; i < 200; ++i) cloud.points.emplace_back(u(rng), u(rng), 3000.0f + u(rng));
+  cloud.points.emplace_back(1e6f, -1e6f, 1e7f);
+  const absl::StatusOr<ApexResult> r = EstimateApex(cloud, ApexOptions{});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_LT((r->apex_mm - plain->apex_mm).norm(), 1e-4);
+  EXPECT_LT((r->apex_mm - pose.apex_mm).norm(), 0.003);
+}
+
 TEST(EstimateApexTest, OtherLegLength) {
   CubeCornerJig jig;
   jig.leg_length_mm = 40.0;
