@@ -126,7 +126,11 @@ void ProgressBar::Update(std::size_t done, const std::string& label) {
   if (tty_) {
     std::cerr << "\r\033[K" << bar << ' ' << done << '/' << total_ << ' ' << label << std::flush;
   } else {
-    std::cerr << bar << ' ' << done << '/' << total_ << ' ' << label << '\n';
+    // Not a terminal (a log, CI): one line per 10 % step and the last one.
+    const std::size_t step = std::max<std::size_t>(1, total_ / 10);
+    if (done % step == 0 || done == total_) {
+      std::cerr << bar << ' ' << done << '/' << total_ << ' ' << label << '\n';
+    }
   }
 }
 

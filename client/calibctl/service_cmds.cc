@@ -143,7 +143,7 @@ void PrintJobs(const std::vector<v1::Job>& jobs) {
 void PrintResultTables(const v1::CalibrationResult& r, std::ostream& out) {
   out << "Distance errors |d_measured - d_model| to the reference pose (mm), before and "
          "after calibration:\n";
-  Table stats({"pose set", "poses", "before max", "before mean", "before rms", "after max",
+  Table stats({"pose set", "distances", "before max", "before mean", "before rms", "after max",
                "after mean", "after rms", "max -%", "mean -%"});
   auto reduction = [](double before, double after) {
     return before > 0 ? Fixed(100.0 * (1.0 - after / before), 1) : std::string("-");

@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# The main job: install the dependencies, build, start calibd on a free loopback port with
+# a fresh data directory, simulate a virtual RB5-850 cell (64 poses, rendered scans),
+# upload the scans through the gRPC API, calibrate, print the before/after table and the
+# identified parameters, and stop the server.
+#
+#   scripts/demo.sh                       # everything
+#   CALIB_DEMO_SKIP_BUILD=1 scripts/demo.sh   # reuse an existing build
+#   CALIB_DEMO_KEEP=1 scripts/demo.sh     # keep the temporary directory (dataset, logs)
+#   CALIB_DEMO_POSES=64 CALIB_BUILD_DIR=build scripts/demo.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if [ "${CALIB_DEMO_SKIP_BUILD:-0}" != "1" ]; then
+  ./scripts/install-deps.sh
+  echo "demo: building (scripts/build.sh)..."
+  ./scripts/build.sh
+fi
+
+BUILD_DIR=${CALIB_BUILD_DIR:-build}
+CALIBD="$BUILD_DIR/server/calibd"
+CALIBCTL="$BUILD_DIR/client/calibctl"
+POSES=${CALIB_DEMO_POSES:-64}
+for bin in "$CALIBD" "$CALIBCTL"; do
+  if [ ! -x "$bin" ]; then
+    echo "demo: $bin not found: build first (scripts/build.sh)" >&2
+    exit 1
+  fi
+done
+
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/calib-demo-XXXXXX")
+CALIBD_PID=""
+cleanup() {
+  local rc=$?
+  if [ -n "$CALIBD_PID" ] && kill -0 "$CALIBD_PID" 2>/dev/null; then
+    echo "demo: stopping calibd (pid $CALIBD_PID)"
+    kill -TERM "$CALIBD_PID" 2>/dev/null || true
+    wait "$CALIBD_PID" 2>/dev/null || true
+  fi
+  if [ "${CALIB_DEMO_KEEP:-0}" = "1" ] || [ $rc -ne 0 ]; then
+    echo "demo: dataset, data directory and calibd log kept in $WORK"
+  else
+    rm -rf "$WORK"
+  fi
+  exit $rc
+}
+trap cleanup EXIT INT TERM
+
+# --port 0: calibd picks a free port and prints "calibd listening on ADDR" on stdout.
+"$CALIBD" --bind 127.0.0.1 --port 0 --data-dir "$WORK/data" \
+  >"$WORK/calibd.out" 2>"$WORK/calibd.log" &
+CALIBD_PID=$!
+ADDR=""
+for _ in $(seq 1 300); do
+  if ! kill -0 "$CALIBD_PID" 2>/dev/null; then
+    echo "demo: calibd exited; its log:" >&2
+    cat "$WORK/calibd.log" >&2
+    exit 1
+  fi
+  ADDR=$(sed -n 's/^calibd listening on //p' "$WORK/calibd.out" | head -n 1)
+  [ -n "$ADDR" ] && break
+  sleep 0.1
+done
+if [ -z "$ADDR" ]; then
+  echo "demo: calibd did not start within 30 s; its log:" >&2
+  cat "$WORK/calibd.log" >&2
+  exit 1
+fi
+export CALIB_SERVER="127.0.0.1:${ADDR##*:}"
+echo "demo: calibd (pid $CALIBD_PID) listening on $CALIB_SERVER, data in $WORK/data"
+"$CALIBCTL" health >/dev/null
+
+START=$(date +%s.%N)
+echo
+echo "== 1. virtual RB5-850 cell: $POSES poses, rendered scans (calibctl simulate)"
+"$CALIBCTL" simulate "$WORK/dataset" --poses "$POSES" >/dev/null
+
+echo
+echo "== 2. upload through the gRPC API (calibctl upload)"
+SESSION=$("$CALIBCTL" upload "$WORK/dataset" --robot rb5-850 --name "demo" -j 2)
+
+echo
+echo "== 3. calibrate (calibctl calibrate --wait)"
+"$CALIBCTL" calibrate --session "$SESSION" --wait
+
+END=$(date +%s.%N)
+echo
+awk -v s="$START" -v e="$END" -v id="$SESSION" \
+  'BEGIN { printf "demo: simulate + upload + calibrate took %.1f s (session %s)\n", e - s, id }'
