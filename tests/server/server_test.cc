@@ -826,6 +826,36 @@ TEST_F(ServerTest, RestartKeepsDataAndRecoversInterruptedJobs) {
   EXPECT_EQ(c.attempt(), 1);
 }
 
+TEST_F(ServerTest, ShutdownDrainsAnInFlightUpload) {
+  const std::string sid = NewSession();
+  const Scan scan = JigScan(Eigen::Vector3d(0, 0, 700), 12);
+  grpc::ClientContext ctx;
+  v1::UploadCaptureResponse resp;
+  auto writer = captures_->UploadCapture(&ctx, &resp);
+  v1::UploadCaptureRequest msg;
+  *msg.mutable_header() = Header(sid, 0, scan.points);
+  ASSERT_TRUE(writer->Write(msg));
+  const size_t half = scan.bytes.size() / 2;
+  msg.Clear();
+  msg.set_chunk(scan.bytes.substr(0, half));
+  ASSERT_TRUE(writer->Write(msg));
+  // SIGTERM arrives mid-upload; the drain (3 s) lets the call finish.
+  std::thread stopper([&] { server_->Shutdown(3.0); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // past the NOT_SERVING window
+  msg.Clear();
+  msg.set_chunk(scan.bytes.substr(half));
+  EXPECT_TRUE(writer->Write(msg));
+  writer->WritesDone();
+  const grpc::Status st = writer->Finish();
+  stopper.join();
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  EXPECT_EQ(resp.capture().state(), v1::CAPTURE_STATE_ACCEPTED);
+  // It was stored whole: visible after a restart.
+  server_.reset();
+  StartServer();
+  EXPECT_EQ(CaptureCount(sid), 1);
+}
+
 TEST_F(ServerTest, ShutdownReportsNotServingThenStops) {
   std::atomic<bool> stopped{false};
   std::thread stopper([&] {
