@@ -399,5 +399,81 @@ TEST(RenderScanTest, BackgroundWallIsShadowedByTheJig) {
   }
 }
 
+// Independent test of a segment origin -> p against a disc: march along the segment and
+// look for a sign change of the signed distance to the disc plane, inside the radius.
+bool MarchHitsDisc(const Vector3d& centre, const Vector3d& normal, double radius, const Vector3d& p,
+                   int steps) {
+  double prev = normal.dot(-centre);
+  for (int i = 1; i < steps; ++i) {
+    const Vector3d x = (static_cast<double>(i) / steps) * p;
+    const double d = normal.dot(x - centre);
+    if ((d > 0) != (prev > 0) && (x - centre).norm() < radius) return true;
+    prev = d;
+  }
+  return false;
+}
+
+TEST(RenderScanTest, FlangeDiscShadowsTheWall) {
+  ScanOptions opt;
+  opt.density_pts_per_mm2 = 0.25;
+  opt.noise_sigma_mm = 0.0;
+  opt.background_wall = true;
+  opt.hidden_faces_mask = 7;  // only the disc and the wall are sampled
+  const feature::JigPose pose = FacingPose({0, 0, 700}, 10, 0, 3);
+  auto bare = RenderScan(Jig(), {pose}, opt);
+  opt.flange_plate = true;
+  auto with = RenderScan(Jig(), {pose}, opt);
+  ASSERT_TRUE(bare.ok() && with.ok());
+  const Vector3d axis = pose.rotation * Vector3d::Ones().normalized();
+  const Vector3d centre = pose.apex_mm + (kLeg / std::sqrt(3.0) + opt.flange_offset_mm) * axis;
+  std::vector<Eigen::Vector3f> wall_with;
+  for (std::size_t i = 0; i < with->cloud.size(); ++i) {
+    if (with->labels[i] == kLabelBackground) wall_with.push_back(with->cloud.points[i]);
+  }
+  ASSERT_EQ(CountLabels(*bare)[5], bare->cloud.size());
+  const double cone = 1.3 * std::asin((opt.flange_radius_mm + kLeg) / centre.norm());
+  std::size_t k = 0, dropped = 0, disagree = 0;
+  for (const Eigen::Vector3f& q : bare->cloud.points) {
+    const bool kept = k < wall_with.size() && wall_with[k] == q;
+    if (kept) ++k;
+    const Vector3d p = q.cast<double>();
+    // Outside a cone around the disc centre nothing can hide a point: skip the march.
+    const bool near =
+        std::acos(std::clamp(p.normalized().dot(centre.normalized()), -1.0, 1.0)) < cone;
+    const bool hidden = near && (MarchHitsDisc(centre, axis, opt.flange_radius_mm, p, 2000) ||
+                                 MarchHitsTetra(pose, kLeg, p, 2000));
+    if (kept) {
+      ASSERT_FALSE(hidden) << "a wall point behind the flange disc was emitted";
+    } else {
+      ++dropped;
+      if (!hidden) ++disagree;
+    }
+  }
+  EXPECT_EQ(k, wall_with.size());
+  // Expected shadow: the central projection of the disc's rim onto the wall (shoelace
+  // area of the projected polygon); the jig in front of the disc projects inside it.
+  // (At 4 points/mm^2 the render matches this area to 0.3 %.)
+  const Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+  double area2 = 0;
+  const int m = 3600;
+  auto project = [&](int i) {
+    const double t = 2 * std::numbers::pi * i / m;
+    const Vector3d b = centre + opt.flange_radius_mm * (std::cos(t) * u + std::sin(t) * v);
+    return Eigen::Vector2d(b.x() * 900.0 / b.z(), b.y() * 900.0 / b.z());
+  };
+  for (int i = 0; i < m; ++i) {
+    const Eigen::Vector2d a = project(i), b = project(i + 1);
+    area2 += a.x() * b.y() - a.y() * b.x();
+  }
+  // The jig's own shadow (inside the disc's) is already missing from the bare render,
+  // whose wall has exactly round(density * 300^2) samples before occlusion.
+  const double jig_shadow = 300.0 * 300.0 * opt.density_pts_per_mm2 - bare->cloud.size();
+  EXPECT_GT(jig_shadow, 0.0);
+  const double expected = 0.5 * std::abs(area2) * opt.density_pts_per_mm2 - jig_shadow;
+  // Binomial sampling: std ~ sqrt(expected); allow 4 sigma.
+  EXPECT_NEAR(static_cast<double>(dropped), expected, 4.0 * std::sqrt(expected) + 10.0);
+  EXPECT_LE(disagree, dropped / 200 + 2);
+}
+
 }  // namespace
 }  // namespace calib::sim
