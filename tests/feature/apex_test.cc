@@ -369,6 +369,27 @@ TEST(EstimateApexTest, FarStrayPointsDoNotMatter) {
   EXPECT_LT((r->apex_mm - pose.apex_mm).norm(), 0.003);
 }
 
+// Varying density: one face scanned 8x denser than the others (two renders merged).
+TEST(EstimateApexTest, RobustToUnevenDensity) {
+  const CubeCornerJig jig;
+  for (int s = 1; s <= 3; ++s) {
+    const JigPose pose = RandomPose(300 + static_cast<std::uint64_t>(s));
+    Case all = Render(jig, pose, BaseScan(static_cast<std::uint64_t>(s), 10000, true));
+    sim::ScanOptions dense = BaseScan(static_cast<std::uint64_t>(s) + 50, 80000, false);
+    dense.hidden_faces_mask = 7u & ~(1u << (s % 3));  // only face s % 3
+    const Case extra = Render(jig, pose, dense);
+    all.scan.cloud.points.insert(all.scan.cloud.points.end(), extra.scan.cloud.points.begin(),
+                                 extra.scan.cloud.points.end());
+    all.scan.labels.insert(all.scan.labels.end(), extra.scan.labels.begin(),
+                           extra.scan.labels.end());
+    const absl::StatusOr<ApexResult> r = EstimateApex(all.scan.cloud, ApexOptions{});
+    ASSERT_TRUE(r.ok()) << "s " << s << ": " << r.status();
+    const double floor_err = (LsFloorApex(all.scan, pose.apex_mm) - pose.apex_mm).norm();
+    EXPECT_LT((r->apex_mm - pose.apex_mm).norm(), std::max(2.0 * floor_err, 0.002))
+        << "s " << s;
+  }
+}
+
 TEST(EstimateApexTest, OtherLegLength) {
   CubeCornerJig jig;
   jig.leg_length_mm = 40.0;
