@@ -267,6 +267,30 @@ TEST(RenderScanTest, HiddenAndBackFacingFacesAreNotRendered) {
   EXPECT_GT(hidden_seen, 0);
 }
 
+TEST(RenderScanTest, NothingBehindTheScanner) {
+  ScanOptions opt;
+  opt.density_pts_per_mm2 = 1.0;
+  opt.flange_plate = true;
+  opt.outlier_fraction = 0.05;
+  // Faces towards the origin, but the jig is behind the scanner (z < 0).
+  feature::JigPose pose = FacingPose({0, 0, -700}, 0, 0, 1);
+  for (int j = 0; j < 3; ++j) ASSERT_LT(pose.FaceNormal(j).dot(pose.apex_mm), 0.0);
+  auto scan = RenderScan(Jig(), {pose}, opt);
+  ASSERT_TRUE(scan.ok());
+  EXPECT_EQ(scan->cloud.size(), 0u);
+  // Straddling the image plane z = 0: only the z > 0 part is rendered.
+  pose = FacingPose({300, 0, 10}, 0, 0, 1);
+  scan = RenderScan(Jig(), {pose}, opt);
+  ASSERT_TRUE(scan.ok());
+  std::size_t surface = 0;
+  for (std::size_t i = 0; i < scan->cloud.size(); ++i) {
+    if (scan->labels[i] == kLabelOutlier) continue;
+    ++surface;
+    EXPECT_GT(scan->cloud.points[i].z(), -0.2f);
+  }
+  EXPECT_GT(surface, 0u);
+}
+
 TEST(RenderScanTest, OcclusionByAnotherJigIsExact) {
   ScanOptions opt;
   opt.density_pts_per_mm2 = 2.0;

@@ -387,7 +387,7 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
             break;
           }
         }
-        if (in_hole || Occluded(placed, wall, face_owner, p)) continue;
+        if (in_hole || p.z() <= 0.0 || Occluded(placed, wall, face_owner, p)) continue;
         Emit(p, sigma, g, static_cast<std::int8_t>(kLabelFace0 + j), out);
       }
     }
@@ -407,7 +407,7 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
         const double g = rng.Normal();
         const Vector3d p =
             pj.flange_centre + pj.flange_radius * (a * pj.flange_u + b * pj.flange_v);
-        if (Occluded(placed, wall, owner, p)) continue;
+        if (p.z() <= 0.0 || Occluded(placed, wall, owner, p)) continue;
         Emit(p, sigma, g, kLabelFlange, out);
       }
     }

@@ -81,6 +81,7 @@ struct RenderedScan {
 //  - Outliers: round(outlier_fraction * (face + flange points kept for this jig)) points
 //    uniform in the jig's axis-aligned bounding box (scanner frame) inflated by 0.1 L on
 //    each side; no noise, no occlusion.
+//  - Surface points behind the scanner (z <= 0) are never rendered.
 //  - Every surface point gets Gaussian noise of noise_sigma_mm along its unit viewing ray.
 // Then the background wall (background_wall), occluded by the jigs and discs.
 //
