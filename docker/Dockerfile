@@ -32,12 +32,13 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
         -DCALIB_BUILD_TESTS=OFF -DCALIB_BUILD_BENCH=OFF \
         -DCCACHE_PROGRAM=CCACHE_PROGRAM-NOTFOUND \
  && cmake --build /build -j "$(nproc)" --target calibd calibctl \
- && mkdir -p /out/bin \
+ && mkdir -p /out/bin /out/lib \
  && for t in calibd calibctl; do \
       install -m 0755 -s "$(find /build -type f -executable -name "$t" | head -n1)" /out/bin/; \
     done \
- && scripts/container-runtime-deps.sh /out/bin/calibd /out/bin/calibctl \
+ && scripts/container-runtime-deps.sh --copy-own /build /out/lib /out/bin/calibd /out/bin/calibctl \
         > /out/runtime-packages.txt \
+ && find /out/lib -type f -exec strip --strip-unneeded {} + \
  && echo "runtime packages:" && cat /out/runtime-packages.txt
 
 # ---------------------------------------------------------------------------
@@ -55,9 +56,12 @@ RUN apt-get update -qq \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/archives/*.deb
 
 COPY --from=builder /out/bin/calibd /out/bin/calibctl /usr/local/bin/
+# The project's own shared libraries (e.g. libcalib_client.so.0 of calibctl), if any.
+COPY --from=builder /out/lib/ /usr/local/lib/
 
 # Non-root user; /data is the service's store (SQLite database and uploaded scans).
-RUN groupadd --system --gid 10001 calib \
+RUN ldconfig \
+ && groupadd --system --gid 10001 calib \
  && useradd --system --uid 10001 --gid 10001 --home-dir /data --no-create-home \
         --shell /usr/sbin/nologin calib \
  && mkdir -p /data \
