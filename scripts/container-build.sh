@@ -83,7 +83,9 @@ if [ "${1:-}" = "--clean" ]; then
   shift
   CONTEXT=$(mktemp -d)
   trap 'rm -rf "$CONTEXT"' EXIT
-  git archive --format=tar HEAD | tar -x -C "$CONTEXT"
+  # umask 022: the same file modes as a checkout, so buildah's layer cache (which keys COPY on
+  # file modes) is shared between --clean and working-tree builds.
+  git -c tar.umask=0022 archive --format=tar HEAD | tar -x -C "$CONTEXT"
   calib_log "context: committed tree $(git rev-parse --short HEAD) (git archive)"
 else
   calib_log "context: working tree"

@@ -140,7 +140,7 @@ calib_log "calibd runs as uid $uid"
 
 step "simulate dataset"
 # shellcheck disable=SC2086
-ctl simulate "$WORK/dataset" ${CALIB_SIM_ARGS:-}
+ctl simulate "$WORK/dataset" ${CALIB_SIM_ARGS:---poses 32 --seed 7}
 calib_log "simulated $(find "$WORK/dataset" -type f | wc -l) files in $(took)"
 
 step "upload"
@@ -155,7 +155,8 @@ calib_log "calibration finished in $(took)"
 ctl sessions list
 ctl jobs list
 snapshot >"$WORK/before.json"
-ncap=$(ctl captures list -s "$SESSION" --json | grep -c '"pose' || true)
+ncap=$(ctl sessions get "$SESSION" --json | sed -n 's/.*"capture_count": *\([0-9]*\).*/\1/p' | head -n1)
+[ "${ncap:-0}" -gt 0 ] || { echo "container-smoke: session $SESSION has no captures" >&2; exit 1; }
 
 step "restart container"
 $ENGINE restart "$NAME" >/dev/null
@@ -168,7 +169,7 @@ if ! diff -u "$WORK/before.json" "$WORK/after.json"; then
   exit 1
 fi
 [ -s "$WORK/after.json" ] || { echo "container-smoke: empty snapshot" >&2; exit 1; }
-calib_log "session $SESSION with its captures and jobs survived the restart ($(wc -c <"$WORK/after.json") bytes of JSON identical; ~$ncap pose entries)"
+calib_log "session $SESSION with its captures and jobs survived the restart ($(wc -c <"$WORK/after.json") bytes of JSON identical, $ncap captures)"
 
 step "stop"
 $ENGINE stop -t 30 "$NAME" >/dev/null
