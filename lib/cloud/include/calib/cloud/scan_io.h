@@ -5,6 +5,23 @@
 // Every reader validates what it returns (see ValidateCloud): non-finite points are
 // dropped and counted, an empty cloud or one with absurd coordinates is an error whose
 // message says what was wrong with which file. No reader throws.
+//
+// Details of what is accepted:
+//  - PLY: the element named "vertex" must have scalar properties x, y, z of any PLY
+//    scalar type (float/double usually; integers are converted); other vertex properties
+//    and other elements (before or after it, with list properties or not) are skipped.
+//    Lines may end in CRLF. Points are converted to float.
+//  - PCD: VERSION 0.7 style headers (FIELDS/SIZE/TYPE/COUNT/WIDTH/HEIGHT/VIEWPOINT/POINTS/
+//    DATA); x, y, z must be single floats (TYPE F, SIZE 4 or 8); other fields of any size
+//    and count are skipped; organized clouds' NaN points are dropped and counted. The
+//    reader is our own (it parses from memory, for uploads); the tests check it against
+//    files written by PCL in all three encodings.
+//  - XYZ: the first three numbers of each line; columns separated by spaces, tabs, commas
+//    or semicolons; '#' starts a comment; blank lines skipped. Any other text is an error
+//    naming the line ("line 3: 'x' is not a number").
+//  - A header's declared count is checked against the bytes present (binary) and against
+//    ValidationOptions::max_points before anything is allocated; truncated or corrupt
+//    files are InvalidArgument ("malformed PLY file: truncated: ..."), never a crash.
 #ifndef CALIB_CLOUD_SCAN_IO_H_
 #define CALIB_CLOUD_SCAN_IO_H_
 
@@ -59,17 +76,20 @@ absl::StatusOr<PointCloud> CloudFromPackedXyz(const float* xyz, std::size_t coun
 // Reads and validates a scan file; the format comes from the extension unless given.
 // Errors: NotFound (no such file), InvalidArgument (unknown format, malformed file, or
 // validation failure), each message naming the file.
-absl::StatusOr<PointCloud> ReadScan(const std::string& path,
-                                    const ValidationOptions& options = {},
+absl::StatusOr<PointCloud> ReadScan(const std::string& path, const ValidationOptions& options = {},
                                     CloudReport* report = nullptr,
                                     ScanFormat format = ScanFormat::kUnknown);
 
-// Parses scan bytes already in memory (same formats and errors as ReadScan).
+// Parses scan bytes already in memory (same formats and errors as ReadScan). With
+// ScanFormat::kUnknown the format is sniffed: "ply" first line -> PLY, a "# .PCD",
+// VERSION or FIELDS first line -> PCD, anything else -> XYZ.
 absl::StatusOr<PointCloud> ParseScan(const std::string& bytes, ScanFormat format,
                                      const ValidationOptions& options = {},
                                      CloudReport* report = nullptr);
 
-// Writes a PLY file (binary little-endian by default, float32 x y z).
+// Writes a PLY file (binary little-endian by default, float32 x y z; ascii writes the
+// shortest decimal that reads back to the same float, so round trips are exact).
+// InvalidArgument when the file cannot be created, Internal on a write error.
 absl::Status WritePly(const std::string& path, const PointCloud& cloud, bool binary = true);
 // Writes plain XYZ text, one point a line.
 absl::Status WriteXyz(const std::string& path, const PointCloud& cloud);
