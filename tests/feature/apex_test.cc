@@ -390,6 +390,27 @@ TEST(EstimateApexTest, RobustToUnevenDensity) {
   }
 }
 
+// Noisier scanners: the estimator stays at the floor from 0.005 to 0.2 mm of noise.
+TEST(EstimateApexTest, AtTheFloorOverNoiseLevels) {
+  const CubeCornerJig jig;
+  for (const double sigma : {0.005, 0.1, 0.2}) {
+    double ss_ours = 0.0, ss_floor = 0.0;
+    for (int s = 1; s <= 5; ++s) {
+      const JigPose pose = RandomPose(400 + static_cast<std::uint64_t>(s));
+      sim::ScanOptions so = BaseScan(static_cast<std::uint64_t>(s), 20000, s % 2 == 0);
+      so.noise_sigma_mm = sigma;
+      const Case c = Render(jig, pose, so);
+      const absl::StatusOr<ApexResult> r = EstimateApex(c.scan.cloud, ApexOptions{});
+      ASSERT_TRUE(r.ok()) << "sigma " << sigma << " seed " << s << ": " << r.status();
+      ss_ours += (r->apex_mm - pose.apex_mm).squaredNorm();
+      ss_floor += (LsFloorApex(c.scan, pose.apex_mm) - pose.apex_mm).squaredNorm();
+    }
+    std::printf("noise %.3f mm: ours rms %.3f um, floor rms %.3f um\n", sigma,
+                std::sqrt(ss_ours / 5) * 1e3, std::sqrt(ss_floor / 5) * 1e3);
+    EXPECT_LE(std::sqrt(ss_ours), 1.5 * std::sqrt(ss_floor)) << "sigma " << sigma;
+  }
+}
+
 TEST(EstimateApexTest, OtherLegLength) {
   CubeCornerJig jig;
   jig.leg_length_mm = 40.0;

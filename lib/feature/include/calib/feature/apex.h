@@ -70,8 +70,8 @@ std::string_view ApexStrategyName(ApexStrategy strategy);
 // Parses "refined" or "paper" (the names above). InvalidArgument otherwise.
 absl::StatusOr<ApexStrategy> ParseApexStrategy(std::string_view name);
 
-// Options of EstimateApex. The defaults suit a jig with 40-60 mm legs scanned at 0.01 to
-// 0.1 mm noise; every length is in millimetres, every angle in degrees.
+// Options of EstimateApex. The defaults suit a jig with 40-60 mm legs scanned at 0.005 to
+// 0.3 mm noise; every length is in millimetres, every angle in degrees.
 struct ApexOptions {
   ApexStrategy strategy = ApexStrategy::kRefined;
   CubeCornerJig jig;
@@ -121,7 +121,7 @@ struct ApexOptions {
   // kRefined: a patch is planar when sqrt(lambda_min / lambda_mid) of its PCA is at most
   // this value (the patch's thickness relative to its extent). Patches straddling an
   // edge of the jig are rejected by it.
-  double patch_max_flatness = 0.05;
+  double patch_max_flatness = 0.12;
 
   // ---------------------------------------------------------------------------------
   // Stage 2, plane clustering (both strategies).
