@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "absl/strings/str_cat.h"
+
 #include "calib/calibration/calibrate.h"
 #include "calib/calibration/result_json.h"
 #include "calib/kinematics/forward_kinematics.h"
@@ -312,6 +314,64 @@ TEST(ResultJson, MirrorsTheResult) {
   EXPECT_EQ(j["calibrated_model"]["links"][5]["d_mm"].get<double>(),
             r->calibrated_model.links[5].d_mm);
   EXPECT_EQ(ToJson(*r, -1).find('\n'), std::string::npos);
+}
+
+}  // namespace
+}  // namespace calib::calibration
+
+namespace calib::calibration {
+namespace {
+
+// Any serial arm: a UR5e (standard D-H) whose true geometry differs from nominal in every
+// parameter, measured at random configurations (noise-free): the calibrated model reproduces
+// the true distances at configurations the fit never saw.
+TEST(OtherArm, Ur5eFromRandomConfigurations) {
+  const kinematics::RobotModel nominal = kinematics::Ur5e();
+  kinematics::RobotModel truth = nominal;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (auto& l : truth.links) {
+    l.a_mm += 0.5 * u(rng);
+    l.d_mm += 0.5 * u(rng);
+    l.alpha_deg += 0.1 * u(rng);
+    l.theta_offset_deg += 0.1 * u(rng);
+    l.beta_deg += 0.05 * u(rng);
+  }
+  truth.tool_mm = Eigen::Vector3d(10, -5, 120);
+  kinematics::RobotModel start = nominal;
+  start.tool_mm = truth.tool_mm + Eigen::Vector3d(0.3, -0.2, 0.5);
+  // Some arbitrary scanner frame: distances do not depend on it.
+  const Eigen::Isometry3d scanner =
+      Eigen::Translation3d(100, -50, 900) *
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+  std::vector<Observation> obs;
+  for (int k = 0; k < 60; ++k) {
+    Observation o;
+    o.pose_id = absl::StrCat("q", k);
+    for (int j = 0; j < 6; ++j) o.joints_deg.push_back(170 * u(rng));
+    o.apex_mm = scanner * *kinematics::ToolPosition(truth, o.joints_deg);
+    obs.push_back(o);
+  }
+  CalibrationOptions opt;
+  opt.split.test_fraction = 0.25;
+  auto r = Calibrate(start, obs, opt);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->converged) << r->termination_reason;
+  EXPECT_GT(r->diagnostics.num_identified, 15);
+  EXPECT_GT(r->stats.test_before.rms_mm, 0.1);
+  EXPECT_LT(r->stats.test_after.max_abs_mm, 1e-7);
+  // Fresh configurations.
+  for (int k = 0; k < 20; ++k) {
+    std::vector<double> qa, qb;
+    for (int j = 0; j < 6; ++j) {
+      qa.push_back(170 * u(rng));
+      qb.push_back(170 * u(rng));
+    }
+    const double t = (*kinematics::ToolPosition(truth, qa) - *kinematics::ToolPosition(truth, qb)).norm();
+    const double c = (*kinematics::ToolPosition(r->calibrated_model, qa) -
+                      *kinematics::ToolPosition(r->calibrated_model, qb)).norm();
+    EXPECT_NEAR(c, t, 1e-7);
+  }
 }
 
 }  // namespace
