@@ -83,6 +83,43 @@ absl::Status CheckPoseFree(storage::Store* store, const std::string& session_id,
   return absl::OkStatus();
 }
 
+// Runs the feature estimator on `cloud` and writes the outcome into `rec` (state,
+// rejection_reason, apex_mm, feature_data). A scan without a usable jig (NotFound /
+// FailedPrecondition from the estimator) is a REJECTED outcome, not an error; errors are
+// InvalidArgument (bad cloud) and Internal.
+absl::Status EstimateInto(const cloud::PointCloud& cloud, const storage::SessionRecord& session,
+                          const ServerConfig& config, storage::CaptureRecord* rec) {
+  feature::ApexOptions fopt;
+  fopt.jig.leg_length_mm = session.jig_leg_length_mm;
+  fopt.seed = config.feature_seed;
+  absl::StatusOr<feature::ApexStrategy> strategy =
+      feature::ParseApexStrategy(config.feature_strategy);
+  if (strategy.ok()) fopt.strategy = *strategy;
+  const absl::Time t0 = absl::Now();
+  absl::StatusOr<feature::ApexResult> apex = feature::EstimateApex(cloud, fopt);
+  const double estimate_ms = absl::ToDoubleMilliseconds(absl::Now() - t0);
+  rec->feature_data.clear();
+  rec->rejection_reason.clear();
+  if (apex.ok()) {
+    calib::v1::FeatureResult fr;
+    FeatureToProto(*apex, estimate_ms, &fr);
+    rec->state = storage::CaptureState::kAccepted;
+    rec->apex_mm[0] = apex->apex_mm.x();
+    rec->apex_mm[1] = apex->apex_mm.y();
+    rec->apex_mm[2] = apex->apex_mm.z();
+    fr.SerializeToString(&rec->feature_data);
+    return absl::OkStatus();
+  }
+  if (absl::IsNotFound(apex.status()) || absl::IsFailedPrecondition(apex.status())) {
+    // The scan is fine as data but shows no usable jig: stored as rejected, with its scan.
+    rec->state = storage::CaptureState::kRejected;
+    rec->rejection_reason = std::string(apex.status().message());
+    rec->apex_mm[0] = rec->apex_mm[1] = rec->apex_mm[2] = 0;
+    return absl::OkStatus();
+  }
+  return apex.status();
+}
+
 }  // namespace
 
 // --- RobotService ----------------------------------------------------------------------
@@ -278,39 +315,19 @@ grpc::Status CaptureServiceImpl::UploadCapture(
     return Invalid(absl::StrCat(cloud.status().message(), "; nothing was stored"));
   }
 
-  feature::ApexOptions fopt;
-  fopt.jig.leg_length_mm = session->jig_leg_length_mm;
-  fopt.seed = ctx_->config.feature_seed;
-  absl::StatusOr<feature::ApexStrategy> strategy =
-      feature::ParseApexStrategy(ctx_->config.feature_strategy);
-  if (strategy.ok()) fopt.strategy = *strategy;
-  const absl::Time t0 = absl::Now();
-  absl::StatusOr<feature::ApexResult> apex = feature::EstimateApex(*cloud, fopt);
-  const double estimate_ms = absl::ToDoubleMilliseconds(absl::Now() - t0);
-
   storage::CaptureRecord rec;
   rec.session_id = header.session_id();
   rec.pose_id = header.pose_id();
   rec.joints_deg.assign(header.joints_deg().begin(), header.joints_deg().end());
   rec.source = storage::CaptureSource::kScan;
   rec.point_count = header.point_count();
-  if (apex.ok()) {
-    calib::v1::FeatureResult fr;
-    FeatureToProto(*apex, estimate_ms, &fr);
-    rec.state = storage::CaptureState::kAccepted;
-    rec.apex_mm[0] = apex->apex_mm.x();
-    rec.apex_mm[1] = apex->apex_mm.y();
-    rec.apex_mm[2] = apex->apex_mm.z();
-    fr.SerializeToString(&rec.feature_data);
-  } else if (absl::IsNotFound(apex.status()) || absl::IsFailedPrecondition(apex.status())) {
-    // The scan is fine as data but shows no usable jig: stored as rejected, with its scan.
-    rec.state = storage::CaptureState::kRejected;
-    rec.rejection_reason = std::string(apex.status().message());
-  } else if (absl::IsInvalidArgument(apex.status())) {
-    return Invalid(absl::StrCat(apex.status().message(), "; nothing was stored"));
-  } else {
-    return ToGrpcStatus(apex.status());
+  const absl::Time t0 = absl::Now();
+  if (absl::Status s = EstimateInto(*cloud, *session, ctx_->config, &rec); !s.ok()) {
+    return absl::IsInvalidArgument(s)
+               ? Invalid(absl::StrCat(s.message(), "; nothing was stored"))
+               : ToGrpcStatus(s);
   }
+  const double estimate_ms = absl::ToDoubleMilliseconds(absl::Now() - t0);
   const std::string raw(reinterpret_cast<const char*>(xyz.data()),
                         static_cast<size_t>(expected_bytes));
   const absl::Time t_store = absl::Now();
@@ -381,6 +398,38 @@ grpc::Status CaptureServiceImpl::ListCaptures(grpc::ServerContext*,
   if (!page.ok()) return ToGrpcStatus(page.status());
   for (const storage::CaptureRecord& c : page->items) CaptureToProto(c, resp->add_captures());
   resp->set_next_page_token(page->next_page_token);
+  return grpc::Status::OK;
+}
+
+grpc::Status CaptureServiceImpl::ReprocessCapture(grpc::ServerContext*,
+                                                  const calib::v1::ReprocessCaptureRequest* req,
+                                                  calib::v1::Capture* resp) {
+  absl::StatusOr<storage::SessionRecord> session = LoadSession(ctx_->store, req->session_id());
+  if (!session.ok()) return ToGrpcStatus(session.status());
+  absl::StatusOr<storage::CaptureRecord> rec =
+      ctx_->store->GetCapture(req->session_id(), req->pose_id());
+  if (!rec.ok()) return ToGrpcStatus(rec.status());
+  if (rec->source != storage::CaptureSource::kScan) {
+    return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                        absl::StrFormat("capture %d of session '%s' was added from a measured "
+                                        "apex: it has no scan to re-process",
+                                        req->pose_id(), req->session_id()));
+  }
+  absl::StatusOr<std::string> raw = ctx_->store->GetCaptureScan(req->session_id(), req->pose_id());
+  if (!raw.ok()) return ToGrpcStatus(raw.status());
+  const size_t n = raw->size() / 12;
+  std::vector<float> xyz(3 * n);
+  std::memcpy(xyz.data(), raw->data(), 12 * n);
+  cloud::ValidationOptions vopt;
+  vopt.max_points = std::max<size_t>(n, 1);
+  absl::StatusOr<cloud::PointCloud> cloud = cloud::CloudFromPackedXyz(xyz.data(), n, vopt);
+  if (!cloud.ok()) return ToGrpcStatus(cloud.status());
+  if (absl::Status s = EstimateInto(*cloud, *session, ctx_->config, &*rec); !s.ok()) {
+    return ToGrpcStatus(s);
+  }
+  absl::StatusOr<storage::CaptureRecord> updated = ctx_->store->UpdateCaptureFeature(*rec);
+  if (!updated.ok()) return ToGrpcStatus(updated.status());
+  CaptureToProto(*updated, resp);
   return grpc::Status::OK;
 }
 

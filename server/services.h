@@ -69,6 +69,8 @@ class CaptureServiceImpl final : public calib::v1::CaptureService::Service {
                             calib::v1::ListCapturesResponse*) override;
   grpc::Status DeleteCapture(grpc::ServerContext*, const calib::v1::DeleteCaptureRequest*,
                              calib::v1::DeleteCaptureResponse*) override;
+  grpc::Status ReprocessCapture(grpc::ServerContext*, const calib::v1::ReprocessCaptureRequest*,
+                                calib::v1::Capture*) override;
 
  private:
   ServiceContext* ctx_;

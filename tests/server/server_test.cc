@@ -518,10 +518,35 @@ TEST_F(ServerTest, ScanWithoutJigIsStoredRejectedAndCanBeReplaced) {
     EXPECT_EQ(s.capture_count(), 1);
     EXPECT_EQ(s.accepted_capture_count(), 0);
   }
+  // Re-processing the stored scan gives the same verdict (same seed, same scan).
+  {
+    grpc::ClientContext ctx;
+    v1::ReprocessCaptureRequest req;
+    req.set_session_id(sid);
+    req.set_pose_id(8);
+    v1::Capture again;
+    ASSERT_TRUE(captures_->ReprocessCapture(&ctx, req, &again).ok());
+    EXPECT_EQ(again.state(), v1::CAPTURE_STATE_REJECTED);
+    EXPECT_EQ(again.rejection_reason(), resp.capture().rejection_reason());
+  }
   const Scan good = JigScan(Eigen::Vector3d(0, 0, 700), 4);
   ASSERT_TRUE(Upload(Header(sid, 8, good.points), good.bytes, 1 << 20, &resp).ok());
   EXPECT_EQ(resp.capture().state(), v1::CAPTURE_STATE_ACCEPTED);
   EXPECT_EQ(CaptureCount(sid), 1);
+  // And for the accepted one: the same apex, bit for bit.
+  grpc::ClientContext ctx;
+  v1::ReprocessCaptureRequest req;
+  req.set_session_id(sid);
+  req.set_pose_id(8);
+  v1::Capture again;
+  ASSERT_TRUE(captures_->ReprocessCapture(&ctx, req, &again).ok());
+  EXPECT_EQ(again.state(), v1::CAPTURE_STATE_ACCEPTED);
+  EXPECT_EQ(again.apex_mm().x(), resp.capture().apex_mm().x());
+  EXPECT_EQ(again.apex_mm().z(), resp.capture().apex_mm().z());
+  grpc::ClientContext ctx2;
+  req.set_pose_id(9);
+  EXPECT_EQ(captures_->ReprocessCapture(&ctx2, req, &again).error_code(),
+            grpc::StatusCode::NOT_FOUND);
 }
 
 TEST_F(ServerTest, CancelledUploadStoresNothing) {
@@ -568,6 +593,15 @@ TEST_F(ServerTest, MeasuredCaptureErrors) {
   EXPECT_EQ(add(sid, 1, {0, 10, 80, 100, -90, 1e6}, 1), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(add("s-nope", 1, q6, 1), grpc::StatusCode::NOT_FOUND);
   EXPECT_EQ(CaptureCount(sid), 1);
+  {
+    grpc::ClientContext ctx;
+    v1::ReprocessCaptureRequest req;
+    req.set_session_id(sid);
+    req.set_pose_id(0);
+    v1::Capture c;
+    EXPECT_EQ(captures_->ReprocessCapture(&ctx, req, &c).error_code(),
+              grpc::StatusCode::FAILED_PRECONDITION);
+  }
   grpc::ClientContext ctx;
   v1::DeleteCaptureRequest del;
   del.set_session_id(sid);

@@ -289,6 +289,24 @@ TEST(Store, CaptureCrudWithScan) {
   EXPECT_EQ(store->ListCaptures("s-404", 4, "").status().code(),
             absl::StatusCode::kNotFound);
 
+  // Re-processing replaces the outcome only.
+  CaptureRecord upd = NewCapture(sid, 7);
+  upd.state = CaptureState::kRejected;
+  upd.rejection_reason = "re-run: face 2 has 37 points";
+  upd.apex_mm[0] = 9;
+  upd.feature_data.clear();
+  upd.joints_deg = {1};  // ignored
+  auto updated = store->UpdateCaptureFeature(upd);
+  ASSERT_TRUE(updated.ok()) << updated.status();
+  EXPECT_EQ(updated->state, CaptureState::kRejected);
+  EXPECT_EQ(updated->rejection_reason, "re-run: face 2 has 37 points");
+  EXPECT_EQ(updated->apex_mm[0], 9);
+  EXPECT_EQ(updated->joints_deg, c.joints_deg);
+  EXPECT_EQ(updated->point_count, 5000);
+  EXPECT_EQ(*store->GetCaptureScan(sid, 7), scan);
+  upd.pose_id = 77;
+  EXPECT_EQ(store->UpdateCaptureFeature(upd).status().code(), absl::StatusCode::kNotFound);
+
   ASSERT_TRUE(store->DeleteCapture(sid, 7).ok());
   EXPECT_EQ(store->GetCapture(sid, 7).status().code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(store->GetCaptureScan(sid, 7).status().code(), absl::StatusCode::kNotFound);

@@ -847,6 +847,34 @@ absl::Status Store::DeleteCapture(const std::string& session_id, int pose_id) {
   });
 }
 
+absl::StatusOr<CaptureRecord> Store::UpdateCaptureFeature(const CaptureRecord& update) {
+  absl::MutexLock lock(&impl_->mu);
+  absl::Status status = impl_->Write([&]() -> absl::Status {
+    absl::StatusOr<Stmt> s = impl_->Prepare(
+        "UPDATE captures SET state = ?, rejection_reason = ?, apex_x_mm = ?, apex_y_mm = ?, "
+        "apex_z_mm = ?, feature_data = ? WHERE session_id = ? AND pose_id = ?");
+    if (!s.ok()) return s.status();
+    s->Bind(1, static_cast<int>(update.state)).Bind(2, update.rejection_reason);
+    s->Bind(3, update.apex_mm[0]).Bind(4, update.apex_mm[1]).Bind(5, update.apex_mm[2]);
+    s->BindBlob(6, update.feature_data).Bind(7, update.session_id).Bind(8, update.pose_id);
+    if (absl::Status e = s->Run(); !e.ok()) return e;
+    if (sqlite3_changes(impl_->db) == 0) {
+      return absl::NotFoundError(absl::StrFormat("session '%s' has no capture at pose_id %d",
+                                                 update.session_id, update.pose_id));
+    }
+    return absl::OkStatus();
+  });
+  if (!status.ok()) return status;
+  absl::StatusOr<Stmt> s = impl_->Prepare(absl::StrCat(
+      "SELECT ", kCaptureColumns, " FROM captures WHERE session_id = ? AND pose_id = ?"));
+  if (!s.ok()) return s.status();
+  s->Bind(1, update.session_id).Bind(2, update.pose_id);
+  absl::StatusOr<bool> row = s->Step();
+  if (!row.ok()) return row.status();
+  if (!*row) return absl::NotFoundError("capture vanished");
+  return ReadCapture(*s);
+}
+
 // --- Jobs --------------------------------------------------------------------------
 
 absl::StatusOr<JobRecord> Store::CreateJob(const JobRecord& job) {

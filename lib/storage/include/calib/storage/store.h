@@ -181,6 +181,9 @@ class Store {
   // The raw scan, decompressed. NotFound when the capture has no scan.
   absl::StatusOr<std::string> GetCaptureScan(const std::string& session_id, int pose_id);
   absl::Status DeleteCapture(const std::string& session_id, int pose_id);
+  // Replaces the estimation outcome of a capture (state, rejection_reason, apex_mm,
+  // feature_data of `update`; the other fields are ignored). NotFound.
+  absl::StatusOr<CaptureRecord> UpdateCaptureFeature(const CaptureRecord& update);
 
   // --- Jobs ----------------------------------------------------------------------
   // Assigns job_id and create_time_ms; stored QUEUED. NotFound (session).
