@@ -56,19 +56,23 @@ if(TARGET calib::proto)
   # --- install + package config (find_package(calib COMPONENTS client)) ------------
   include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
-  install(TARGETS calib_client EXPORT calibClientTargets
+  # Everything here is in the install component "client":
+  #   cmake --install build --component client --prefix /opt/calib
+  install(TARGETS calib_client EXPORT calibClientTargets COMPONENT client
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
     INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(TARGETS calibctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(FILES include/calib/client/client.h
+  install(TARGETS calibctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT client)
+  install(FILES include/calib/client/client.h COMPONENT client
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/calib/client)
   foreach(stem common robot session capture job)
-    install(FILES ${CALIB_PROTO_GEN_DIR}/calib/v1/${stem}.pb.h
+    install(FILES ${CALIB_PROTO_GEN_DIR}/calib/v1/${stem}.pb.h COMPONENT client
       DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/calib/v1)
   endforeach()
-  install(EXPORT calibClientTargets NAMESPACE calib::
+  install(FILES examples/cell_controller.cc COMPONENT client
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/calib/examples)
+  install(EXPORT calibClientTargets NAMESPACE calib:: COMPONENT client
     DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/calib)
   configure_package_config_file(cmake/calibConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/calibConfig.cmake
@@ -76,6 +80,6 @@ if(TARGET calib::proto)
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/calibConfigVersion.cmake
     VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/calibConfig.cmake
-    ${CMAKE_CURRENT_BINARY_DIR}/calibConfigVersion.cmake
+    ${CMAKE_CURRENT_BINARY_DIR}/calibConfigVersion.cmake COMPONENT client
     DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/calib)
 endif()

@@ -25,6 +25,16 @@ if(TARGET calibd)
     LIBS calib::client calib_test_process calib::sim calib::cloud
          nlohmann_json::nlohmann_json)
   target_compile_definitions(client_integration_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
-  add_dependencies(client_integration_test calibd calibctl)
+    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>"
+    CELL_CONTROLLER_PATH="$<TARGET_FILE:cell_controller>")
+  add_dependencies(client_integration_test calibd calibctl cell_controller)
+endif()
+
+# The installed package (find_package(calib) -> calib::client) builds a consumer.
+if(TARGET cell_controller)
+  add_test(NAME client_package_test
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
+  set_tests_properties(client_package_test PROPERTIES TIMEOUT 300)
 endif()

@@ -14,6 +14,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "calib/client/client.h"
+#include "calib/cloud/scan_io.h"
 #include "calib/sim/cell.h"
 #include "nlohmann/json.hpp"
 #include "process.h"
@@ -29,6 +30,7 @@ using testing::TempDir;
 
 const std::string kCalibd = CALIBD_PATH;
 const std::string kCalibctl = CALIBCTL_PATH;
+const std::string kCellController = CELL_CONTROLLER_PATH;
 
 absl::StatusOr<sim::VirtualCell> MakeCell(int poses, bool render, std::uint64_t seed) {
   sim::CellOptions options;
@@ -222,6 +224,53 @@ TEST_F(IntegrationTest, WholeWorkflowThroughCalibctl) {
   RunResult few = Calibctl({"calibrate", "-s", NewSession()});
   EXPECT_EQ(few.exit_code, 1);
   EXPECT_NE(few.err.find("FAILED_PRECONDITION"), std::string::npos) << few.err;
+}
+
+TEST_F(IntegrationTest, UploadDirSummarisesRejectedScans) {
+  const std::string dir = root_.path() + "/dataset";
+  RunResult sim = Calibctl({"simulate", dir, "--poses", "12", "--density", "1.5"});
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  // Replace pose p005's scan by a flat plane: no jig in it.
+  cloud::PointCloud plane;
+  for (int i = 0; i < 80; ++i) {
+    for (int k = 0; k < 80; ++k) plane.points.emplace_back(-40.f + i, -40.f + k, 650.f);
+  }
+  ASSERT_TRUE(cloud::WritePly(dir + "/scans/p005.ply", plane).ok());
+  std::vector<std::string> args = {"--server", server_.address(), "upload", dir, "--robot",
+                                   "rb5-850"};
+  RunResult up = RunProcess(kCalibctl, args);
+  ASSERT_EQ(up.exit_code, 0) << up.err;
+  EXPECT_NE(up.err.find("11 accepted, 1 rejected"), std::string::npos) << up.err;
+  EXPECT_NE(up.err.find("rejected scans:"), std::string::npos) << up.err;
+  const std::string session(absl::StripAsciiWhitespace(up.out));
+  absl::StatusOr<v1::Capture> c = client_->GetCapture(session, 5);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->state(), v1::CAPTURE_STATE_REJECTED);
+  EXPECT_NE(up.err.find(c->rejection_reason()), std::string::npos) << up.err;
+
+  // A directory that is not a dataset: exit 1 with NOT_FOUND, nothing created.
+  RunResult bad = Calibctl({"upload", root_.path() + "/nothing-here"});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("NOT_FOUND"), std::string::npos) << bad.err;
+}
+
+TEST_F(IntegrationTest, CellControllerExampleCalibratesADataset) {
+  const std::string dir = root_.path() + "/dataset";
+  RunResult sim = Calibctl({"simulate", dir, "--poses", "24", "--density", "1.5", "--seed", "8"});
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  const std::string model = root_.path() + "/model.yaml";
+  RunResult r = RunProcess(kCellController, {"--server", server_.address(), dir, model});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("24 of 24 scans accepted"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("held-out distance error"), std::string::npos) << r.out;
+  EXPECT_GT(std::filesystem::file_size(model), 100u);
+}
+
+TEST_F(IntegrationTest, CalibctlDemoAgainstARunningServer) {
+  RunResult r = Calibctl({"demo", "--poses", "20", "--density", "1.5", "--seed", "4"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("before rms"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("identified"), std::string::npos) << r.out;
 }
 
 TEST_F(IntegrationTest, ErrorPathsNeverStoreHalfACapture) {
