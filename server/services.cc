@@ -328,8 +328,8 @@ grpc::Status CaptureServiceImpl::UploadCapture(
                : ToGrpcStatus(s);
   }
   const double estimate_ms = absl::ToDoubleMilliseconds(absl::Now() - t0);
-  const std::string raw(reinterpret_cast<const char*>(xyz.data()),
-                        static_cast<size_t>(expected_bytes));
+  const absl::string_view raw(reinterpret_cast<const char*>(xyz.data()),
+                              static_cast<size_t>(expected_bytes));
   const absl::Time t_store = absl::Now();
   absl::StatusOr<storage::CaptureRecord> stored = ctx_->store->CreateCapture(rec, raw);
   if (!stored.ok()) return ToGrpcStatus(stored.status());

@@ -10,6 +10,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/string_view.h"
 #include "calib/storage/store.h"
 
 namespace calib::storage {
@@ -17,7 +18,7 @@ namespace {
 
 constexpr std::size_t kLanes = 4;  // bytes per float32
 
-std::string Shuffle(const std::string& raw) {
+std::string Shuffle(absl::string_view raw) {
   const std::size_t n = raw.size() / kLanes;
   std::string out(raw.size(), '\0');
   for (std::size_t lane = 0; lane < kLanes; ++lane) {
@@ -42,7 +43,7 @@ std::string Unshuffle(const std::string& shuffled) {
 
 }  // namespace
 
-absl::StatusOr<std::string> CompressScan(const std::string& raw, int level) {
+absl::StatusOr<std::string> CompressScan(absl::string_view raw, int level) {
   if (level < 1 || level > 9) {
     return absl::InvalidArgumentError(
         absl::StrFormat("scan compression level %d is not in [1, 9]", level));

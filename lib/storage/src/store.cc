@@ -657,7 +657,7 @@ absl::Status Store::DeleteSession(const std::string& session_id) {
 // --- Captures ----------------------------------------------------------------------
 
 absl::StatusOr<CaptureRecord> Store::CreateCapture(const CaptureRecord& capture,
-                                                   const std::string& scan_xyz_f32) {
+                                                   absl::string_view scan_xyz_f32) {
   if (capture.pose_id < 0) {
     return absl::InvalidArgumentError(
         absl::StrFormat("pose_id %d is negative: pose ids are >= 0", capture.pose_id));

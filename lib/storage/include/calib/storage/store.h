@@ -32,6 +32,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 
 namespace calib::storage {
 
@@ -169,7 +170,7 @@ class Store {
   // are compressed. NotFound (session), AlreadyExists (an accepted capture at this pose;
   // a rejected one is replaced), InvalidArgument (pose_id < 0).
   absl::StatusOr<CaptureRecord> CreateCapture(const CaptureRecord& capture,
-                                              const std::string& scan_xyz_f32 = {});
+                                              absl::string_view scan_xyz_f32 = {});
   absl::StatusOr<CaptureRecord> GetCapture(const std::string& session_id, int pose_id);
   // By pose_id ascending. NotFound for an unknown session.
   absl::StatusOr<Page<CaptureRecord>> ListCaptures(const std::string& session_id,
@@ -227,7 +228,7 @@ class Store {
 };
 
 // Byte-shuffled zlib of a packed float buffer, and back (exposed for tests and tools).
-absl::StatusOr<std::string> CompressScan(const std::string& raw, int level);
+absl::StatusOr<std::string> CompressScan(absl::string_view raw, int level);
 // DataLoss when `compressed` is corrupt or does not expand to `raw_size` bytes.
 absl::StatusOr<std::string> DecompressScan(const std::string& compressed,
                                            int64_t raw_size);
