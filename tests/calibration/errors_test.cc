@@ -89,6 +89,18 @@ TEST_F(Errors, IdsLimitsAndNames) {
   ExpectError(Run(obs_, o), absl::StatusCode::kInvalidArgument, "k_folds");
 }
 
+TEST_F(Errors, TooManyResiduals) {
+  CalibrationOptions o;
+  o.max_residuals = 100;  // 30 poses, all pairs: 435
+  ExpectError(Run(obs_, o), absl::StatusCode::kResourceExhausted, "max_residuals");
+  ExpectError(AnalyzeIdentifiability(cell_.nominal, obs_, o).status(),
+              absl::StatusCode::kResourceExhausted, "max_residuals");
+  o.pairs = PairMode::kReferencePose;  // 29 residuals
+  EXPECT_TRUE(Run(obs_, o).ok());
+  o.max_residuals = 0;
+  ExpectError(o.Validate(), absl::StatusCode::kInvalidArgument, "max_residuals");
+}
+
 TEST_F(Errors, SingularProblem) {
   CalibrationOptions o;
   o.pinned_parameters = kinematics::ParameterNames(6);

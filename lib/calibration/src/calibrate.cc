@@ -517,6 +517,16 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
   }
   std::vector<bool> pinned, freed;
   if (auto s = ParseParameterLists(options, n, &pinned, &freed); !s.ok()) return s;
+  const long long k = static_cast<long long>(split.train.size());
+  const long long residuals = options.model == MeasurementModel::kPosition ? 3 * k
+                              : options.pairs == PairMode::kAllPairs      ? k * (k - 1) / 2
+                                                                          : k - 1;
+  if (residuals > options.max_residuals) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "%d training poses give %d residuals (%s), more than max_residuals %d; use "
+        "pairs = reference, fewer poses, or raise max_residuals",
+        k, residuals, PairModeName(options.pairs), options.max_residuals));
+  }
   const Problem problem = MakeProblem(obs, split.train, options.pairs, options.model);
   State state;
   state.robot = nominal;

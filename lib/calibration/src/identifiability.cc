@@ -199,6 +199,16 @@ absl::StatusOr<IdentifiabilityReport> AnalyzeIdentifiability(
       !s.ok()) {
     return s;
   }
+  const long long k = static_cast<long long>(observations.size());
+  const long long residuals = options.model == MeasurementModel::kPosition ? 3 * k
+                              : options.pairs == PairMode::kAllPairs      ? k * (k - 1) / 2
+                                                                          : k - 1;
+  if (residuals > options.max_residuals) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "%d poses give %d residuals, more than max_residuals %d; use pairs = reference, "
+        "fewer poses, or raise max_residuals",
+        k, residuals, options.max_residuals));
+  }
   std::vector<int> poses(observations.size());
   for (size_t i = 0; i < poses.size(); ++i) poses[i] = static_cast<int>(i);
   internal::Problem problem =

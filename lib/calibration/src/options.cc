@@ -46,6 +46,9 @@ absl::Status CalibrationOptions::Validate() const {
     return bad(absl::StrFormat("min_pose_separation_deg must be >= 0, got %g",
                                min_pose_separation_deg));
   }
+  if (max_residuals < 10 || max_residuals > 10000000) {
+    return bad(absl::StrCat("max_residuals must be in [10, 10000000], got ", max_residuals));
+  }
   std::set<std::string> pinned(pinned_parameters.begin(), pinned_parameters.end());
   for (const auto& f : freed_parameters) {
     if (pinned.count(f)) {

@@ -92,6 +92,11 @@ struct CalibrationOptions {
   // Poses outside the model's joint limits are an error when true.
   bool check_joint_limits = true;
 
+  // Memory guard: more training residuals than this (all pairs of K poses give
+  // K(K-1)/2; 50000 is about 316 poses, ~16 MB per Jacobian copy) is ResourceExhausted:
+  // use PairMode::kReferencePose or fewer poses, or raise the limit.
+  int max_residuals = 50000;
+
   // InvalidArgument naming the field ("max_iterations must be in [1, 10000], got 0").
   absl::Status Validate() const;
 };
