@@ -262,8 +262,8 @@ int main(int argc, char** argv) {
     bool flange;
     int seeds;
   };
-  std::vector<Config> configs = {{20000, false, 10}, {20000, true, 10},
-                                 {200000, false, 7}, {200000, true, 7}};
+  std::vector<Config> configs = {
+      {20000, false, 10}, {20000, true, 10}, {200000, false, 7}, {200000, true, 7}};
   if (!quick) {
     configs.push_back({1000000, false, 5});
     configs.push_back({1000000, true, 5});
@@ -276,8 +276,9 @@ int main(int argc, char** argv) {
   if (only_seeds > 0) {
     for (Config& c : configs) c.seeds = only_seeds;
   }
-  std::printf("feature_bench: apex error vs simulator truth; noise 0.02 mm, 5%% outliers; "
-              "time = median over seeds (1 thread)\n");
+  std::printf(
+      "feature_bench: apex error vs simulator truth; noise 0.02 mm, 5%% outliers; "
+      "time = median over seeds (1 thread)\n");
   for (const Config& cfg : configs) {
     Row refined{"ours refined", {}, {}, 0};
     Row paper{"ours paper", {}, {}, 0};
@@ -288,9 +289,8 @@ int main(int argc, char** argv) {
       std::mt19937_64 rng(static_cast<std::uint64_t>(s) * 31 + cfg.points);
       std::uniform_real_distribution<double> xy(-80.0, 80.0), z(650.0, 760.0), tilt(0.0, 25.0),
           spin(0.0, 360.0);
-      const JigPose pose = calib::sim::FacingPose(Vector3d(xy(rng), xy(rng), z(rng)),
-                                                  tilt(rng), spin(rng),
-                                                  static_cast<std::uint64_t>(s));
+      const JigPose pose = calib::sim::FacingPose(Vector3d(xy(rng), xy(rng), z(rng)), tilt(rng),
+                                                  spin(rng), static_cast<std::uint64_t>(s));
       calib::sim::ScanOptions so;
       so.target_points = cfg.points;
       so.noise_sigma_mm = 0.02;
@@ -329,15 +329,19 @@ int main(int argc, char** argv) {
         const double t0 = NowMs();
         const std::optional<Vector3d> a = LsFloor(*scan, pose.apex_mm);
         floor.times_ms.push_back(NowMs() - t0);
-        if (a) floor.errors_um.push_back((*a - pose.apex_mm).norm() * 1e3);
-        else ++floor.failures;
+        if (a)
+          floor.errors_um.push_back((*a - pose.apex_mm).norm() * 1e3);
+        else
+          ++floor.failures;
       }
       {
         const double t0 = NowMs();
         const std::optional<Vector3d> a = PclPeer(scan->cloud, jig.leg_length_mm);
         pcl.times_ms.push_back(NowMs() - t0);
-        if (a) pcl.errors_um.push_back((*a - pose.apex_mm).norm() * 1e3);
-        else ++pcl.failures;
+        if (a)
+          pcl.errors_um.push_back((*a - pose.apex_mm).norm() * 1e3);
+        else
+          ++pcl.failures;
       }
     }
     std::printf("\n%zu face points%s: cloud %zu points, %d seeds\n", cfg.points,

@@ -24,9 +24,9 @@
 namespace calib::feature {
 namespace {
 
-using ::testing::HasSubstr;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+using ::testing::HasSubstr;
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
@@ -124,8 +124,8 @@ Stats Summarize(const std::vector<double>& e) {
 
 // Runs the estimator on `seeds` random poses; checks no failure; returns RMS errors of the
 // estimator and of the floor.
-void AccuracyOverSeeds(bool cluttered, ApexStrategy strategy, int seeds, Stats* ours,
-                       Stats* floor, Stats* rot_deg) {
+void AccuracyOverSeeds(bool cluttered, ApexStrategy strategy, int seeds, Stats* ours, Stats* floor,
+                       Stats* rot_deg) {
   const CubeCornerJig jig;
   ApexOptions options;
   options.strategy = strategy;
@@ -150,9 +150,10 @@ void AccuracyOverSeeds(bool cluttered, ApexStrategy strategy, int seeds, Stats* 
 TEST(EstimateApexTest, RefinedReachesLeastSquaresFloorOnCleanScans) {
   Stats ours, floor, rot;
   AccuracyOverSeeds(/*cluttered=*/false, ApexStrategy::kRefined, 12, &ours, &floor, &rot);
-  std::printf("clean 30k: ours rms %.3f um (max %.3f), floor rms %.3f um (max %.3f), "
-              "rotation rms %.5f deg\n",
-              ours.rms * 1e3, ours.max * 1e3, floor.rms * 1e3, floor.max * 1e3, rot.rms);
+  std::printf(
+      "clean 30k: ours rms %.3f um (max %.3f), floor rms %.3f um (max %.3f), "
+      "rotation rms %.5f deg\n",
+      ours.rms * 1e3, ours.max * 1e3, floor.rms * 1e3, floor.max * 1e3, rot.rms);
   EXPECT_LE(ours.rms, 1.5 * floor.rms);
   EXPECT_LT(rot.max, 0.02);
 }
@@ -160,9 +161,10 @@ TEST(EstimateApexTest, RefinedReachesLeastSquaresFloorOnCleanScans) {
 TEST(EstimateApexTest, RefinedReachesLeastSquaresFloorOnClutteredScans) {
   Stats ours, floor, rot;
   AccuracyOverSeeds(/*cluttered=*/true, ApexStrategy::kRefined, 12, &ours, &floor, &rot);
-  std::printf("cluttered 30k (5%% outliers + flange): ours rms %.3f um (max %.3f), floor "
-              "rms %.3f um (max %.3f), rotation rms %.5f deg\n",
-              ours.rms * 1e3, ours.max * 1e3, floor.rms * 1e3, floor.max * 1e3, rot.rms);
+  std::printf(
+      "cluttered 30k (5%% outliers + flange): ours rms %.3f um (max %.3f), floor "
+      "rms %.3f um (max %.3f), rotation rms %.5f deg\n",
+      ours.rms * 1e3, ours.max * 1e3, floor.rms * 1e3, floor.max * 1e3, rot.rms);
   EXPECT_LE(ours.rms, 1.5 * floor.rms);
   EXPECT_LT(rot.max, 0.02);
 }
@@ -171,10 +173,11 @@ TEST(EstimateApexTest, PaperStrategyWorksWithLooserBound) {
   for (const bool cluttered : {false, true}) {
     Stats ours, floor, rot;
     AccuracyOverSeeds(cluttered, ApexStrategy::kPaper, 6, &ours, &floor, &rot);
-    std::printf("paper, %s 30k: rms %.2f um (max %.2f), floor rms %.3f um, rotation rms "
-                "%.4f deg\n",
-                cluttered ? "cluttered" : "clean", ours.rms * 1e3, ours.max * 1e3,
-                floor.rms * 1e3, rot.rms);
+    std::printf(
+        "paper, %s 30k: rms %.2f um (max %.2f), floor rms %.3f um, rotation rms "
+        "%.4f deg\n",
+        cluttered ? "cluttered" : "clean", ours.rms * 1e3, ours.max * 1e3, floor.rms * 1e3,
+        rot.rms);
     EXPECT_LT(ours.max, 0.1) << (cluttered ? "cluttered" : "clean");
     EXPECT_LT(rot.max, 0.5);
   }
@@ -246,10 +249,11 @@ TEST(EstimateApexTest, RepeatabilityNearAnalyticFloor) {
     for (const Vector3d& a : apexes) var += (a - mean).cwiseAbs2();
     const Vector3d std_mm = (var / 9.0).cwiseSqrt();
     const double analytic = 3.0 * 0.02 / std::sqrt(static_cast<double>(min_face));
-    std::printf("pose %d: per-axis std %.3f %.3f %.3f um, mean - truth %.3f um; analytic "
-                "floor 3 sigma/sqrt(N=%zu) = %.3f um\n",
-                pose_id, std_mm.x() * 1e3, std_mm.y() * 1e3, std_mm.z() * 1e3,
-                (mean - pose.apex_mm).norm() * 1e3, min_face, analytic * 1e3);
+    std::printf(
+        "pose %d: per-axis std %.3f %.3f %.3f um, mean - truth %.3f um; analytic "
+        "floor 3 sigma/sqrt(N=%zu) = %.3f um\n",
+        pose_id, std_mm.x() * 1e3, std_mm.y() * 1e3, std_mm.z() * 1e3,
+        (mean - pose.apex_mm).norm() * 1e3, min_face, analytic * 1e3);
     for (int k = 0; k < 3; ++k) EXPECT_LT(std_mm[k], 2.0 * analytic) << "axis " << k;
     EXPECT_LT((mean - pose.apex_mm).norm(), 2.0 * analytic);
   }
@@ -267,8 +271,7 @@ TEST(EstimateApexTest, RobustToHolesWallAndDensity) {
     ASSERT_TRUE(r.ok()) << "s " << s << ": " << r.status();
     const Vector3d floor = LsFloorApex(c.scan, pose.apex_mm);
     const double floor_err = (floor - pose.apex_mm).norm();
-    EXPECT_LT((r->apex_mm - pose.apex_mm).norm(), std::max(3.0 * floor_err, 0.005))
-        << "s " << s;
+    EXPECT_LT((r->apex_mm - pose.apex_mm).norm(), std::max(3.0 * floor_err, 0.005)) << "s " << s;
   }
 }
 
@@ -282,9 +285,8 @@ TEST(EstimateApexTest, NoFailuresOverManyPoses) {
   int failures = 0;
   double worst_um = 0.0;
   for (int s = 1; s <= 40; ++s) {
-    const JigPose pose =
-        sim::FacingPose(Vector3d(xy(rng), xy(rng), z(rng)), tilt(rng), spin(rng),
-                        static_cast<std::uint64_t>(s));
+    const JigPose pose = sim::FacingPose(Vector3d(xy(rng), xy(rng), z(rng)), tilt(rng), spin(rng),
+                                         static_cast<std::uint64_t>(s));
     sim::ScanOptions so = BaseScan(static_cast<std::uint64_t>(s), 5000 + 1000 * (s % 20),
                                    /*cluttered=*/s % 2 == 0);
     so.holes = s % 3;
@@ -317,8 +319,7 @@ TEST(EstimateApexTest, NonOrthogonalCornerFailsTheGate) {
   const double t = 3.0 / kRadToDeg;
   const std::array<Vector3d, 3> axes = {Vector3d::UnitX(), Vector3d::UnitY(),
                                         Vector3d(std::sin(t), 0.0, std::cos(t))};
-  const Matrix3d to_scanner =
-      sim::FacingPose(Vector3d(10.0, -20.0, 700.0), 0.0, 0.0, 1).rotation;
+  const Matrix3d to_scanner = sim::FacingPose(Vector3d(10.0, -20.0, 700.0), 0.0, 0.0, 1).rotation;
   const Vector3d apex(10.0, -20.0, 700.0);
   cloud::PointCloud cloud;
   for (int j = 0; j < 3; ++j) {
@@ -385,8 +386,7 @@ TEST(EstimateApexTest, RobustToUnevenDensity) {
     const absl::StatusOr<ApexResult> r = EstimateApex(all.scan.cloud, ApexOptions{});
     ASSERT_TRUE(r.ok()) << "s " << s << ": " << r.status();
     const double floor_err = (LsFloorApex(all.scan, pose.apex_mm) - pose.apex_mm).norm();
-    EXPECT_LT((r->apex_mm - pose.apex_mm).norm(), std::max(2.0 * floor_err, 0.002))
-        << "s " << s;
+    EXPECT_LT((r->apex_mm - pose.apex_mm).norm(), std::max(2.0 * floor_err, 0.002)) << "s " << s;
   }
 }
 
@@ -466,8 +466,7 @@ TEST(EstimateApexTest, TwoJigsAreAmbiguous) {
   const CubeCornerJig jig;
   const JigPose a = sim::FacingPose(Vector3d(-70.0, 0.0, 700.0), 10.0, 20.0, 1);
   const JigPose b = sim::FacingPose(Vector3d(70.0, 10.0, 720.0), 10.0, 80.0, 2);
-  absl::StatusOr<sim::RenderedScan> scan =
-      sim::RenderScan(jig, {a, b}, BaseScan(6, 30000, true));
+  absl::StatusOr<sim::RenderedScan> scan = sim::RenderScan(jig, {a, b}, BaseScan(6, 30000, true));
   ASSERT_TRUE(scan.ok()) << scan.status();
   for (const ApexStrategy strategy : {ApexStrategy::kRefined, ApexStrategy::kPaper}) {
     ApexOptions options;
@@ -536,8 +535,8 @@ TEST(EstimateApexTest, BadInputIsInvalidArgument) {
   const Case big = Render(CubeCornerJig{}, RandomPose(2), BaseScan(2, 60000, true));
   ASSERT_GT(big.scan.cloud.size(), 3 * ApexOptions{}.sample_cloud_points);
   for (const ApexStrategy strategy : {ApexStrategy::kRefined, ApexStrategy::kPaper}) {
-    for (const float bad : {std::numeric_limits<float>::quiet_NaN(),
-                            std::numeric_limits<float>::infinity()}) {
+    for (const float bad :
+         {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
       cloud::PointCloud cloud = big.scan.cloud;
       cloud.points[cloud.size() / 2 + 1].y() = bad;
       ApexOptions options;
@@ -574,8 +573,7 @@ TEST(ApexOptionsTest, ValidateNamesTheBadField) {
       {"min_neighbours", [](ApexOptions& o) { o.min_neighbours = 1; }},
       {"max_refine_iterations", [](ApexOptions& o) { o.max_refine_iterations = 0; }},
       {"min_face_points", [](ApexOptions& o) { o.min_face_points = 0; }},
-      {"max_orthogonality_error_deg",
-       [](ApexOptions& o) { o.max_orthogonality_error_deg = 0; }},
+      {"max_orthogonality_error_deg", [](ApexOptions& o) { o.max_orthogonality_error_deg = 0; }},
       {"max_face_rms_mm", [](ApexOptions& o) { o.max_face_rms_mm = -1; }},
   };
   for (const Bad& b : bad) {

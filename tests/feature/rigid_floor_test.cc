@@ -50,8 +50,8 @@ Vector3d RigidFloor(const sim::RenderedScan& scan, const JigPose& truth) {
     if (j < 0 || j > 2) continue;
     const Vector3d p = scan.cloud.points[i].cast<double>() - truth.apex_mm;
     problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<FaceResidual, 1, 3, 3>(new FaceResidual(p, j)),
-        nullptr, w, a);
+        new ceres::AutoDiffCostFunction<FaceResidual, 1, 3, 3>(new FaceResidual(p, j)), nullptr, w,
+        a);
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
@@ -72,10 +72,10 @@ TEST(RigidFloorTest, RefinedWithinOneAndAHalfOfTheRigidFloor) {
     const int seeds = 10;
     for (int s = 1; s <= seeds; ++s) {
       std::mt19937_64 rng(static_cast<std::uint64_t>(s) * 104729);
-      std::uniform_real_distribution<double> xy(-80.0, 80.0), z(650.0, 760.0),
-          tilt(0.0, 25.0), spin(0.0, 360.0);
-      const JigPose pose = sim::FacingPose(Vector3d(xy(rng), xy(rng), z(rng)), tilt(rng),
-                                           spin(rng), static_cast<std::uint64_t>(s));
+      std::uniform_real_distribution<double> xy(-80.0, 80.0), z(650.0, 760.0), tilt(0.0, 25.0),
+          spin(0.0, 360.0);
+      const JigPose pose = sim::FacingPose(Vector3d(xy(rng), xy(rng), z(rng)), tilt(rng), spin(rng),
+                                           static_cast<std::uint64_t>(s));
       sim::ScanOptions so;
       so.target_points = 30000;
       so.noise_sigma_mm = 0.02;
@@ -93,10 +93,10 @@ TEST(RigidFloorTest, RefinedWithinOneAndAHalfOfTheRigidFloor) {
     }
     const double rms_ours = std::sqrt(ss_ours / seeds);
     const double rms_floor = std::sqrt(ss_floor / seeds);
-    std::printf("%s: ours rms %.3f um, rigid floor on true labels rms %.3f um, largest "
-                "|ours - floor| %.3f um\n",
-                cluttered ? "cluttered" : "clean", rms_ours * 1e3, rms_floor * 1e3,
-                max_gap * 1e3);
+    std::printf(
+        "%s: ours rms %.3f um, rigid floor on true labels rms %.3f um, largest "
+        "|ours - floor| %.3f um\n",
+        cluttered ? "cluttered" : "clean", rms_ours * 1e3, rms_floor * 1e3, max_gap * 1e3);
     EXPECT_LE(rms_ours, 1.5 * rms_floor);
     // Own inliers vs true labels: the same points up to the band's edges and a few
     // outliers inside the band, so the two fits nearly coincide.

@@ -136,8 +136,8 @@ class Grid {
     std::array<std::int64_t, 3> c;
     for (int k = 0; k < 3; ++k) {
       const double v = std::floor((p[k] - lo_[k]) * inv_cell_);
-      c[k] = static_cast<std::int64_t>(std::clamp(v, -static_cast<double>(kHalfRange) + 2,
-                                                  static_cast<double>(kHalfRange) - 2));
+      c[k] = static_cast<std::int64_t>(
+          std::clamp(v, -static_cast<double>(kHalfRange) + 2, static_cast<double>(kHalfRange) - 2));
     }
     return c;
   }
@@ -165,7 +165,7 @@ class Grid {
 // ---------------------------------------------------------------------------------------
 struct Pca {
   Vector3d mean = Vector3d::Zero();
-  Vector3d normal = Vector3d::UnitZ();  // eigenvector of the smallest eigenvalue
+  Vector3d normal = Vector3d::UnitZ();      // eigenvector of the smallest eigenvalue
   Vector3d eigenvalues = Vector3d::Zero();  // ascending
 };
 
@@ -208,7 +208,7 @@ Vector3d TowardsViewpoint(const Vector3d& n, const Vector3d& p, const Vector3d& 
 // ---------------------------------------------------------------------------------------
 struct PlaneSample {
   Vector3d centroid;
-  Vector3d normal;  // unit, towards the viewpoint
+  Vector3d normal;                      // unit, towards the viewpoint
   std::array<std::uint32_t, 4> points;  // kPaper: the 4 sampled points
 };
 
@@ -423,8 +423,7 @@ std::vector<PlaneSample> PatchSamples(const std::vector<Vector3d>& pts, const Gr
     if (pca.eigenvalues[1] <= 0.0 || pca.eigenvalues[0] > max_flat2 * pca.eigenvalues[1]) {
       continue;
     }
-    samples.push_back(
-        PlaneSample{pca.mean, TowardsViewpoint(pca.normal, pca.mean, viewpoint), {}});
+    samples.push_back(PlaneSample{pca.mean, TowardsViewpoint(pca.normal, pca.mean, viewpoint), {}});
     clusterer->Add(samples.back(), static_cast<std::uint32_t>(samples.size() - 1));
   }
   return samples;
@@ -434,8 +433,8 @@ std::vector<PlaneSample> PatchSamples(const std::vector<Vector3d>& pts, const Gr
 // Candidate corners.
 // ---------------------------------------------------------------------------------------
 struct Corner {
-  Vector3d apex;                 // centred frame
-  std::array<int, 3> groups;     // group indices, ordered so that [-n0 -n1 -n2] is proper
+  Vector3d apex;              // centred frame
+  std::array<int, 3> groups;  // group indices, ordered so that [-n0 -n1 -n2] is proper
   int support = 0;
 };
 
@@ -678,8 +677,8 @@ void SelectInliers(const std::vector<Eigen::Vector3f>& cloud, std::size_t stride
   for (int j = 0; j < 3; ++j) {
     const std::array<double, 10>& s = acc[static_cast<std::size_t>(j)];
     Matrix4d& m = st->moments[static_cast<std::size_t>(j)].m;
-    m << s[0], s[1], s[2], s[3], s[1], s[4], s[5], s[6], s[2], s[5], s[7], s[8], s[3], s[6],
-        s[8], s[9];
+    m << s[0], s[1], s[2], s[3], s[1], s[4], s[5], s[6], s[2], s[5], s[7], s[8], s[3], s[6], s[8],
+        s[9];
   }
 }
 
@@ -727,8 +726,8 @@ absl::Status CheckGates(const ApexResult& r, const ApexOptions& o) {
     return absl::FailedPreconditionError(absl::StrFormat(
         "faces not orthogonal within tolerance: face angles %.3f, %.3f, %.3f deg, error "
         "%.3f deg > max_orthogonality_error_deg %.3f; check the jig or the scan",
-        r.face_angles_deg[0], r.face_angles_deg[1], r.face_angles_deg[2],
-        r.orthogonality_error_deg, o.max_orthogonality_error_deg));
+        r.face_angles_deg[0], r.face_angles_deg[1], r.face_angles_deg[2], r.orthogonality_error_deg,
+        o.max_orthogonality_error_deg));
   }
   for (int j = 0; j < 3; ++j) {
     const FaceFit& f = r.faces[static_cast<std::size_t>(j)];
@@ -757,8 +756,8 @@ std::string_view ApexStrategyName(ApexStrategy strategy) {
 absl::StatusOr<ApexStrategy> ParseApexStrategy(std::string_view name) {
   if (name == "refined") return ApexStrategy::kRefined;
   if (name == "paper") return ApexStrategy::kPaper;
-  return absl::InvalidArgumentError(
-      absl::StrCat("unknown apex strategy \"", std::string(name), "\": use \"refined\" or \"paper\""));
+  return absl::InvalidArgumentError(absl::StrCat("unknown apex strategy \"", std::string(name),
+                                                 "\": use \"refined\" or \"paper\""));
 }
 
 absl::Status ApexOptions::Validate() const {
@@ -900,7 +899,8 @@ absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
     if (groups[g].support >= o.min_group_support) candidates.push_back(static_cast<int>(g));
   }
   std::stable_sort(candidates.begin(), candidates.end(), [&](int x, int y) {
-    return groups[static_cast<std::size_t>(x)].support > groups[static_cast<std::size_t>(y)].support;
+    return groups[static_cast<std::size_t>(x)].support >
+           groups[static_cast<std::size_t>(y)].support;
   });
   if (candidates.size() > 40) candidates.resize(40);
 
@@ -924,15 +924,17 @@ absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
       }
     }
     return absl::NotFoundError(absl::StrCat(
-        "no cube-corner jig found: ", samples.size(), " planar samples formed ",
-        groups.size(), " plane groups, ", candidates.size(), " with at least ",
-        o.min_group_support, " samples, and no three of them are mutually perpendicular "
-        "(within ", o.perpendicular_deg, " deg) and meet in a convex corner within the "
-        "jig's size (leg ", leg, " mm)"));
+        "no cube-corner jig found: ", samples.size(), " planar samples formed ", groups.size(),
+        " plane groups, ", candidates.size(), " with at least ", o.min_group_support,
+        " samples, and no three of them are mutually perpendicular "
+        "(within ",
+        o.perpendicular_deg,
+        " deg) and meet in a convex corner within the "
+        "jig's size (leg ",
+        leg, " mm)"));
   }
-  if (corners.size() > 1 &&
-      static_cast<double>(corners[1].support) >=
-          o.ambiguity_ratio * static_cast<double>(corners[0].support)) {
+  if (corners.size() > 1 && static_cast<double>(corners[1].support) >=
+                                o.ambiguity_ratio * static_cast<double>(corners[0].support)) {
     return absl::FailedPreconditionError(absl::StrFormat(
         "several candidate corners: %d convex trirectangular corners, the best two at %s mm "
         "(%d samples) and %s mm (%d samples), %.1f mm apart; the scan must contain exactly "
@@ -952,7 +954,8 @@ absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
     // --- 5a. The paper: Eq. 2 on the group planes, no refit. ---------------------------
     Matrix3d axes;
     for (int j = 0; j < 3; ++j) {
-      const PlaneGroup& g = groups[static_cast<std::size_t>(best.groups[static_cast<std::size_t>(j)])];
+      const PlaneGroup& g =
+          groups[static_cast<std::size_t>(best.groups[static_cast<std::size_t>(j)])];
       axes.col(j) = -g.normal;
       FaceFit& f = result.faces[static_cast<std::size_t>(j)];
       f.normal = g.normal;
@@ -978,7 +981,8 @@ absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
     const Vector3d origin = best.apex + centre;  // local frame origin (scanner frame)
     Matrix3d axes;
     for (int j = 0; j < 3; ++j) {
-      axes.col(j) = -groups[static_cast<std::size_t>(best.groups[static_cast<std::size_t>(j)])].normal;
+      axes.col(j) =
+          -groups[static_cast<std::size_t>(best.groups[static_cast<std::size_t>(j)])].normal;
     }
     RefineState st;
     st.apex_local = Vector3d::Zero();
@@ -1006,8 +1010,7 @@ absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
       for (int j = 0; j < 3; ++j) {
         const auto js = static_cast<std::size_t>(j);
         st.rms[js] = RigidRms(st.moments[js], st.apex_local, st.rotation, j);
-        const double new_band =
-            std::clamp(o.band_sigmas * st.rms[js], o.min_band_mm, st.band[js]);
+        const double new_band = std::clamp(o.band_sigmas * st.rms[js], o.min_band_mm, st.band[js]);
         if (new_band < 0.9 * st.band[js]) band_narrowed = true;
         st.band[js] = new_band;
       }

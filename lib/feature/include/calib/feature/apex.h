@@ -265,8 +265,7 @@ struct ApexResult {
 //    several candidate corners (e.g. two jigs), too few points on a face, faces not
 //    orthogonal within max_orthogonality_error_deg, or a face RMS above max_face_rms_mm.
 // Every message carries the numbers that decided it.
-absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud,
-                                        const ApexOptions& options);
+absl::StatusOr<ApexResult> EstimateApex(const cloud::PointCloud& cloud, const ApexOptions& options);
 
 }  // namespace calib::feature
 
