@@ -638,6 +638,7 @@ void SelectInliers(const std::vector<Eigen::Vector3f>& cloud, std::size_t stride
   const std::array<double, 3> band = st->band;
   const double limit = leg + margin;
   const float reach2 = reach * reach;
+  const double max_band = std::max({band[0], band[1], band[2]});
   // Accumulate the 10 unique entries per face (upper triangle of [y;1][y;1]^T).
   std::array<std::array<double, 10>, 3> acc{};
   const std::size_t n = cloud.size();
@@ -649,6 +650,8 @@ void SelectInliers(const std::vector<Eigen::Vector3f>& cloud, std::size_t stride
     }
     const Vector3d y = pf.cast<double>();
     const Vector3d q = rt * (y - a);
+    // Most points within reach are on no face (the flange, outliers): one cheap test.
+    if (std::min({std::abs(q[0]), std::abs(q[1]), std::abs(q[2])}) >= max_band) continue;
     int best = -1;
     double best_abs = std::numeric_limits<double>::infinity();
     for (int j = 0; j < 3; ++j) {
