@@ -91,7 +91,10 @@ struct ApexOptions {
   int num_samples = 4000;
 
   // kRefined: number of patches (a seed point and its neighbours within
-  // sample_radius_mm, fitted by a trimmed PCA) drawn as plane hypotheses.
+  // sample_radius_mm, fitted by a trimmed PCA) drawn as plane hypotheses, at most. Seeds
+  // lying on a plane group that already has 4 x min_group_support patches are skipped
+  // and not counted (so a wall or flange does not use up the budget), and drawing stops
+  // after 1000 such seeds in a row.
   int num_patches = 1000;
 
   // R: the 3 other points of a sample set (kPaper), or the points of a patch (kRefined),
