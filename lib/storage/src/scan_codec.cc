@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "absl/status/status.h"
@@ -18,12 +19,19 @@ namespace {
 
 constexpr std::size_t kLanes = 4;  // bytes per float32
 
+// One pass over the input: each float's 4 bytes go to the 4 planes.
 std::string Shuffle(absl::string_view raw) {
   const std::size_t n = raw.size() / kLanes;
   std::string out(raw.size(), '\0');
-  for (std::size_t lane = 0; lane < kLanes; ++lane) {
-    char* dst = out.data() + lane * n;
-    for (std::size_t i = 0; i < n; ++i) dst[i] = raw[i * kLanes + lane];
+  unsigned char* d = reinterpret_cast<unsigned char*>(out.data());
+  const char* src = raw.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    uint32_t v;
+    std::memcpy(&v, src + i * kLanes, kLanes);
+    d[i] = static_cast<unsigned char>(v);
+    d[n + i] = static_cast<unsigned char>(v >> 8);
+    d[2 * n + i] = static_cast<unsigned char>(v >> 16);
+    d[3 * n + i] = static_cast<unsigned char>(v >> 24);
   }
   // A tail that is not a whole float is copied as is.
   for (std::size_t i = n * kLanes; i < raw.size(); ++i) out[i] = raw[i];
@@ -33,9 +41,13 @@ std::string Shuffle(absl::string_view raw) {
 std::string Unshuffle(const std::string& shuffled) {
   const std::size_t n = shuffled.size() / kLanes;
   std::string out(shuffled.size(), '\0');
-  for (std::size_t lane = 0; lane < kLanes; ++lane) {
-    const char* src = shuffled.data() + lane * n;
-    for (std::size_t i = 0; i < n; ++i) out[i * kLanes + lane] = src[i];
+  const unsigned char* s = reinterpret_cast<const unsigned char*>(shuffled.data());
+  char* dst = out.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const uint32_t v = static_cast<uint32_t>(s[i]) | (static_cast<uint32_t>(s[n + i]) << 8) |
+                       (static_cast<uint32_t>(s[2 * n + i]) << 16) |
+                       (static_cast<uint32_t>(s[3 * n + i]) << 24);
+    std::memcpy(dst + i * kLanes, &v, kLanes);
   }
   for (std::size_t i = n * kLanes; i < shuffled.size(); ++i) out[i] = shuffled[i];
   return out;
