@@ -33,3 +33,8 @@ if(TARGET calibd AND TARGET calib::client)
   add_dependencies(upload_bench calibd)
   calib_set_warnings(upload_bench)
 endif()
+
+# scan_bench: synthetic scanner render times and scan file read/write times.
+add_executable(scan_bench scan_bench.cc)
+target_link_libraries(scan_bench PRIVATE calib::sim calib::cloud)
+calib_set_warnings(scan_bench)
