@@ -5,10 +5,10 @@
 //   calibration_bench [--seeds N] [--repeats R] [--noise MM]
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -77,12 +77,14 @@ int main(int argc, char** argv) {
       {"LM, position model", Method::kLevenbergMarquardt, PairMode::kAllPairs,
        MeasurementModel::kPosition, Loss::kNone},
   };
-  std::printf("calibration_bench: 64 poses (1 ref + 50 train + 13 test), apex noise %.3f mm, "
-              "%d seeds, %d timed repeats per seed\n\n",
-              noise, seeds, repeats);
-  std::printf("| variant | wall median [ms] | wall min [ms] | CPU median [ms] | iterations | identified | "
-              "test RMS before [mm] | test RMS after [mm] | true arm [mm] | after/true "
-              "(mean, max) | test max after [mm] | train mean after [mm] |\n");
+  std::printf(
+      "calibration_bench: 64 poses (1 ref + 50 train + 13 test), apex noise %.3f mm, "
+      "%d seeds, %d timed repeats per seed\n\n",
+      noise, seeds, repeats);
+  std::printf(
+      "| variant | wall median [ms] | wall min [ms] | CPU median [ms] | iterations | identified | "
+      "test RMS before [mm] | test RMS after [mm] | true arm [mm] | after/true "
+      "(mean, max) | test max after [mm] | train mean after [mm] |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<calib::sim::VirtualCell> cells;
   for (int s = 1; s <= seeds; ++s) {
@@ -143,11 +145,11 @@ int main(int argc, char** argv) {
       test_max += r->stats.test_after.max_abs_mm / n;
       train_mean += r->stats.train_after.mean_abs_mm / n;
     }
-    std::printf("| %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.4f | %.4f | %.4f | %.3f, %.3f | %.4f | "
-                "%.4f |\n",
-                v.name, Median(times), *std::min_element(times.begin(), times.end()),
-                Median(cpu_times), iters,
-                ident, before, after, truth, ratio, ratio_max, test_max, train_mean);
+    std::printf(
+        "| %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.4f | %.4f | %.4f | %.3f, %.3f | %.4f | "
+        "%.4f |\n",
+        v.name, Median(times), *std::min_element(times.begin(), times.end()), Median(cpu_times),
+        iters, ident, before, after, truth, ratio, ratio_max, test_max, train_mean);
   }
   return 0;
 }

@@ -1,13 +1,13 @@
 // Calibration on the simulated paper cell (true arm = paper Table 3, nominal = Table 2).
-#include <cmath>
-#include <random>
+#include "calib/calibration/calibrate.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "absl/strings/str_cat.h"
-
-#include "calib/calibration/calibrate.h"
 #include "calib/calibration/result_json.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
@@ -27,9 +27,10 @@ struct Variant {
   Method method;
   PairMode pairs;
 };
-const Variant kVariants[] = {{"paper", Method::kPaper, PairMode::kReferencePose},
-                             {"lm-reference", Method::kLevenbergMarquardt, PairMode::kReferencePose},
-                             {"lm-all-pairs", Method::kLevenbergMarquardt, PairMode::kAllPairs}};
+const Variant kVariants[] = {
+    {"paper", Method::kPaper, PairMode::kReferencePose},
+    {"lm-reference", Method::kLevenbergMarquardt, PairMode::kReferencePose},
+    {"lm-all-pairs", Method::kLevenbergMarquardt, PairMode::kAllPairs}};
 
 // Identified parameters vs the equivalent truth, in units of their standard errors.
 double WorstZ(const CalibrationResult& r, std::string* worst_name) {
@@ -92,7 +93,8 @@ TEST(PaperCell, DefaultMethodReachesTheNoiseFloorOnHeldOutPoses) {
     EXPECT_EQ(r->diagnostics.num_test_poses, 13);
     EXPECT_EQ(r->diagnostics.num_residuals, 51 * 50 / 2);
     auto true_test = EvaluateDistanceErrors(
-        cell.true_model, Subset(obs, r->diagnostics.reference_pose_id, r->diagnostics.test_pose_ids));
+        cell.true_model,
+        Subset(obs, r->diagnostics.reference_pose_id, r->diagnostics.test_pose_ids));
     ASSERT_TRUE(true_test.ok());
     ASSERT_EQ(true_test->count, 13);
     EXPECT_LE(r->stats.test_after.rms_mm, 1.2 * true_test->rms_mm)
@@ -188,8 +190,7 @@ TEST(PositionModel, RecoversTheScannerTransformAndTheArm) {
   // absorbed by the transform); whatever is identified reproduces the true positions.
   const Eigen::Isometry3d& t = *r->diagnostics.scanner_from_base;
   for (const auto& p : cell.poses) {
-    const Eigen::Vector3d model =
-        t * *kinematics::ToolPosition(r->calibrated_model, p.joints_deg);
+    const Eigen::Vector3d model = t * *kinematics::ToolPosition(r->calibrated_model, p.joints_deg);
     EXPECT_LT((model - p.true_apex_mm).norm(), 1e-7) << p.pose_id;
   }
   const auto* d1 = r->Find("d1");
@@ -341,9 +342,8 @@ TEST(OtherArm, Ur5eFromRandomConfigurations) {
   kinematics::RobotModel start = nominal;
   start.tool_mm = truth.tool_mm + Eigen::Vector3d(0.3, -0.2, 0.5);
   // Some arbitrary scanner frame: distances do not depend on it.
-  const Eigen::Isometry3d scanner =
-      Eigen::Translation3d(100, -50, 900) *
-      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+  const Eigen::Isometry3d scanner = Eigen::Translation3d(100, -50, 900) *
+                                    Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
   std::vector<Observation> obs;
   for (int k = 0; k < 60; ++k) {
     Observation o;
@@ -367,9 +367,11 @@ TEST(OtherArm, Ur5eFromRandomConfigurations) {
       qa.push_back(170 * u(rng));
       qb.push_back(170 * u(rng));
     }
-    const double t = (*kinematics::ToolPosition(truth, qa) - *kinematics::ToolPosition(truth, qb)).norm();
+    const double t =
+        (*kinematics::ToolPosition(truth, qa) - *kinematics::ToolPosition(truth, qb)).norm();
     const double c = (*kinematics::ToolPosition(r->calibrated_model, qa) -
-                      *kinematics::ToolPosition(r->calibrated_model, qb)).norm();
+                      *kinematics::ToolPosition(r->calibrated_model, qb))
+                         .norm();
     EXPECT_NEAR(c, t, 1e-7);
   }
 }

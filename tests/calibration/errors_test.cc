@@ -1,7 +1,7 @@
 // Bad input gives a clear error value, never a crash or a silent result.
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "calib/calibration/calibrate.h"
 #include "calib/calibration/identifiability.h"

@@ -2,10 +2,10 @@
 #ifndef CALIB_TESTS_CALIBRATION_FIXTURE_H_
 #define CALIB_TESTS_CALIBRATION_FIXTURE_H_
 
+#include <gtest/gtest.h>
+
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "calib/calibration/calibrate.h"
 #include "calib/kinematics/presets.h"

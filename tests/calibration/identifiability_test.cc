@@ -1,11 +1,12 @@
+#include "calib/calibration/identifiability.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <set>
 
-#include <Eigen/SVD>
-#include <gtest/gtest.h>
-
-#include "calib/calibration/identifiability.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/jacobian.h"
 #include "fixture.h"
@@ -47,7 +48,7 @@ TEST(Identifiability, PaperCellHas19IdentifiableParametersWithReasons) {
   std::set<std::string> ident;
   for (int i : rep->identifiable_indices) ident.insert(kinematics::ParameterName(i, 6));
   const std::set<std::string> expected = {
-      "a1", "alpha1", "a2", "alpha2", "theta2", "beta2", "a3", "alpha3", "theta3", "beta3",
+      "a1", "alpha1", "a2", "alpha2", "theta2", "beta2",  "a3", "alpha3", "theta3", "beta3",
       "a4", "alpha4", "d4", "theta4", "alpha5", "theta5", "a6", "alpha6", "d6"};
   EXPECT_EQ(ident, expected);
   EXPECT_EQ(rep->rank, 19);
@@ -84,7 +85,8 @@ TEST(Identifiability, PaperCellHas19IdentifiableParametersWithReasons) {
   for (Eigen::Index i = 0; i < sv.size(); ++i) rank += sv[i] > 1e-6 * sv[0];
   EXPECT_EQ(rank, 19);
   Eigen::MatrixXd sub(j.rows(), 19);
-  for (int i = 0; i < 19; ++i) sub.col(i) = j.col(rep->identifiable_indices[static_cast<size_t>(i)]);
+  for (int i = 0; i < 19; ++i)
+    sub.col(i) = j.col(rep->identifiable_indices[static_cast<size_t>(i)]);
   Eigen::JacobiSVD<Eigen::MatrixXd> svd_sub(sub);
   const double cond = svd_sub.singularValues()[0] / svd_sub.singularValues()[18];
   EXPECT_NEAR(cond, rep->condition_number, 1e-3 * rep->condition_number);

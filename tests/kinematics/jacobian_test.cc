@@ -1,12 +1,13 @@
 // Analytic identification Jacobians vs central finite differences of the FK.
+#include "calib/kinematics/jacobian.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 
-#include <Eigen/Geometry>
-#include <gtest/gtest.h>
-
 #include "calib/kinematics/forward_kinematics.h"
-#include "calib/kinematics/jacobian.h"
 #include "calib/kinematics/presets.h"
 
 namespace calib::kinematics {

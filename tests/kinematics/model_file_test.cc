@@ -1,10 +1,11 @@
+#include "calib/kinematics/model_file.h"
+
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
-#include <gtest/gtest.h>
-
-#include "calib/kinematics/model_file.h"
 #include "calib/kinematics/presets.h"
 
 namespace calib::kinematics {

@@ -1,13 +1,14 @@
+#include "calib/kinematics/robot_model.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 #include <random>
 
-#include <Eigen/Geometry>
-#include <gtest/gtest.h>
-
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
-#include "calib/kinematics/robot_model.h"
 
 namespace calib::kinematics {
 namespace {

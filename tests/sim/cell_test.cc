@@ -1,9 +1,9 @@
 #include "calib/sim/cell.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
@@ -49,8 +49,9 @@ TEST(Cell, ScannerIsPlacedAtTheWorkingDistanceFromTheHomeApex) {
                                cell->flange_to_jig * Eigen::Vector3d::Ones().normalized();
   EXPECT_NEAR(axis.z(), 1.0, 1e-12);
   // The default flange->jig rotation maps the symmetry axis to the flange +z.
-  EXPECT_LT((DefaultFlangeToJig() * Eigen::Vector3d::Ones().normalized() -
-             Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+  EXPECT_LT((DefaultFlangeToJig() * Eigen::Vector3d::Ones().normalized() - Eigen::Vector3d::UnitZ())
+                .norm(),
+            1e-12);
 }
 
 TEST(Cell, GroundTruthIsConsistentAndPosesAreValid) {

@@ -1,9 +1,9 @@
 #include "calib/sim/dataset.h"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
-
-#include <gtest/gtest.h>
 
 #include "calib/cloud/scan_io.h"
 #include "calib/kinematics/model_file.h"
@@ -17,7 +17,8 @@ class DatasetTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("calib_dataset_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("calib_dataset_test_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -74,8 +75,7 @@ TEST_F(DatasetTest, WritesAndReadsScans) {
 
 TEST_F(DatasetTest, HandWrittenFiles) {
   Write("scans/a.xyz", "0 0 0\n");
-  Write("poses.csv",
-        "# my cell\npose, scan, q1, q2\n a , scans/a.xyz, 10, 20\nb,,30,40\n\n");
+  Write("poses.csv", "# my cell\npose, scan, q1, q2\n a , scans/a.xyz, 10, 20\nb,,30,40\n\n");
   Write("points.csv", "pose,x_mm,y_mm,z_mm\nb,1,2,3\n");
   auto ds = ReadDataset(dir_.string());
   ASSERT_TRUE(ds.ok()) << ds.status();
@@ -128,7 +128,8 @@ TEST_F(DatasetTest, ErrorsNameFileAndLine) {
 
   Write("poses.csv", "pose,scan,q1_deg\np1,,1\n");
   Write("points.csv", "pose,x_mm,y_mm,z_mm,q1_deg\np1,0,0,0,2\n");
-  EXPECT_NE(ReadStatus().message().find("differs from poses.csv"), std::string::npos) << ReadStatus();
+  EXPECT_NE(ReadStatus().message().find("differs from poses.csv"), std::string::npos)
+      << ReadStatus();
 
   Write("points.csv", "pose,x_mm,y_mm,z_mm\np9,0,0,0\n");
   EXPECT_NE(ReadStatus().message().find("no joint values"), std::string::npos) << ReadStatus();

@@ -1,5 +1,8 @@
 #include "calib/calibration/calibrate.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -7,10 +10,6 @@
 #include <numbers>
 #include <random>
 #include <set>
-
-#include <Eigen/Cholesky>
-#include <Eigen/QR>
-#include <Eigen/SVD>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -37,8 +36,8 @@ absl::Status ValidateInput(const kinematics::RobotModel& nominal,
   std::set<std::string> ids;
   for (size_t i = 0; i < observations.size(); ++i) {
     const Observation& o = observations[i];
-    const std::string who =
-        o.pose_id.empty() ? absl::StrCat("observation ", i) : absl::StrCat("pose '", o.pose_id, "'");
+    const std::string who = o.pose_id.empty() ? absl::StrCat("observation ", i)
+                                              : absl::StrCat("pose '", o.pose_id, "'");
     if (o.pose_id.empty()) {
       return absl::InvalidArgumentError(absl::StrCat(who, " has an empty pose_id"));
     }
@@ -46,9 +45,9 @@ absl::Status ValidateInput(const kinematics::RobotModel& nominal,
       return absl::InvalidArgumentError(absl::StrCat("duplicate pose_id '", o.pose_id, "'"));
     }
     if (static_cast<int>(o.joints_deg.size()) != n) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "%s has %d joint values, the model '%s' has %d joints", who, o.joints_deg.size(),
-          nominal.name, n));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s has %d joint values, the model '%s' has %d joints", who,
+                          o.joints_deg.size(), nominal.name, n));
     }
     for (int j = 0; j < n; ++j) {
       if (!std::isfinite(o.joints_deg[static_cast<size_t>(j)])) {
@@ -61,8 +60,8 @@ absl::Status ValidateInput(const kinematics::RobotModel& nominal,
     }
     if (options.check_joint_limits) {
       if (auto s = kinematics::CheckJointLimits(nominal, o.joints_deg); !s.ok()) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            who, ": ", s.message(), " (set check_joint_limits = false to allow)"));
+        return absl::InvalidArgumentError(
+            absl::StrCat(who, ": ", s.message(), " (set check_joint_limits = false to allow)"));
       }
     }
   }
@@ -94,12 +93,15 @@ absl::Status ParseParameterLists(const CalibrationOptions& options, int num_link
   freed->assign(static_cast<size_t>(np), false);
   for (const auto& name : options.pinned_parameters) {
     auto idx = kinematics::ParameterIndex(name, num_links);
-    if (!idx.ok()) return absl::InvalidArgumentError(absl::StrCat("pinned_parameters: ", idx.status().message()));
+    if (!idx.ok())
+      return absl::InvalidArgumentError(
+          absl::StrCat("pinned_parameters: ", idx.status().message()));
     (*pinned)[static_cast<size_t>(*idx)] = true;
   }
   for (const auto& name : options.freed_parameters) {
     auto idx = kinematics::ParameterIndex(name, num_links);
-    if (!idx.ok()) return absl::InvalidArgumentError(absl::StrCat("freed_parameters: ", idx.status().message()));
+    if (!idx.ok())
+      return absl::InvalidArgumentError(absl::StrCat("freed_parameters: ", idx.status().message()));
     (*freed)[static_cast<size_t>(*idx)] = true;
   }
   return absl::OkStatus();
@@ -125,7 +127,8 @@ absl::StatusOr<Split> MakeSplit(const std::vector<Observation>& obs, const Split
     return it->second;
   };
   Split s;
-  if (obs.empty()) return absl::FailedPreconditionError("no observations: at least 4 poses are needed");
+  if (obs.empty())
+    return absl::FailedPreconditionError("no observations: at least 4 poses are needed");
   if (!opt.reference_pose_id.empty()) {
     auto r = find(opt.reference_pose_id, "reference_pose_id");
     if (!r.ok()) return r.status();
@@ -153,9 +156,9 @@ absl::StatusOr<Split> MakeSplit(const std::vector<Observation>& obs, const Split
       s.reference = *train.begin();
     }
     if (test.count(s.reference)) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "the reference pose '", obs[static_cast<size_t>(s.reference)].pose_id,
-          "' is in split.test_pose_ids; it must be a training pose"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("the reference pose '", obs[static_cast<size_t>(s.reference)].pose_id,
+                       "' is in split.test_pose_ids; it must be a training pose"));
     }
     train.insert(s.reference);
     s.train.push_back(s.reference);
@@ -169,7 +172,8 @@ absl::StatusOr<Split> MakeSplit(const std::vector<Observation>& obs, const Split
   for (int i = 0; i < static_cast<int>(obs.size()); ++i) {
     if (i != s.reference) others.push_back(i);
   }
-  const int n_test = static_cast<int>(std::lround(opt.test_fraction * static_cast<double>(others.size())));
+  const int n_test =
+      static_cast<int>(std::lround(opt.test_fraction * static_cast<double>(others.size())));
   std::mt19937_64 rng(opt.seed);
   std::vector<int> shuffled = others;
   std::shuffle(shuffled.begin(), shuffled.end(), rng);
@@ -199,15 +203,20 @@ struct RobustLoss {
         const double c2 = c * c;
         return s <= c2 ? s : 2 * c * std::sqrt(s) - c2;
       }
-      case Loss::kCauchy: return c * c * std::log1p(s / (c * c));
-      default: return s;
+      case Loss::kCauchy:
+        return c * c * std::log1p(s / (c * c));
+      default:
+        return s;
     }
   }
   double Weight(double s) const {
     switch (loss) {
-      case Loss::kHuber: return s <= c * c ? 1.0 : c / std::sqrt(s);
-      case Loss::kCauchy: return 1.0 / (1.0 + s / (c * c));
-      default: return 1.0;
+      case Loss::kHuber:
+        return s <= c * c ? 1.0 : c / std::sqrt(s);
+      case Loss::kCauchy:
+        return 1.0 / (1.0 + s / (c * c));
+      default:
+        return 1.0;
     }
   }
   double Cost(const Eigen::VectorXd& r) const {
@@ -356,8 +365,8 @@ FitOutput FitLm(const Problem& problem, State state, const std::vector<int>& fre
       if (!Report(progress, &out, rec)) return out;
       if (rel <= opt.function_tolerance) {
         out.converged = true;
-        out.reason = absl::StrFormat("relative cost decrease %.3g <= function_tolerance %.3g",
-                                     rel, opt.function_tolerance);
+        out.reason = absl::StrFormat("relative cost decrease %.3g <= function_tolerance %.3g", rel,
+                                     opt.function_tolerance);
         break;
       }
     } else {
@@ -409,7 +418,8 @@ FitOutput FitPaper(const Problem& problem, State state, const std::vector<int>& 
     out.iterations = it;
     for (int i = 0; i < k; ++i) {
       kinematics::ToolPositionAndJacobianUnchecked(
-          state.robot, obs[static_cast<size_t>(problem.poses[static_cast<size_t>(i)])].joints_deg.data(),
+          state.robot,
+          obs[static_cast<size_t>(problem.poses[static_cast<size_t>(i)])].joints_deg.data(),
           &p[static_cast<size_t>(i)], &jac[static_cast<size_t>(i)]);
     }
     Eigen::MatrixXd a(m, static_cast<Eigen::Index>(free.size()));
@@ -417,9 +427,10 @@ FitOutput FitPaper(const Problem& problem, State state, const std::vector<int>& 
     for (int r = 0; r < m; ++r) {
       const auto [ia, ib] = problem.pair_list[static_cast<size_t>(r)];
       const Eigen::Vector3d dl = p[static_cast<size_t>(ib)] - p[static_cast<size_t>(ia)];
-      const double big_l = (obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ib)])].apex_mm -
-                            obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ia)])].apex_mm)
-                               .norm();
+      const double big_l =
+          (obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ib)])].apex_mm -
+           obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ia)])].apex_mm)
+              .norm();
       // Eq. 13-14: (L^2 - l^2) / 2 = (p_k - p_1)^T (J_k - J_1) dphi
       const Eigen::RowVectorXd row =
           dl.transpose() * (jac[static_cast<size_t>(ib)] - jac[static_cast<size_t>(ia)]);
@@ -471,7 +482,8 @@ Eigen::VectorXd StandardErrors(const Problem& problem, const State& state,
   const Eigen::MatrixXd jtj = j.transpose() * j;
   const Eigen::VectorXd d = jtj.diagonal().cwiseMax(1e-300).cwiseSqrt();
   const Eigen::MatrixXd ms = d.cwiseInverse().asDiagonal() * jtj * d.cwiseInverse().asDiagonal();
-  const Eigen::MatrixXd jg = d.cwiseInverse().asDiagonal() * TransposeTimesMeasurementJacobian(problem, j);
+  const Eigen::MatrixXd jg =
+      d.cwiseInverse().asDiagonal() * TransposeTimesMeasurementJacobian(problem, j);
   Eigen::LLT<Eigen::MatrixXd> llt(ms);
   Eigen::MatrixXd x, bs;
   if (llt.info() == Eigen::Success) {
@@ -519,13 +531,13 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
   if (auto s = ParseParameterLists(options, n, &pinned, &freed); !s.ok()) return s;
   const long long k = static_cast<long long>(split.train.size());
   const long long residuals = options.model == MeasurementModel::kPosition ? 3 * k
-                              : options.pairs == PairMode::kAllPairs      ? k * (k - 1) / 2
-                                                                          : k - 1;
+                              : options.pairs == PairMode::kAllPairs       ? k * (k - 1) / 2
+                                                                           : k - 1;
   if (residuals > options.max_residuals) {
-    return absl::ResourceExhaustedError(absl::StrFormat(
-        "%d training poses give %d residuals (%s), more than max_residuals %d; use "
-        "pairs = reference, fewer poses, or raise max_residuals",
-        k, residuals, PairModeName(options.pairs), options.max_residuals));
+    return absl::ResourceExhaustedError(
+        absl::StrFormat("%d training poses give %d residuals (%s), more than max_residuals %d; use "
+                        "pairs = reference, fewer poses, or raise max_residuals",
+                        k, residuals, PairModeName(options.pairs), options.max_residuals));
   }
   const Problem problem = MakeProblem(obs, split.train, options.pairs, options.model);
   State state;
@@ -574,7 +586,8 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
   for (size_t i = 0; i < free.size(); ++i) {
     if (free[i] < np) {
       se_by_col[static_cast<size_t>(free[i])] =
-          se[static_cast<Eigen::Index>(i)] * (kinematics::ParameterIsAngle(free[i], n) ? kRadToDeg : 1.0);
+          se[static_cast<Eigen::Index>(i)] *
+          (kinematics::ParameterIsAngle(free[i], n) ? kRadToDeg : 1.0);
     }
   }
   for (int c = 0; c < np; ++c) {
@@ -677,8 +690,10 @@ absl::StatusOr<CalibrationResult> Calibrate(const kinematics::RobotModel& nomina
       kf.folds.push_back(std::move(fr));
     }
     double var = 0;
-    for (double v : rms_after) var += (v - kf.mean_test_rms_after_mm) * (v - kf.mean_test_rms_after_mm);
-    kf.std_test_rms_after_mm = rms_after.size() > 1 ? std::sqrt(var / static_cast<double>(rms_after.size() - 1)) : 0.0;
+    for (double v : rms_after)
+      var += (v - kf.mean_test_rms_after_mm) * (v - kf.mean_test_rms_after_mm);
+    kf.std_test_rms_after_mm =
+        rms_after.size() > 1 ? std::sqrt(var / static_cast<double>(rms_after.size() - 1)) : 0.0;
     result.kfold = std::move(kf);
   }
   return result;

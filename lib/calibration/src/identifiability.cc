@@ -1,10 +1,9 @@
 #include "calib/calibration/identifiability.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include <Eigen/QR>
 #include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -23,12 +22,18 @@ std::string ColumnName(int c, int num_links) {
 // Preference among exactly dependent columns (higher wins; then the later index).
 int TieRank(int c, int num_links) {
   switch (kinematics::KindOfParameter(c, num_links)) {
-    case kinematics::ParameterKind::kTheta: return 50;
-    case kinematics::ParameterKind::kAlpha: return 40;
-    case kinematics::ParameterKind::kA: return 30;
-    case kinematics::ParameterKind::kD: return 20;
-    case kinematics::ParameterKind::kBeta: return 10;
-    default: return 0;
+    case kinematics::ParameterKind::kTheta:
+      return 50;
+    case kinematics::ParameterKind::kAlpha:
+      return 40;
+    case kinematics::ParameterKind::kA:
+      return 30;
+    case kinematics::ParameterKind::kD:
+      return 20;
+    case kinematics::ParameterKind::kBeta:
+      return 10;
+    default:
+      return 0;
   }
 }
 
@@ -93,7 +98,9 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
   while (true) {
     double max_norm_left = 0;
     for (int c = 0; c < np; ++c) {
-      if (used[static_cast<size_t>(c)] || zero[static_cast<size_t>(c)] || pinned[static_cast<size_t>(c)]) continue;
+      if (used[static_cast<size_t>(c)] || zero[static_cast<size_t>(c)] ||
+          pinned[static_cast<size_t>(c)])
+        continue;
       max_norm_left = std::max(max_norm_left, w.col(c).norm());
     }
     // Exact ties are dependent columns (d2, d3, d4 of parallel axes; theta4 and beta4;
@@ -102,7 +109,9 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
     int best = -1;
     double best_norm = 0;
     for (int c = 0; c < np; ++c) {
-      if (used[static_cast<size_t>(c)] || zero[static_cast<size_t>(c)] || pinned[static_cast<size_t>(c)]) continue;
+      if (used[static_cast<size_t>(c)] || zero[static_cast<size_t>(c)] ||
+          pinned[static_cast<size_t>(c)])
+        continue;
       const double nv = w.col(c).norm();
       if (nv < max_norm_left * (1 - 1e-9)) continue;
       if (best < 0 || TieRank(c, n) >= TieRank(best, n)) {
@@ -131,7 +140,8 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
     for (int c = 0; c < np; ++c) {
       ParameterIdentifiability& pi = report->parameters[static_cast<size_t>(c)];
       pi.name = kinematics::ParameterName(c, n);
-      pi.relative_diagonal = used[static_cast<size_t>(c)] ? diag[static_cast<size_t>(c)] : w.col(c).norm();
+      pi.relative_diagonal =
+          used[static_cast<size_t>(c)] ? diag[static_cast<size_t>(c)] : w.col(c).norm();
       if (used[static_cast<size_t>(c)]) {
         pi.identifiable = true;
         report->identifiable_indices.push_back(c);
@@ -150,9 +160,8 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
         const double resid = w.col(c).norm();
         std::vector<int> order(static_cast<size_t>(nk));
         for (int i = 0; i < nk; ++i) order[static_cast<size_t>(i)] = i;
-        std::sort(order.begin(), order.end(), [&](int a, int b) {
-          return std::abs(coef[a]) > std::abs(coef[b]);
-        });
+        std::sort(order.begin(), order.end(),
+                  [&](int a, int b) { return std::abs(coef[a]) > std::abs(coef[b]); });
         std::string names;
         const double top = std::abs(coef[order[0]]);
         for (size_t i = 0; i < order.size() && i < 4; ++i) {
@@ -162,8 +171,8 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
                           absl::StrFormat(" (%.2g)", coef[order[i]]));
         }
         pi.reason = absl::StrFormat(
-            "dependent on %s: the rest of its scaled column is %.1e < threshold %.1e", names,
-            resid, threshold);
+            "dependent on %s: the rest of its scaled column is %.1e < threshold %.1e", names, resid,
+            threshold);
       }
     }
     report->rank = static_cast<int>(report->identifiable_indices.size());
@@ -181,8 +190,8 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
       report->condition_number = smin > 0 ? sv[0] / smin : std::numeric_limits<double>::infinity();
       double log_sum = 0;
       for (Eigen::Index i = 0; i < sv.size(); ++i) log_sum += std::log(std::max(sv[i], 1e-300));
-      report->observability_index = std::exp(log_sum / static_cast<double>(sv.size())) /
-                                    std::sqrt(static_cast<double>(m));
+      report->observability_index =
+          std::exp(log_sum / static_cast<double>(sv.size())) / std::sqrt(static_cast<double>(m));
     }
   }
   return free;
@@ -201,8 +210,8 @@ absl::StatusOr<IdentifiabilityReport> AnalyzeIdentifiability(
   }
   const long long k = static_cast<long long>(observations.size());
   const long long residuals = options.model == MeasurementModel::kPosition ? 3 * k
-                              : options.pairs == PairMode::kAllPairs      ? k * (k - 1) / 2
-                                                                          : k - 1;
+                              : options.pairs == PairMode::kAllPairs       ? k * (k - 1) / 2
+                                                                           : k - 1;
   if (residuals > options.max_residuals) {
     return absl::ResourceExhaustedError(absl::StrFormat(
         "%d poses give %d residuals, more than max_residuals %d; use pairs = reference, "

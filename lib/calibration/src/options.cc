@@ -1,9 +1,10 @@
+#include "calib/calibration/options.h"
+
 #include <cmath>
 #include <set>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "calib/calibration/options.h"
 #include "calib/calibration/result.h"
 
 namespace calib::calibration {
@@ -21,8 +22,8 @@ absl::Status CalibrationOptions::Validate() const {
     }
   }
   if (loss != Loss::kNone && !(std::isfinite(loss_scale_mm) && loss_scale_mm > 0)) {
-    return bad(absl::StrFormat("loss_scale_mm must be > 0 with a robust loss, got %g",
-                               loss_scale_mm));
+    return bad(
+        absl::StrFormat("loss_scale_mm must be > 0 with a robust loss, got %g", loss_scale_mm));
   }
   if (method == Method::kPaper && model != MeasurementModel::kDistance) {
     return bad("method 'paper' supports only the distance model (model = distance)");
@@ -30,10 +31,9 @@ absl::Status CalibrationOptions::Validate() const {
   if (method == Method::kPaper && loss != Loss::kNone) {
     return bad("method 'paper' has no robust loss (use loss = none or method = lm)");
   }
-  if (!std::isfinite(split.test_fraction) || split.test_fraction < 0 ||
-      split.test_fraction >= 1) {
-    return bad(absl::StrFormat("split.test_fraction must be in [0, 1), got %g",
-                               split.test_fraction));
+  if (!std::isfinite(split.test_fraction) || split.test_fraction < 0 || split.test_fraction >= 1) {
+    return bad(
+        absl::StrFormat("split.test_fraction must be in [0, 1), got %g", split.test_fraction));
   }
   if (k_folds < 0 || k_folds > 1000) {
     return bad(absl::StrCat("k_folds must be 0 (off) or in [2, 1000], got ", k_folds));
@@ -43,8 +43,8 @@ absl::Status CalibrationOptions::Validate() const {
                                identifiability_threshold));
   }
   if (!std::isfinite(min_pose_separation_deg) || min_pose_separation_deg < 0) {
-    return bad(absl::StrFormat("min_pose_separation_deg must be >= 0, got %g",
-                               min_pose_separation_deg));
+    return bad(
+        absl::StrFormat("min_pose_separation_deg must be >= 0, got %g", min_pose_separation_deg));
   }
   if (max_residuals < 10 || max_residuals > 10000000) {
     return bad(absl::StrCat("max_residuals must be in [10, 10000000], got ", max_residuals));
@@ -52,23 +52,22 @@ absl::Status CalibrationOptions::Validate() const {
   std::set<std::string> pinned(pinned_parameters.begin(), pinned_parameters.end());
   for (const auto& f : freed_parameters) {
     if (pinned.count(f)) {
-      return bad(absl::StrCat("parameter '", f,
-                              "' is both pinned and freed; remove it from one list"));
+      return bad(
+          absl::StrCat("parameter '", f, "' is both pinned and freed; remove it from one list"));
     }
   }
   std::set<std::string> train(split.train_pose_ids.begin(), split.train_pose_ids.end());
   for (const auto& t : split.test_pose_ids) {
     if (train.count(t)) {
-      return bad(absl::StrCat("pose '", t, "' is in both split.train_pose_ids and "
+      return bad(absl::StrCat("pose '", t,
+                              "' is in both split.train_pose_ids and "
                               "split.test_pose_ids"));
     }
   }
   return absl::OkStatus();
 }
 
-const char* MethodName(Method method) {
-  return method == Method::kPaper ? "paper" : "lm";
-}
+const char* MethodName(Method method) { return method == Method::kPaper ? "paper" : "lm"; }
 const char* PairModeName(PairMode pairs) {
   return pairs == PairMode::kReferencePose ? "reference" : "all-pairs";
 }
@@ -77,9 +76,12 @@ const char* ModelName(MeasurementModel model) {
 }
 const char* LossName(Loss loss) {
   switch (loss) {
-    case Loss::kHuber: return "huber";
-    case Loss::kCauchy: return "cauchy";
-    default: return "none";
+    case Loss::kHuber:
+      return "huber";
+    case Loss::kCauchy:
+      return "cauchy";
+    default:
+      return "none";
   }
 }
 

@@ -1,9 +1,8 @@
 #include "problem.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
-
-#include <Eigen/Geometry>
 
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/jacobian.h"
@@ -66,15 +65,16 @@ void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* resid
   if (problem.model == MeasurementModel::kDistance) {
     for (int r = 0; r < m; ++r) {
       const auto [a, b] = problem.pair_list[static_cast<size_t>(r)];
-      const Eigen::Vector3d& pa = obs[static_cast<size_t>(problem.poses[static_cast<size_t>(a)])].apex_mm;
-      const Eigen::Vector3d& pb = obs[static_cast<size_t>(problem.poses[static_cast<size_t>(b)])].apex_mm;
+      const Eigen::Vector3d& pa =
+          obs[static_cast<size_t>(problem.poses[static_cast<size_t>(a)])].apex_mm;
+      const Eigen::Vector3d& pb =
+          obs[static_cast<size_t>(problem.poses[static_cast<size_t>(b)])].apex_mm;
       const Eigen::Vector3d d = pos[static_cast<size_t>(b)] - pos[static_cast<size_t>(a)];
       const double l = d.norm();
       (*residuals)[r] = l - (pb - pa).norm();
       if (jacobian != nullptr && l > 1e-12) {
         const Eigen::RowVector3d u = (d / l).transpose();
-        jacobian->row(r).head(np) =
-            u * (jac[static_cast<size_t>(b)] - jac[static_cast<size_t>(a)]);
+        jacobian->row(r).head(np) = u * (jac[static_cast<size_t>(b)] - jac[static_cast<size_t>(a)]);
       }
     }
   } else {
@@ -144,8 +144,8 @@ void ApplyStep(const std::vector<int>& free, const Eigen::VectorXd& step, State*
     }
   }
   if (dw.norm() > 0) {
-    state->rotation = Eigen::AngleAxisd(dw.norm(), dw.normalized()).toRotationMatrix() *
-                      state->rotation;
+    state->rotation =
+        Eigen::AngleAxisd(dw.norm(), dw.normalized()).toRotationMatrix() * state->rotation;
   }
 }
 
@@ -168,12 +168,14 @@ ErrorStats DistanceStats(const kinematics::RobotModel& robot,
                          const std::vector<int>& poses) {
   ErrorStats s;
   const Observation& ref = observations[static_cast<size_t>(reference)];
-  const Eigen::Vector3d p_ref = kinematics::ToolPoseUnchecked(robot, ref.joints_deg.data()).translation();
+  const Eigen::Vector3d p_ref =
+      kinematics::ToolPoseUnchecked(robot, ref.joints_deg.data()).translation();
   double sum = 0, sum2 = 0;
   for (int idx : poses) {
     if (idx == reference) continue;
     const Observation& o = observations[static_cast<size_t>(idx)];
-    const Eigen::Vector3d p = kinematics::ToolPoseUnchecked(robot, o.joints_deg.data()).translation();
+    const Eigen::Vector3d p =
+        kinematics::ToolPoseUnchecked(robot, o.joints_deg.data()).translation();
     const double e = std::abs((p - p_ref).norm() - (o.apex_mm - ref.apex_mm).norm());
     s.max_abs_mm = std::max(s.max_abs_mm, e);
     sum += e;

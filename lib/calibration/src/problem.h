@@ -2,12 +2,11 @@
 #ifndef CALIB_CALIBRATION_SRC_PROBLEM_H_
 #define CALIB_CALIBRATION_SRC_PROBLEM_H_
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "absl/status/status.h"
 #include "calib/calibration/calibrate.h"
@@ -22,7 +21,7 @@ extern const char* const kTransformNames[kTransformParams];
 
 struct Problem {
   const std::vector<Observation>* observations = nullptr;
-  std::vector<int> poses;                  // indices into observations; poses[0] = reference
+  std::vector<int> poses;  // indices into observations; poses[0] = reference
   PairMode pairs = PairMode::kReferencePose;
   MeasurementModel model = MeasurementModel::kDistance;
   std::vector<std::pair<int, int>> pair_list;  // local indices into `poses` (distance model)
@@ -54,8 +53,7 @@ void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* resid
 
 // d(residuals)/d(apex measurements) G (num_residuals x 3 * poses.size()), used through its
 // structure (two unit vectors per distance row): A^T G for an m x p matrix A, and |G|_F^2.
-Eigen::MatrixXd TransposeTimesMeasurementJacobian(const Problem& problem,
-                                                  const Eigen::MatrixXd& a);
+Eigen::MatrixXd TransposeTimesMeasurementJacobian(const Problem& problem, const Eigen::MatrixXd& a);
 double MeasurementJacobianSquaredNorm(const Problem& problem);
 
 // Adds `step` (internal units) on the columns `free` to the state.

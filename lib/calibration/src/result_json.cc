@@ -1,7 +1,6 @@
 #include "calib/calibration/result_json.h"
 
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 namespace calib::calibration {

@@ -11,8 +11,8 @@ namespace internal {
 absl::Status CheckJoints(const RobotModel& model, absl::Span<const double> joints_deg) {
   if (static_cast<int>(joints_deg.size()) != model.num_joints()) {
     return absl::InvalidArgumentError(
-        absl::StrFormat("%d joint values given, the model '%s' has %d joints",
-                        joints_deg.size(), model.name, model.num_joints()));
+        absl::StrFormat("%d joint values given, the model '%s' has %d joints", joints_deg.size(),
+                        model.name, model.num_joints()));
   }
   for (size_t i = 0; i < joints_deg.size(); ++i) {
     if (!std::isfinite(joints_deg[i])) {

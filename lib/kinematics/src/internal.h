@@ -2,11 +2,10 @@
 #ifndef CALIB_KINEMATICS_SRC_INTERNAL_H_
 #define CALIB_KINEMATICS_SRC_INTERNAL_H_
 
-#include <cmath>
-#include <numbers>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
 
 #include "absl/status/status.h"
 #include "absl/types/span.h"

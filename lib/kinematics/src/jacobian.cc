@@ -26,11 +26,11 @@ void Fill(const RobotModel& model, const double* joints_deg, Eigen::Vector3d* p_
   for (int i = 0; i < n; ++i) {
     const internal::LinkGeometry& g = geo[i];
     const int c = 5 * i;
-    jac->template block<3, 1>(0, c + 0) = g.x_mid;                      // a
-    jac->template block<3, 1>(0, c + 1) = g.x_mid.cross(p - g.o);       // alpha
-    jac->template block<3, 1>(0, c + 2) = g.z_prev;                     // d
-    jac->template block<3, 1>(0, c + 3) = g.z_prev.cross(p - g.o_prev); // theta
-    jac->template block<3, 1>(0, c + 4) = g.y.cross(p - g.o);           // beta
+    jac->template block<3, 1>(0, c + 0) = g.x_mid;                       // a
+    jac->template block<3, 1>(0, c + 1) = g.x_mid.cross(p - g.o);        // alpha
+    jac->template block<3, 1>(0, c + 2) = g.z_prev;                      // d
+    jac->template block<3, 1>(0, c + 3) = g.z_prev.cross(p - g.o_prev);  // theta
+    jac->template block<3, 1>(0, c + 4) = g.y.cross(p - g.o);            // beta
     if constexpr (kRows == 6) {
       jac->template block<3, 1>(3, c + 1) = g.x_mid;
       jac->template block<3, 1>(3, c + 3) = g.z_prev;

@@ -1,12 +1,12 @@
 #include "calib/kinematics/model_file.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
@@ -17,8 +17,8 @@
 namespace calib::kinematics {
 namespace {
 
-constexpr const char* kLinkKeys[] = {"a_mm",     "alpha_deg",     "d_mm",         "theta_offset_deg",
-                                     "beta_deg", "joint_min_deg", "joint_max_deg"};
+constexpr const char* kLinkKeys[] = {
+    "a_mm", "alpha_deg", "d_mm", "theta_offset_deg", "beta_deg", "joint_min_deg", "joint_max_deg"};
 
 double* LinkField(Link& l, std::string_view key) {
   if (key == "a_mm") return &l.a_mm;
@@ -54,22 +54,21 @@ std::string Where(const YAML::Node& node) {
 
 absl::StatusOr<double> YamlNumber(const YAML::Node& node, const std::string& path) {
   if (!node.IsScalar()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, Where(node), ": expected a number"));
+    return absl::InvalidArgumentError(absl::StrCat(path, Where(node), ": expected a number"));
   }
   double v = 0;
   if (!YAML::convert<double>::decode(node, v) || !std::isfinite(v)) {
-    return absl::InvalidArgumentError(absl::StrCat(path, Where(node), ": '", node.Scalar(),
-                                                   "' is not a finite number"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, Where(node), ": '", node.Scalar(), "' is not a finite number"));
   }
   return v;
 }
 
 absl::StatusOr<RobotModel> ParseYamlNode(const YAML::Node& root) {
   if (!root.IsMap()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("robot model", Where(root), ": the document must be a map with keys "
-                     "name, links, tool_mm"));
+    return absl::InvalidArgumentError(absl::StrCat("robot model", Where(root),
+                                                   ": the document must be a map with keys "
+                                                   "name, links, tool_mm"));
   }
   RobotModel model;
   bool have_links = false;
@@ -83,9 +82,10 @@ absl::StatusOr<RobotModel> ParseYamlNode(const YAML::Node& root) {
       model.name = v.Scalar();
     } else if (key == "convention") {
       if (!v.IsScalar() || v.Scalar() != "hayati-dh") {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "convention", Where(v), ": only 'hayati-dh' is supported (Rot_z Trans_z Trans_x "
-            "Rot_x Rot_y; standard D-H when every beta is 0)"));
+        return absl::InvalidArgumentError(
+            absl::StrCat("convention", Where(v),
+                         ": only 'hayati-dh' is supported (Rot_z Trans_z Trans_x "
+                         "Rot_x Rot_y; standard D-H when every beta is 0)"));
       }
     } else if (key == "links") {
       if (!v.IsSequence()) {
@@ -104,9 +104,8 @@ absl::StatusOr<RobotModel> ParseYamlNode(const YAML::Node& root) {
           const std::string fk = f.first.as<std::string>("");
           double* field = LinkField(link, fk);
           if (field == nullptr) {
-            return absl::InvalidArgumentError(
-                absl::StrCat(lp, Where(f.first), ": unknown key '", fk,
-                             "' (known: ", KnownLinkKeys(), ")"));
+            return absl::InvalidArgumentError(absl::StrCat(lp, Where(f.first), ": unknown key '",
+                                                           fk, "' (known: ", KnownLinkKeys(), ")"));
           }
           auto num = YamlNumber(f.second, absl::StrCat(lp, ".", fk));
           if (!num.ok()) return num.status();
@@ -125,8 +124,8 @@ absl::StatusOr<RobotModel> ParseYamlNode(const YAML::Node& root) {
         model.tool_mm[k] = *num;
       }
     } else {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "unknown key '", key, "'", Where(kv.first), " (known: name, convention, links, tool_mm)"));
+      return absl::InvalidArgumentError(absl::StrCat("unknown key '", key, "'", Where(kv.first),
+                                                     " (known: name, convention, links, tool_mm)"));
     }
   }
   if (!have_links) return absl::InvalidArgumentError("robot model: missing 'links'");
@@ -172,8 +171,8 @@ absl::StatusOr<RobotModel> ParseJsonValue(const nlohmann::json& root) {
         for (auto f = v[i].begin(); f != v[i].end(); ++f) {
           double* field = LinkField(link, f.key());
           if (field == nullptr) {
-            return absl::InvalidArgumentError(absl::StrCat(
-                lp, ": unknown key '", f.key(), "' (known: ", KnownLinkKeys(), ")"));
+            return absl::InvalidArgumentError(
+                absl::StrCat(lp, ": unknown key '", f.key(), "' (known: ", KnownLinkKeys(), ")"));
           }
           auto num = JsonNumber(f.value(), absl::StrCat(lp, ".", f.key()));
           if (!num.ok()) return num.status();
@@ -191,8 +190,8 @@ absl::StatusOr<RobotModel> ParseJsonValue(const nlohmann::json& root) {
         model.tool_mm[k] = *num;
       }
     } else {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "unknown key '", key, "' (known: name, convention, links, tool_mm)"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("unknown key '", key, "' (known: name, convention, links, tool_mm)"));
     }
   }
   if (!have_links) return absl::InvalidArgumentError("robot model: missing 'links'");
@@ -209,9 +208,8 @@ absl::StatusOr<RobotModel> ParseModelYaml(std::string_view text) {
     const YAML::Node root = YAML::Load(std::string(text));
     return ParseYamlNode(root);
   } catch (const YAML::Exception& e) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("robot model YAML, line %d column %d: %s", e.mark.line + 1,
-                        e.mark.column + 1, e.msg));
+    return absl::InvalidArgumentError(absl::StrFormat("robot model YAML, line %d column %d: %s",
+                                                      e.mark.line + 1, e.mark.column + 1, e.msg));
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat("robot model YAML: ", e.what()));
   }
@@ -247,7 +245,8 @@ absl::StatusOr<RobotModel> LoadModelFile(const std::string& path) {
     return absl::InvalidArgumentError(absl::StrCat(
         "robot model file '", path, "': unknown extension (use .yaml, .yml or .json)"));
   }
-  if (!m.ok()) return absl::Status(m.status().code(), absl::StrCat(path, ": ", m.status().message()));
+  if (!m.ok())
+    return absl::Status(m.status().code(), absl::StrCat(path, ": ", m.status().message()));
   return m;
 }
 
@@ -256,9 +255,8 @@ absl::StatusOr<RobotModel> LoadModel(const std::string& preset_or_path) {
   if (p.ok()) return p;
   std::ifstream probe(preset_or_path);
   if (!probe) {
-    return absl::NotFoundError(absl::StrCat("'", preset_or_path,
-                                            "' is neither a robot preset (", p.status().message(),
-                                            ") nor a readable model file"));
+    return absl::NotFoundError(absl::StrCat("'", preset_or_path, "' is neither a robot preset (",
+                                            p.status().message(), ") nor a readable model file"));
   }
   return LoadModelFile(preset_or_path);
 }

@@ -18,9 +18,9 @@ absl::Status CheckValue(int link, const char* field, double v, double limit) {
         absl::StrFormat("link %d: %s is not finite (%g)", link + 1, field, v));
   }
   if (std::abs(v) > limit) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "link %d: |%s| = %g exceeds %g; check the units (mm and degrees)", link + 1, field,
-        std::abs(v), limit));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("link %d: |%s| = %g exceeds %g; check the units (mm and degrees)", link + 1,
+                        field, std::abs(v), limit));
   }
   return absl::OkStatus();
 }
@@ -33,26 +33,25 @@ absl::Status RobotModel::Validate() const {
         absl::StrCat("robot model '", name, "' has no links; at least 1 is needed"));
   }
   if (links.size() > 12) {
-    return absl::InvalidArgumentError(absl::StrCat("robot model '", name, "' has ",
-                                                   links.size(), " links; at most 12"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("robot model '", name, "' has ", links.size(), " links; at most 12"));
   }
   constexpr double kMaxLength = 10000.0;
   constexpr double kMaxAngle = 360.0;
   for (int i = 0; i < num_joints(); ++i) {
     const Link& l = links[static_cast<size_t>(i)];
-    for (auto s : {CheckValue(i, "a_mm", l.a_mm, kMaxLength),
-                   CheckValue(i, "d_mm", l.d_mm, kMaxLength),
-                   CheckValue(i, "alpha_deg", l.alpha_deg, kMaxAngle),
-                   CheckValue(i, "theta_offset_deg", l.theta_offset_deg, kMaxAngle),
-                   CheckValue(i, "beta_deg", l.beta_deg, kMaxAngle),
-                   CheckValue(i, "joint_min_deg", l.joint_min_deg, 100000.0),
-                   CheckValue(i, "joint_max_deg", l.joint_max_deg, 100000.0)}) {
+    for (auto s :
+         {CheckValue(i, "a_mm", l.a_mm, kMaxLength), CheckValue(i, "d_mm", l.d_mm, kMaxLength),
+          CheckValue(i, "alpha_deg", l.alpha_deg, kMaxAngle),
+          CheckValue(i, "theta_offset_deg", l.theta_offset_deg, kMaxAngle),
+          CheckValue(i, "beta_deg", l.beta_deg, kMaxAngle),
+          CheckValue(i, "joint_min_deg", l.joint_min_deg, 100000.0),
+          CheckValue(i, "joint_max_deg", l.joint_max_deg, 100000.0)}) {
       if (!s.ok()) return s;
     }
     if (l.joint_min_deg > l.joint_max_deg) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("link %d: joint_min_deg %g > joint_max_deg %g", i + 1,
-                          l.joint_min_deg, l.joint_max_deg));
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "link %d: joint_min_deg %g > joint_max_deg %g", i + 1, l.joint_min_deg, l.joint_max_deg));
     }
   }
   for (int k = 0; k < 3; ++k) {
@@ -69,9 +68,7 @@ ParameterKind KindOfParameter(int index, int num_links) {
   return static_cast<ParameterKind>(index % 5);
 }
 
-int LinkOfParameter(int index, int num_links) {
-  return index >= 5 * num_links ? -1 : index / 5;
-}
+int LinkOfParameter(int index, int num_links) { return index >= 5 * num_links ? -1 : index / 5; }
 
 std::string ParameterName(int index, int num_links) {
   if (index < 0 || index >= NumParameters(num_links)) return absl::StrCat("p", index);
@@ -110,11 +107,16 @@ double GetParameter(const RobotModel& model, int index) {
   if (index >= 5 * n) return model.tool_mm[index - 5 * n];
   const Link& l = model.links[static_cast<size_t>(index / 5)];
   switch (index % 5) {
-    case 0: return l.a_mm;
-    case 1: return l.alpha_deg;
-    case 2: return l.d_mm;
-    case 3: return l.theta_offset_deg;
-    default: return l.beta_deg;
+    case 0:
+      return l.a_mm;
+    case 1:
+      return l.alpha_deg;
+    case 2:
+      return l.d_mm;
+    case 3:
+      return l.theta_offset_deg;
+    default:
+      return l.beta_deg;
   }
 }
 
@@ -126,11 +128,21 @@ void SetParameter(RobotModel& model, int index, double value) {
   }
   Link& l = model.links[static_cast<size_t>(index / 5)];
   switch (index % 5) {
-    case 0: l.a_mm = value; break;
-    case 1: l.alpha_deg = value; break;
-    case 2: l.d_mm = value; break;
-    case 3: l.theta_offset_deg = value; break;
-    default: l.beta_deg = value; break;
+    case 0:
+      l.a_mm = value;
+      break;
+    case 1:
+      l.alpha_deg = value;
+      break;
+    case 2:
+      l.d_mm = value;
+      break;
+    case 3:
+      l.theta_offset_deg = value;
+      break;
+    default:
+      l.beta_deg = value;
+      break;
   }
 }
 

@@ -1,11 +1,10 @@
 #include "calib/sim/cell.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
 #include <cmath>
 #include <numbers>
 #include <random>
-
-#include <Eigen/Cholesky>
-#include <Eigen/SVD>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -79,8 +78,8 @@ absl::Status CellOptions::Validate() const {
     return bad(absl::StrCat("num_poses must be in [3, 100000], got ", num_poses));
   }
   if (!(working_distance_mm > 50 && working_distance_mm < 10000)) {
-    return bad(absl::StrFormat("working_distance_mm must be in (50, 10000), got %g",
-                               working_distance_mm));
+    return bad(
+        absl::StrFormat("working_distance_mm must be in (50, 10000), got %g", working_distance_mm));
   }
   if (!(field_mm > 1 && field_mm < 10000)) {
     return bad(absl::StrFormat("field_mm must be in (1, 10000), got %g", field_mm));
@@ -99,8 +98,8 @@ absl::Status CellOptions::Validate() const {
     return bad(absl::StrFormat("max_spin_deg must be in [0, 180], got %g", max_spin_deg));
   }
   if (!(max_face_angle_deg > 0 && max_face_angle_deg <= 90)) {
-    return bad(absl::StrFormat("max_face_angle_deg must be in (0, 90], got %g",
-                               max_face_angle_deg));
+    return bad(
+        absl::StrFormat("max_face_angle_deg must be in (0, 90], got %g", max_face_angle_deg));
   }
   if (!(joint_noise_deg >= 0 && joint_noise_deg < 10)) {
     return bad(absl::StrFormat("joint_noise_deg must be in [0, 10), got %g", joint_noise_deg));
@@ -150,10 +149,11 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
     home = {0, 0, 80, 105, -90, 0};
   }
   if (static_cast<int>(home.size()) != n) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "home_joints_deg has %d values, the model has %d joints", home.size(), n));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("home_joints_deg has %d values, the model has %d joints", home.size(), n));
   }
-  cell.flange_to_jig = options.flange_to_jig.isZero(0) ? DefaultFlangeToJig() : options.flange_to_jig;
+  cell.flange_to_jig =
+      options.flange_to_jig.isZero(0) ? DefaultFlangeToJig() : options.flange_to_jig;
   const Vector3d axis_jig = Vector3d::Ones().normalized();  // apex -> base, jig frame
 
   // Scanner placement.

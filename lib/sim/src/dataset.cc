@@ -6,12 +6,12 @@
 #include <map>
 #include <sstream>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
-#include "absl/strings/ascii.h"
 #include "calib/cloud/scan_io.h"
 #include "calib/kinematics/model_file.h"
 
@@ -46,9 +46,9 @@ absl::StatusOr<Table> ReadCsv(const fs::path& path) {
       continue;
     }
     if (fields.size() != t.header.size()) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "%s line %d: %d fields, the header has %d", path.string(), no, fields.size(),
-          t.header.size()));
+      return absl::InvalidArgumentError(absl::StrFormat("%s line %d: %d fields, the header has %d",
+                                                        path.string(), no, fields.size(),
+                                                        t.header.size()));
     }
     t.rows.push_back(std::move(fields));
     t.lines.push_back(no);
@@ -114,8 +114,8 @@ absl::StatusOr<Dataset> ReadDataset(const std::string& dir) {
   const bool have_poses = fs::exists(poses_path, ec);
   const bool have_points = fs::exists(points_path, ec);
   if (!have_poses && !have_points) {
-    return absl::NotFoundError(absl::StrCat("dataset directory '", dir,
-                                            "' has neither poses.csv nor points.csv"));
+    return absl::NotFoundError(
+        absl::StrCat("dataset directory '", dir, "' has neither poses.csv nor points.csv"));
   }
   Dataset ds;
   std::map<std::string, size_t> index;
@@ -124,8 +124,8 @@ absl::StatusOr<Dataset> ReadDataset(const std::string& dir) {
     auto t = ReadCsv(poses_path);
     if (!t.ok()) return t.status();
     if (t->header.size() < 3 || t->header[0] != "pose" || t->header[1] != "scan") {
-      return absl::InvalidArgumentError(absl::StrCat(
-          poses_path.string(), ": the header must be pose,scan,q1_deg,...,qN_deg"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(poses_path.string(), ": the header must be pose,scan,q1_deg,...,qN_deg"));
     }
     auto n = JointColumns(*t, 2, poses_path);
     if (!n.ok()) return n.status();
@@ -140,8 +140,8 @@ absl::StatusOr<Dataset> ReadDataset(const std::string& dir) {
             absl::StrFormat("%s line %d: empty pose id", poses_path.string(), line));
       }
       if (index.count(p.pose_id)) {
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "%s line %d: duplicate pose '%s'", poses_path.string(), line, p.pose_id));
+        return absl::InvalidArgumentError(absl::StrFormat("%s line %d: duplicate pose '%s'",
+                                                          poses_path.string(), line, p.pose_id));
       }
       p.scan_file = row[1];
       if (!p.scan_file.empty()) {
@@ -153,13 +153,14 @@ absl::StatusOr<Dataset> ReadDataset(const std::string& dir) {
               poses_path.string(), line, p.scan_file));
         }
         if (!fs::exists(root / sp, ec)) {
-          return absl::InvalidArgumentError(absl::StrFormat(
-              "%s line %d: scan file '%s' does not exist", poses_path.string(), line,
-              (root / sp).string()));
+          return absl::InvalidArgumentError(
+              absl::StrFormat("%s line %d: scan file '%s' does not exist", poses_path.string(),
+                              line, (root / sp).string()));
         }
       }
       for (int k = 0; k < num_joints; ++k) {
-        auto v = Number(row[static_cast<size_t>(2 + k)], poses_path, line, t->header[static_cast<size_t>(2 + k)]);
+        auto v = Number(row[static_cast<size_t>(2 + k)], poses_path, line,
+                        t->header[static_cast<size_t>(2 + k)]);
         if (!v.ok()) return v.status();
         p.joints_deg.push_back(*v);
       }
@@ -178,8 +179,8 @@ absl::StatusOr<Dataset> ReadDataset(const std::string& dir) {
     auto n = JointColumns(*t, 4, points_path);
     if (!n.ok()) return n.status();
     if (*n > 0 && num_joints >= 0 && *n != num_joints) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "%s has %d joint columns, poses.csv has %d", points_path.string(), *n, num_joints));
+      return absl::InvalidArgumentError(absl::StrFormat("%s has %d joint columns, poses.csv has %d",
+                                                        points_path.string(), *n, num_joints));
     }
     std::map<std::string, bool> seen;
     for (size_t r = 0; r < t->rows.size(); ++r) {
@@ -191,19 +192,21 @@ absl::StatusOr<Dataset> ReadDataset(const std::string& dir) {
             absl::StrFormat("%s line %d: empty pose id", points_path.string(), line));
       }
       if (seen[id]) {
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "%s line %d: duplicate pose '%s'", points_path.string(), line, id));
+        return absl::InvalidArgumentError(
+            absl::StrFormat("%s line %d: duplicate pose '%s'", points_path.string(), line, id));
       }
       seen[id] = true;
       Eigen::Vector3d apex;
       for (int k = 0; k < 3; ++k) {
-        auto v = Number(row[static_cast<size_t>(1 + k)], points_path, line, t->header[static_cast<size_t>(1 + k)]);
+        auto v = Number(row[static_cast<size_t>(1 + k)], points_path, line,
+                        t->header[static_cast<size_t>(1 + k)]);
         if (!v.ok()) return v.status();
         apex[k] = *v;
       }
       std::vector<double> q;
       for (int k = 0; k < *n; ++k) {
-        auto v = Number(row[static_cast<size_t>(4 + k)], points_path, line, t->header[static_cast<size_t>(4 + k)]);
+        auto v = Number(row[static_cast<size_t>(4 + k)], points_path, line,
+                        t->header[static_cast<size_t>(4 + k)]);
         if (!v.ok()) return v.status();
         q.push_back(*v);
       }
@@ -243,7 +246,8 @@ absl::Status WriteDataset(const std::string& dir, const Dataset& dataset) {
   const fs::path root(dir);
   std::error_code ec;
   fs::create_directories(root, ec);
-  if (ec) return absl::PermissionDeniedError(absl::StrCat("cannot create ", dir, ": ", ec.message()));
+  if (ec)
+    return absl::PermissionDeniedError(absl::StrCat("cannot create ", dir, ": ", ec.message()));
   if (dataset.poses.empty()) return absl::InvalidArgumentError("the dataset has no poses");
   const int n = static_cast<int>(dataset.poses[0].joints_deg.size());
   std::string poses = absl::StrCat("pose,scan", JointHeader(n), "\n");
@@ -264,8 +268,8 @@ absl::Status WriteDataset(const std::string& dir, const Dataset& dataset) {
     absl::StrAppend(&poses, p.pose_id, ",", p.scan_file, q, "\n");
     if (p.apex_mm) {
       any_apex = true;
-      absl::StrAppend(&points, p.pose_id, ",", Num(p.apex_mm->x()), ",", Num(p.apex_mm->y()),
-                      ",", Num(p.apex_mm->z()), q, "\n");
+      absl::StrAppend(&points, p.pose_id, ",", Num(p.apex_mm->x()), ",", Num(p.apex_mm->y()), ",",
+                      Num(p.apex_mm->z()), q, "\n");
     }
   }
   if (auto s = WriteText(root / "poses.csv", poses); !s.ok()) return s;
@@ -273,12 +277,12 @@ absl::Status WriteDataset(const std::string& dir, const Dataset& dataset) {
   return absl::OkStatus();
 }
 
-absl::Status WriteCellDataset(const std::string& dir, const VirtualCell& cell,
-                              bool write_scans) {
+absl::Status WriteCellDataset(const std::string& dir, const VirtualCell& cell, bool write_scans) {
   const fs::path root(dir);
   std::error_code ec;
   fs::create_directories(root / "truth", ec);
-  if (ec) return absl::PermissionDeniedError(absl::StrCat("cannot create ", dir, ": ", ec.message()));
+  if (ec)
+    return absl::PermissionDeniedError(absl::StrCat("cannot create ", dir, ": ", ec.message()));
   Dataset ds;
   for (const CellPose& cp : cell.poses) {
     DatasetPose p;
@@ -312,13 +316,12 @@ absl::Status WriteCellDataset(const std::string& dir, const VirtualCell& cell,
     absl::StrAppend(&t, "\n");
   }
   if (auto s = WriteText(root / "truth" / "scanner_from_base.txt", t); !s.ok()) return s;
-  if (auto s = kinematics::SaveModelFile((root / "truth" / "nominal_model.yaml").string(),
-                                         cell.nominal);
+  if (auto s =
+          kinematics::SaveModelFile((root / "truth" / "nominal_model.yaml").string(), cell.nominal);
       !s.ok()) {
     return s;
   }
-  return kinematics::SaveModelFile((root / "truth" / "true_model.yaml").string(),
-                                   cell.true_model);
+  return kinematics::SaveModelFile((root / "truth" / "true_model.yaml").string(), cell.true_model);
 }
 
 }  // namespace calib::sim

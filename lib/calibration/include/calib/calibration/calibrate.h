@@ -32,12 +32,11 @@
 #ifndef CALIB_CALIBRATION_CALIBRATE_H_
 #define CALIB_CALIBRATION_CALIBRATE_H_
 
+#include <Eigen/Core>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "absl/status/statusor.h"
 #include "calib/calibration/options.h"

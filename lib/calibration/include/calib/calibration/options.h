@@ -101,10 +101,10 @@ struct CalibrationOptions {
   absl::Status Validate() const;
 };
 
-const char* MethodName(Method method);            // "paper", "lm"
-const char* PairModeName(PairMode pairs);         // "reference", "all-pairs"
-const char* ModelName(MeasurementModel model);    // "distance", "position"
-const char* LossName(Loss loss);                  // "none", "huber", "cauchy"
+const char* MethodName(Method method);          // "paper", "lm"
+const char* PairModeName(PairMode pairs);       // "reference", "all-pairs"
+const char* ModelName(MeasurementModel model);  // "distance", "position"
+const char* LossName(Loss loss);                // "none", "huber", "cauchy"
 
 }  // namespace calib::calibration
 

@@ -3,12 +3,11 @@
 #ifndef CALIB_CALIBRATION_RESULT_H_
 #define CALIB_CALIBRATION_RESULT_H_
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "calib/calibration/options.h"
 #include "calib/kinematics/robot_model.h"
@@ -17,15 +16,15 @@ namespace calib::calibration {
 
 // One model parameter.
 struct ParameterReport {
-  std::string name;   // "a2", "beta2", "tool_z"
-  std::string unit;   // "mm" or "deg"
+  std::string name;  // "a2", "beta2", "tool_z"
+  std::string unit;  // "mm" or "deg"
   double nominal = 0.0;
   double value = 0.0;      // identified value (== nominal when fixed)
   double delta = 0.0;      // value - nominal
   double std_error = 0.0;  // 1-sigma, from the covariance; 0 when fixed
   bool identified = false;
-  bool pinned = false;     // fixed by the user (pinned_parameters)
-  bool freed = false;      // forced free by the user (freed_parameters)
+  bool pinned = false;       // fixed by the user (pinned_parameters)
+  bool freed = false;        // forced free by the user (freed_parameters)
   std::string fixed_reason;  // why it is fixed; empty when identified
 };
 
@@ -62,13 +61,13 @@ struct Diagnostics {
   int num_poses = 0;
   int num_train_poses = 0;
   int num_test_poses = 0;
-  int num_residuals = 0;         // training residuals fitted
-  int num_parameters = 0;        // model parameters (5n + 3)
-  int num_identified = 0;        // estimated kinematic parameters
-  int rank = 0;                  // numerical rank of the scaled Jacobian at nominal
-  double condition_number = 0.0; // of the column-scaled Jacobian of the identified set
+  int num_residuals = 0;             // training residuals fitted
+  int num_parameters = 0;            // model parameters (5n + 3)
+  int num_identified = 0;            // estimated kinematic parameters
+  int rank = 0;                      // numerical rank of the scaled Jacobian at nominal
+  double condition_number = 0.0;     // of the column-scaled Jacobian of the identified set
   double observability_index = 0.0;  // (prod sigma_i)^(1/p) / sqrt(m), scaled columns
-  double noise_sigma_mm = 0.0;   // estimated per-axis apex noise (from the residuals)
+  double noise_sigma_mm = 0.0;       // estimated per-axis apex noise (from the residuals)
   std::string reference_pose_id;
   std::vector<std::string> train_pose_ids;
   std::vector<std::string> test_pose_ids;

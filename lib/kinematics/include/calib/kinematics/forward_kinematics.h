@@ -11,10 +11,9 @@
 #ifndef CALIB_KINEMATICS_FORWARD_KINEMATICS_H_
 #define CALIB_KINEMATICS_FORWARD_KINEMATICS_H_
 
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"

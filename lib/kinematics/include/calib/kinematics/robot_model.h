@@ -26,11 +26,10 @@
 #ifndef CALIB_KINEMATICS_ROBOT_MODEL_H_
 #define CALIB_KINEMATICS_ROBOT_MODEL_H_
 
+#include <Eigen/Core>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -64,7 +63,16 @@ struct RobotModel {
 };
 
 // The kind of a parameter (its position inside a link's group of five, or the tool).
-enum class ParameterKind { kA = 0, kAlpha = 1, kD = 2, kTheta = 3, kBeta = 4, kToolX, kToolY, kToolZ };
+enum class ParameterKind {
+  kA = 0,
+  kAlpha = 1,
+  kD = 2,
+  kTheta = 3,
+  kBeta = 4,
+  kToolX,
+  kToolY,
+  kToolZ
+};
 
 // Number of identification parameters of a model with `num_links` links: 5n + 3.
 inline int NumParameters(int num_links) { return 5 * num_links + 3; }

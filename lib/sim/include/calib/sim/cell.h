@@ -25,13 +25,12 @@
 #ifndef CALIB_SIM_CELL_H_
 #define CALIB_SIM_CELL_H_
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -54,9 +53,9 @@ struct CellOptions {
   // otherwise computed from the home configuration and working_distance_mm.
   std::optional<Eigen::Isometry3d> scanner_from_base;
   double working_distance_mm = 700.0;
-  double field_mm = 450.0;         // lateral field of view (square)
-  double field_fill = 0.8;         // fraction of the field used for apex targets
-  double depth_range_mm = 200.0;   // apex depth range around the working distance
+  double field_mm = 450.0;        // lateral field of view (square)
+  double field_fill = 0.8;        // fraction of the field used for apex targets
+  double depth_range_mm = 200.0;  // apex depth range around the working distance
 
   // Jig orientation.
   Eigen::Matrix3d flange_to_jig = Eigen::Matrix3d::Zero();  // zero: the default above
@@ -79,13 +78,13 @@ struct CellOptions {
 };
 
 struct CellPose {
-  std::string pose_id;                   // "p001", "p002", ...
-  std::vector<double> true_joints_deg;   // where the arm really is
-  std::vector<double> joints_deg;        // what the controller reports (with encoder noise)
-  Eigen::Vector3d true_apex_mm;          // scanner frame
-  Eigen::Vector3d measured_apex_mm;      // true + noise
-  feature::JigPose true_jig_pose;        // scanner frame
-  std::optional<RenderedScan> scan;      // when render_scans
+  std::string pose_id;                  // "p001", "p002", ...
+  std::vector<double> true_joints_deg;  // where the arm really is
+  std::vector<double> joints_deg;       // what the controller reports (with encoder noise)
+  Eigen::Vector3d true_apex_mm;         // scanner frame
+  Eigen::Vector3d measured_apex_mm;     // true + noise
+  feature::JigPose true_jig_pose;       // scanner frame
+  std::optional<RenderedScan> scan;     // when render_scans
 };
 
 struct VirtualCell {

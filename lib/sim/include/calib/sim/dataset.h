@@ -19,11 +19,10 @@
 #ifndef CALIB_SIM_DATASET_H_
 #define CALIB_SIM_DATASET_H_
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -33,7 +32,7 @@ namespace calib::sim {
 
 struct DatasetPose {
   std::string pose_id;
-  std::string scan_file;                 // relative to the directory; empty: none
+  std::string scan_file;  // relative to the directory; empty: none
   std::vector<double> joints_deg;
   std::optional<Eigen::Vector3d> apex_mm;  // from points.csv
 };
