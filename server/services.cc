@@ -253,8 +253,10 @@ grpc::Status CaptureServiceImpl::UploadCapture(
 
   const absl::Time t_start = absl::Now();
   const int64_t expected_bytes = header.point_count() * 12;
-  std::vector<float> xyz(static_cast<size_t>(header.point_count()) * 3);
-  char* dst = reinterpret_cast<char*>(xyz.data());
+  // The buffer grows with the data received (geometrically), so a header announcing a
+  // large scan costs no memory until the points actually arrive.
+  std::vector<float> xyz;
+  xyz.reserve(static_cast<size_t>(std::min<int64_t>(expected_bytes, 4 << 20) / 4));
   int64_t received = 0;
   int64_t chunks = 0;
   while (reader->Read(&msg)) {
@@ -278,7 +280,9 @@ grpc::Status CaptureServiceImpl::UploadCapture(
           "carries more than that (at least %d bytes); nothing was stored",
           header.point_count(), expected_bytes, received + static_cast<int64_t>(chunk.size())));
     }
-    std::memcpy(dst + received, chunk.data(), chunk.size());
+    const size_t need_floats = static_cast<size_t>(received + chunk.size() + 3) / 4;
+    if (need_floats > xyz.size()) xyz.resize(need_floats);
+    std::memcpy(reinterpret_cast<char*>(xyz.data()) + received, chunk.data(), chunk.size());
     received += static_cast<int64_t>(chunk.size());
   }
   if (context->IsCancelled()) {
