@@ -2,7 +2,7 @@
 # The main job: install the dependencies, build, start calibd on a free loopback port with
 # a fresh data directory, simulate a virtual RB5-850 cell (64 poses, rendered scans),
 # upload the scans through the gRPC API, calibrate, print the before/after table and the
-# identified parameters, and stop the server.
+# identified parameters (next to the simulated true arm's values), and stop the server.
 #
 #   scripts/demo.sh                       # everything
 #   CALIB_DEMO_SKIP_BUILD=1 scripts/demo.sh   # reuse an existing build
@@ -81,7 +81,8 @@ SESSION=$("$CALIBCTL" upload "$WORK/dataset" --robot rb5-850 --name "demo" -j 2)
 
 echo
 echo "== 3. calibrate (calibctl calibrate --wait)"
-"$CALIBCTL" calibrate --session "$SESSION" --wait
+"$CALIBCTL" calibrate --session "$SESSION" --wait \
+  --truth "$WORK/dataset/truth/true_model.yaml"
 
 END=$(date +%s.%N)
 echo

@@ -3,6 +3,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <algorithm>
+#include <map>
 #include <atomic>
 #include <fstream>
 #include <iostream>
@@ -19,6 +20,8 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "calib/client/client.h"
+#include "calib/kinematics/model_file.h"
+#include "calib/kinematics/robot_model.h"
 #include "commands.h"
 #include "dataset_reader.h"
 #include "nlohmann/json.hpp"
@@ -140,7 +143,18 @@ void PrintJobs(const std::vector<v1::Job>& jobs) {
 
 }  // namespace
 
-void PrintResultTables(const v1::CalibrationResult& r, std::ostream& out) {
+int PrintResultTables(const v1::CalibrationResult& r, std::ostream& out,
+                      const std::string& truth_model) {
+  std::map<std::string, double> truth;
+  if (!truth_model.empty()) {
+    absl::StatusOr<calib::kinematics::RobotModel> model =
+        calib::kinematics::LoadModelFile(truth_model);
+    if (!model.ok()) return Fail(model.status());
+    const int n = model->num_joints();
+    for (int i = 0; i < calib::kinematics::NumParameters(n); ++i) {
+      truth[calib::kinematics::ParameterName(i, n)] = calib::kinematics::GetParameter(*model, i);
+    }
+  }
   out << "Distance errors |d_measured - d_model| to the reference pose (mm), before and "
          "after calibration:\n";
   Table stats({"pose set", "distances", "before max", "before mean", "before rms", "after max",
@@ -165,7 +179,11 @@ void PrintResultTables(const v1::CalibrationResult& r, std::ostream& out) {
                            r.kfold().mean_test_rms_after_mm(), r.kfold().std_test_rms_after_mm());
   }
   out << "\nParameters (identified ones first):\n";
-  Table params({"name", "unit", "nominal", "identified", "delta", "std_error", "status"});
+  std::vector<std::string> header = {"name", "unit", "nominal", "identified", "delta",
+                                     "std_error"};
+  if (!truth.empty()) header.insert(header.end(), {"true", "error", "error/std"});
+  header.push_back("status");
+  Table params(header);
   std::vector<const v1::ParameterReport*> sorted;
   for (const auto& p : r.parameters()) sorted.push_back(&p);
   std::stable_sort(sorted.begin(), sorted.end(), [](const auto* x, const auto* y) {
@@ -176,11 +194,30 @@ void PrintResultTables(const v1::CalibrationResult& r, std::ostream& out) {
     std::string status = p->identified() ? "identified" : absl::StrCat("fixed: ", p->fixed_reason());
     if (p->pinned()) status += " (pinned)";
     if (p->freed()) status += " (freed)";
-    params.AddRow({p->name(), p->unit(), Fixed(p->nominal(), digits), Fixed(p->value(), digits),
-                   Fixed(p->delta(), digits), p->identified() ? Fixed(p->std_error(), digits) : "-",
-                   status});
+    std::vector<std::string> row = {p->name(), p->unit(), Fixed(p->nominal(), digits),
+                                    Fixed(p->value(), digits), Fixed(p->delta(), digits),
+                                    p->identified() ? Fixed(p->std_error(), digits) : "-"};
+    if (!truth.empty()) {
+      auto t = truth.find(p->name());
+      if (t == truth.end()) {
+        row.insert(row.end(), {"?", "-", "-"});
+      } else {
+        const double err = p->value() - t->second;
+        row.push_back(Fixed(t->second, digits));
+        row.push_back(p->identified() ? Fixed(err, digits) : "-");
+        row.push_back(p->identified() && p->std_error() > 0 ? Fixed(err / p->std_error(), 1)
+                                                            : "-");
+      }
+    }
+    row.push_back(status);
+    params.AddRow(row);
   }
   params.Print(out);
+  if (!truth.empty()) {
+    out << "(true: the model file given with --truth. A parameter kept at nominal because it is "
+           "'dependent on X' has its true deviation absorbed by X: compare their combination, "
+           "e.g. d6 + tool_z, not X alone.)\n";
+  }
   const v1::Diagnostics& d = r.diagnostics();
   out << absl::StrFormat(
       "\n%s, %s pairs, %s model: %d of %d parameters identified (rank %d, condition %.3g); "
@@ -192,6 +229,7 @@ void PrintResultTables(const v1::CalibrationResult& r, std::ostream& out) {
       d.num_parameters(), d.rank(), d.condition_number(),
       r.converged() ? "converged" : "NOT converged", r.iterations(), r.termination_reason(),
       d.num_train_poses(), d.num_test_poses(), d.reference_pose_id(), d.noise_sigma_mm());
+  return kExitOk;
 }
 
 // Prints "state iteration/max rms" on stderr as the job progresses.
@@ -335,6 +373,7 @@ struct Args {
   int max_iterations = 0;
   double deadline_s = 0;
   double wait_timeout_s = 3600;
+  std::string truth;
 };
 
 // Wraps a command body: connects, runs, maps errors to exit codes.
@@ -683,6 +722,8 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
     cal->add_option("--deadline-s", a->deadline_s, "time limit of the job (0 = server default)");
     cal->add_option("--wait-timeout-s", a->wait_timeout_s, "give up waiting after this long")
         ->capture_default_str();
+    cal->add_option("--truth", a->truth,
+                    "with --wait: a model file of the true arm (simulation) to compare with");
     Bind(cal, ctx, [a, &ctx](Client& c) {
       v1::SubmitCalibrationRequest req;
       req.set_session_id(a->session);
@@ -727,7 +768,9 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
         PrintJson(JobJson(*done));
       } else if (done->state() == v1::JOB_STATE_SUCCEEDED) {
         std::cout << "job " << done->job_id() << " succeeded\n\n";
-        PrintResultTables(done->result(), std::cout);
+        if (int rc = PrintResultTables(done->result(), std::cout, a->truth); rc != kExitOk) {
+          return rc;
+        }
       }
       return JobExit(*done);
     });
@@ -799,6 +842,8 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
     auto* json = res->add_flag("--json", a->json, "the whole result as JSON");
     res->add_flag("--yaml", a->yaml, "the whole result as YAML")->excludes(json);
     res->add_option("--model-out", a->model_out, "write the calibrated model file here");
+    res->add_option("--truth", a->truth,
+                    "a model file of the true arm (e.g. a simulated cell's truth/true_model.yaml)");
     Bind(res, ctx, [a](Client& c) {
       absl::StatusOr<v1::CalibrationResult> r = c.GetResult(a->id);
       if (!r.ok()) return Fail(r.status());
@@ -816,7 +861,7 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
       } else if (a->yaml) {
         std::cout << JsonToYaml(ResultJson(*r));
       } else {
-        PrintResultTables(*r, std::cout);
+        return PrintResultTables(*r, std::cout, a->truth);
       }
       return kExitOk;
     });

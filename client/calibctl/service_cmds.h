@@ -22,8 +22,11 @@ nlohmann::json ResultJson(const calib::v1::CalibrationResult& result);
 nlohmann::json JobJson(const calib::v1::Job& job);
 void PrintJson(const nlohmann::json& j);
 
-// The before/after table, the parameter table and the diagnostics line.
-void PrintResultTables(const calib::v1::CalibrationResult& result, std::ostream& out);
+// The before/after table, the parameter table and the diagnostics line. With `truth_model`
+// (a model file, e.g. a simulated cell's truth/true_model.yaml) the parameter table also
+// shows the true values and the identified-minus-true error.
+int PrintResultTables(const calib::v1::CalibrationResult& result, std::ostream& out,
+                      const std::string& truth_model = "");
 std::function<bool(const calib::v1::JobProgress&)> ProgressPrinter(bool quiet);
 int JobExit(const calib::v1::Job& job);
 

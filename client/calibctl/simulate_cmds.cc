@@ -116,7 +116,7 @@ int RunDemo(const SimArgs& a, const Context& ctx) {
     std::cout << absl::StrFormat("session %s, job %s: %d scans uploaded (%d accepted) in %.1f s\n\n",
                                  session->session_id(), done->job_id(), summary->total,
                                  summary->accepted, summary->seconds);
-    PrintResultTables(done->result(), std::cout);
+    return PrintResultTables(done->result(), std::cout, dir + "/truth/true_model.yaml");
   }
   return kExitOk;
 }

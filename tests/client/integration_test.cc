@@ -202,6 +202,20 @@ TEST_F(IntegrationTest, WholeWorkflowThroughCalibctl) {
   EXPECT_NE(table.out.find("before rms"), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("identified"), std::string::npos) << table.out;
 
+  // The parameter table next to the simulator's true arm; an unreadable truth file is an
+  // error (exit 1), not a table without truth.
+  RunResult truth = Calibctl({"result", job_id, "--truth", dir + "/truth/true_model.yaml"});
+  ASSERT_EQ(truth.exit_code, 0) << truth.err;
+  EXPECT_NE(truth.out.find("error/std"), std::string::npos) << truth.out;
+  RunResult bad_truth = Calibctl({"result", job_id, "--truth", dir + "/no-such-model.yaml"});
+  EXPECT_EQ(bad_truth.exit_code, 1);
+
+  RunResult json = Calibctl({"result", job_id, "--json"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json result = nlohmann::json::parse(json.out);
+  EXPECT_TRUE(result["result_json"].is_object()) << "library JSON embedded as an object";
+  EXPECT_TRUE(result["stats"]["test_after"]["rms_mm"].is_number());
+
   const std::string model = root_.path() + "/calibrated.yaml";
   RunResult yaml = Calibctl({"result", job_id, "--yaml", "--model-out", model});
   ASSERT_EQ(yaml.exit_code, 0) << yaml.err;
