@@ -19,8 +19,8 @@ namespace {
 const char* const kLogLevels[] = {"trace", "debug", "info", "warn", "error", "off"};
 
 template <typename T>
-absl::Status ReadScalar(const YAML::Node& node, const std::string& key,
-                        const std::string& origin, T& out) {
+absl::Status ReadScalar(const YAML::Node& node, const std::string& key, const std::string& origin,
+                        T& out) {
   try {
     out = node.as<T>();
     return absl::OkStatus();
@@ -69,13 +69,13 @@ absl::Status ServerConfig::Validate() const {
     return absl::InvalidArgumentError(absl::StrFormat("workers %d is not in [1, 256]", workers));
   }
   if (max_scan_points < 100 || max_scan_points > 100'000'000) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "max_scan_points %d is not in [100, 100000000]", max_scan_points));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("max_scan_points %d is not in [100, 100000000]", max_scan_points));
   }
   if (max_chunk_bytes < 12 || max_chunk_bytes > (4 << 20) - 1024) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "max_chunk_bytes %d is not in [12, %d] (gRPC's 4 MiB message limit)",
-        max_chunk_bytes, (4 << 20) - 1024));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("max_chunk_bytes %d is not in [12, %d] (gRPC's 4 MiB message limit)",
+                        max_chunk_bytes, (4 << 20) - 1024));
   }
   if (max_sessions < 1) {
     return absl::InvalidArgumentError(
@@ -86,8 +86,8 @@ absl::Status ServerConfig::Validate() const {
         absl::StrFormat("drain_seconds %g is not in [0, 3600]", drain_seconds));
   }
   if (!(job_timeout_seconds > 0 && job_timeout_seconds <= 7 * 86400)) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "job_timeout_seconds %g is not in (0, 604800]", job_timeout_seconds));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("job_timeout_seconds %g is not in (0, 604800]", job_timeout_seconds));
   }
   if (max_job_attempts < 1 || max_job_attempts > 100) {
     return absl::InvalidArgumentError(
@@ -100,8 +100,8 @@ absl::Status ServerConfig::Validate() const {
         "log_level '", log_level, "' is not one of trace, debug, info, warn, error, off"));
   }
   if (feature_strategy != "refined" && feature_strategy != "paper") {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "feature.strategy '", feature_strategy, "' is not 'refined' or 'paper'"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("feature.strategy '", feature_strategy, "' is not 'refined' or 'paper'"));
   }
   if (!(default_jig_leg_length_mm > 1 && default_jig_leg_length_mm < 1000)) {
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -176,19 +176,19 @@ absl::Status ApplyConfigYaml(const std::string& yaml_text, const std::string& or
           s = ReadScalar(fkv.second, "feature.default_jig_leg_length_mm", origin,
                          c.default_jig_leg_length_mm);
         } else {
-          return absl::InvalidArgumentError(absl::StrFormat(
-              "%s: unknown key 'feature.%s' (line %d); known: strategy, seed, "
-              "default_jig_leg_length_mm",
-              origin, fkey, fkv.first.Mark().line + 1));
+          return absl::InvalidArgumentError(
+              absl::StrFormat("%s: unknown key 'feature.%s' (line %d); known: strategy, seed, "
+                              "default_jig_leg_length_mm",
+                              origin, fkey, fkv.first.Mark().line + 1));
         }
         if (!s.ok()) return s;
       }
     } else {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "%s: unknown key '%s' (line %d); known: port, bind, data_dir, workers, "
-          "max_scan_points, max_chunk_bytes, max_sessions, drain_seconds, "
-          "job_timeout_seconds, max_job_attempts, log_level, feature",
-          origin, key, kv.first.Mark().line + 1));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s: unknown key '%s' (line %d); known: port, bind, data_dir, workers, "
+                          "max_scan_points, max_chunk_bytes, max_sessions, drain_seconds, "
+                          "job_timeout_seconds, max_job_attempts, log_level, feature",
+                          origin, key, kv.first.Mark().line + 1));
     }
     if (!s.ok()) return s;
   }

@@ -54,7 +54,7 @@ struct ParsedCommandLine {
   ServerConfig config;
   bool exit_now = false;  // --help / --version printed
   int exit_code = 0;
-  std::string message;    // help text or error
+  std::string message;  // help text or error
 };
 
 // Parses flags, env and the config file into a validated config. Errors are

@@ -101,8 +101,8 @@ void FeatureToProto(const feature::ApexResult& r, double estimate_ms,
   out->set_estimate_ms(estimate_ms);
 }
 
-void ModelToProto(const kinematics::RobotModel& m, bool builtin,
-                  const std::string& description, calib::v1::RobotModel* out) {
+void ModelToProto(const kinematics::RobotModel& m, bool builtin, const std::string& description,
+                  calib::v1::RobotModel* out) {
   out->set_name(m.name);
   out->set_builtin(builtin);
   out->set_joint_count(m.num_joints());
@@ -202,8 +202,7 @@ absl::StatusOr<calibration::CalibrationOptions> OptionsFromProto(
   return o;
 }
 
-void ResultToProto(const calibration::CalibrationResult& r,
-                   calib::v1::CalibrationResult* out) {
+void ResultToProto(const calibration::CalibrationResult& r, calib::v1::CalibrationResult* out) {
   out->set_robot_name(r.robot_name);
   out->set_method(MethodToProto(r.method));
   out->set_pairs(PairsToProto(r.pairs));

@@ -24,16 +24,15 @@ void SessionToProto(const storage::SessionRecord& record, calib::v1::Session* ou
 void CaptureToProto(const storage::CaptureRecord& record, calib::v1::Capture* out);
 void FeatureToProto(const feature::ApexResult& result, double estimate_ms,
                     calib::v1::FeatureResult* out);
-void ModelToProto(const kinematics::RobotModel& model, bool builtin,
-                  const std::string& description, calib::v1::RobotModel* out);
+void ModelToProto(const kinematics::RobotModel& model, bool builtin, const std::string& description,
+                  calib::v1::RobotModel* out);
 
 // The request's options and split as the library's options. InvalidArgument for enum
 // values out of range; the library's Validate() is applied too.
 absl::StatusOr<calibration::CalibrationOptions> OptionsFromProto(
     const calib::v1::SubmitCalibrationRequest& request);
 
-void ResultToProto(const calibration::CalibrationResult& result,
-                   calib::v1::CalibrationResult* out);
+void ResultToProto(const calibration::CalibrationResult& result, calib::v1::CalibrationResult* out);
 
 // Job record (+ result when given) as the API's Job.
 void JobToProto(const storage::JobRecord& record, const calib::v1::CalibrationResult* result,

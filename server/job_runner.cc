@@ -17,8 +17,8 @@
 
 namespace calib::server {
 
-JobRunner::JobRunner(storage::Store* store, const RobotRegistry* robots,
-                     const ServerConfig& config, RunnerHooks hooks)
+JobRunner::JobRunner(storage::Store* store, const RobotRegistry* robots, const ServerConfig& config,
+                     RunnerHooks hooks)
     : store_(store), robots_(robots), config_(config), hooks_(std::move(hooks)) {}
 
 JobRunner::~JobRunner() { Shutdown(absl::ZeroDuration()); }
@@ -233,8 +233,7 @@ void JobRunner::RunJob(const std::string& job_id) {
   };
   const int max_iterations = options->max_iterations;
   auto progress = [&](const calibration::IterationRecord& it) {
-    (void)store_->UpdateJobProgress(job_id, it.iteration, max_iterations, it.rms_mm,
-                                    "identifying");
+    (void)store_->UpdateJobProgress(job_id, it.iteration, max_iterations, it.rms_mm, "identifying");
     Bump();
     if (hooks_.on_progress) hooks_.on_progress(job_id, it.iteration);
     return !should_stop();
@@ -254,9 +253,10 @@ void JobRunner::RunJob(const std::string& job_id) {
         case StopReason::kShutdown:
           if (absl::Status s = store_->RequeueJob(job_id, "interrupted by a server shutdown");
               s.ok()) {
-            spdlog::info("job {} RUNNING -> QUEUED (server shutting down; runs again after "
-                         "the next start)",
-                         job_id);
+            spdlog::info(
+                "job {} RUNNING -> QUEUED (server shutting down; runs again after "
+                "the next start)",
+                job_id);
           } else {
             spdlog::error("job {}: cannot re-queue: {}", job_id, s.ToString());
           }

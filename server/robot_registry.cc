@@ -44,15 +44,15 @@ absl::StatusOr<RegisteredModel> RobotRegistry::Get(const std::string& name) cons
     if (custom.ok()) {
       for (const storage::RobotRecord& c : *custom) known.push_back(c.name);
     }
-    return absl::NotFoundError(absl::StrCat("unknown robot model '", name, "' (known: ",
-                                            absl::StrJoin(known, ", "),
+    return absl::NotFoundError(absl::StrCat("unknown robot model '", name,
+                                            "' (known: ", absl::StrJoin(known, ", "),
                                             "); register one with CreateRobotModel"));
   }
   if (!r.ok()) return r.status();
   absl::StatusOr<kinematics::RobotModel> m = ParseModelText(r->model_text);
   if (!m.ok()) {
-    return absl::DataLossError(absl::StrCat("stored robot model '", name,
-                                            "' no longer parses: ", m.status().message()));
+    return absl::DataLossError(
+        absl::StrCat("stored robot model '", name, "' no longer parses: ", m.status().message()));
   }
   m->name = name;
   return RegisteredModel{*std::move(m), false, r->description};

@@ -42,8 +42,7 @@ class RpcLogInterceptor : public grpc::experimental::Interceptor {
       const double ms = absl::ToDoubleMilliseconds(absl::Now() - start_);
       const bool noisy = method.rfind("/grpc.", 0) == 0;  // health, reflection
       const spdlog::level::level_enum level =
-          noisy ? spdlog::level::debug
-                : (status.ok() ? spdlog::level::info : spdlog::level::warn);
+          noisy ? spdlog::level::debug : (status.ok() ? spdlog::level::info : spdlog::level::warn);
       if (status.ok()) {
         spdlog::log(level, "rpc {} peer={} status=OK duration_ms={:.2f}", method,
                     info_->server_context()->peer(), ms);
@@ -108,16 +107,16 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   std::error_code ec;
   std::filesystem::create_directories(config.data_dir, ec);
   if (ec) {
-    return absl::FailedPreconditionError(absl::StrCat("cannot create data directory '",
-                                                      config.data_dir, "': ", ec.message()));
+    return absl::FailedPreconditionError(
+        absl::StrCat("cannot create data directory '", config.data_dir, "': ", ec.message()));
   }
   const std::string db_path = (std::filesystem::path(config.data_dir) / "calib.db").string();
   absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(db_path);
   if (!store.ok()) return store.status();
   impl->store = *std::move(store);
   impl->robots = std::make_unique<RobotRegistry>(impl->store.get());
-  impl->runner = std::make_unique<JobRunner>(impl->store.get(), impl->robots.get(), config,
-                                             std::move(hooks));
+  impl->runner =
+      std::make_unique<JobRunner>(impl->store.get(), impl->robots.get(), config, std::move(hooks));
   absl::StatusOr<int> recovered = impl->runner->Recover();
   if (!recovered.ok()) return recovered.status();
 
@@ -133,10 +132,10 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  const std::string listen = absl::StrCat(
-      config.bind.find(':') != std::string::npos ? absl::StrCat("[", config.bind, "]")
-                                                 : config.bind,
-      ":", config.port);
+  const std::string listen =
+      absl::StrCat(config.bind.find(':') != std::string::npos ? absl::StrCat("[", config.bind, "]")
+                                                              : config.bind,
+                   ":", config.port);
   builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &impl->port);
   // Chunks above max_chunk_bytes get our RESOURCE_EXHAUSTED with a message; gRPC's own
   // limit stays at 4 MiB.
@@ -150,9 +149,9 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   builder.experimental().SetInterceptorCreators(std::move(creators));
   impl->server = builder.BuildAndStart();
   if (impl->server == nullptr || impl->port == 0) {
-    return absl::UnavailableError(absl::StrCat(
-        "cannot listen on ", listen, ": the port is in use or the address is not local "
-        "(choose another --port / --bind)"));
+    return absl::UnavailableError(absl::StrCat("cannot listen on ", listen,
+                                               ": the port is in use or the address is not local "
+                                               "(choose another --port / --bind)"));
   }
   grpc::HealthCheckServiceInterface* health = impl->server->GetHealthCheckService();
   if (health != nullptr) {
@@ -161,7 +160,8 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   }
   impl->runner->Start();
   spdlog::info("calibd listening on {}:{} (data {}, schema v{}, {} workers, {} job(s) recovered)",
-               config.bind, impl->port, db_path, storage::kLatestSchemaVersion, config.workers, *recovered);
+               config.bind, impl->port, db_path, storage::kLatestSchemaVersion, config.workers,
+               *recovered);
   return std::unique_ptr<CalibServer>(new CalibServer(std::move(impl)));
 }
 
@@ -173,8 +173,7 @@ void CalibServer::Shutdown(double drain_seconds) {
   }
   const absl::Time t0 = absl::Now();
   const absl::Time deadline = t0 + absl::Seconds(drain_seconds);
-  spdlog::info("calibd shutting down: NOT_SERVING, draining for up to {:.1f} s",
-               drain_seconds);
+  spdlog::info("calibd shutting down: NOT_SERVING, draining for up to {:.1f} s", drain_seconds);
   grpc::HealthCheckServiceInterface* health = impl_->server->GetHealthCheckService();
   if (health != nullptr) {
     health->SetServingStatus(false);

@@ -1,13 +1,13 @@
 #include "server/services.h"
 
+#include <spdlog/spdlog.h>
+
 #include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
-
-#include <spdlog/spdlog.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -75,10 +75,10 @@ absl::Status CheckPoseFree(storage::Store* store, const std::string& session_id,
   }
   absl::StatusOr<storage::CaptureRecord> existing = store->GetCapture(session_id, pose_id);
   if (existing.ok() && existing->state != storage::CaptureState::kRejected) {
-    return absl::AlreadyExistsError(absl::StrFormat(
-        "session '%s' already has an accepted capture at pose_id %d: delete it "
-        "(DeleteCapture) to replace it, or use another pose_id",
-        session_id, pose_id));
+    return absl::AlreadyExistsError(
+        absl::StrFormat("session '%s' already has an accepted capture at pose_id %d: delete it "
+                        "(DeleteCapture) to replace it, or use another pose_id",
+                        session_id, pose_id));
   }
   return absl::OkStatus();
 }
@@ -246,8 +246,7 @@ grpc::Status CaptureServiceImpl::UploadCapture(
                                         "%d: crop or subsample the scan around the jig",
                                         header.point_count(), ctx_->config.max_scan_points));
   }
-  if (absl::Status s = CheckPoseFree(ctx_->store, header.session_id(), header.pose_id());
-      !s.ok()) {
+  if (absl::Status s = CheckPoseFree(ctx_->store, header.session_id(), header.pose_id()); !s.ok()) {
     return ToGrpcStatus(s);
   }
 
@@ -262,8 +261,7 @@ grpc::Status CaptureServiceImpl::UploadCapture(
   while (reader->Read(&msg)) {
     if (msg.has_header()) {
       return Invalid(absl::StrFormat(
-          "message %d is a second header: an upload carries one header, then chunks",
-          chunks + 1));
+          "message %d is a second header: an upload carries one header, then chunks", chunks + 1));
     }
     const std::string& chunk = msg.chunk();
     ++chunks;
@@ -313,8 +311,8 @@ grpc::Status CaptureServiceImpl::UploadCapture(
   }
   cloud::ValidationOptions vopt;
   vopt.max_points = static_cast<size_t>(ctx_->config.max_scan_points);
-  absl::StatusOr<cloud::PointCloud> cloud = cloud::CloudFromPackedXyz(
-      xyz.data(), static_cast<size_t>(header.point_count()), vopt);
+  absl::StatusOr<cloud::PointCloud> cloud =
+      cloud::CloudFromPackedXyz(xyz.data(), static_cast<size_t>(header.point_count()), vopt);
   if (!cloud.ok()) {
     return Invalid(absl::StrCat(cloud.status().message(), "; nothing was stored"));
   }
@@ -327,9 +325,8 @@ grpc::Status CaptureServiceImpl::UploadCapture(
   rec.point_count = header.point_count();
   const absl::Time t0 = absl::Now();
   if (absl::Status s = EstimateInto(*cloud, *session, ctx_->config, &rec); !s.ok()) {
-    return absl::IsInvalidArgument(s)
-               ? Invalid(absl::StrCat(s.message(), "; nothing was stored"))
-               : ToGrpcStatus(s);
+    return absl::IsInvalidArgument(s) ? Invalid(absl::StrCat(s.message(), "; nothing was stored"))
+                                      : ToGrpcStatus(s);
   }
   const double estimate_ms = absl::ToDoubleMilliseconds(absl::Now() - t0);
   const absl::string_view raw(reinterpret_cast<const char*>(xyz.data()),
@@ -341,17 +338,16 @@ grpc::Status CaptureServiceImpl::UploadCapture(
       "upload {}/{}: {} points, receive {:.1f} ms, validate {:.1f} ms, estimate {:.1f} ms, "
       "store {:.1f} ms, {}",
       rec.session_id, rec.pose_id, rec.point_count,
-      absl::ToDoubleMilliseconds(t_received - t_start),
-      absl::ToDoubleMilliseconds(t0 - t_received), estimate_ms,
-      absl::ToDoubleMilliseconds(absl::Now() - t_store),
+      absl::ToDoubleMilliseconds(t_received - t_start), absl::ToDoubleMilliseconds(t0 - t_received),
+      estimate_ms, absl::ToDoubleMilliseconds(absl::Now() - t_store),
       rec.state == storage::CaptureState::kAccepted ? "accepted" : "rejected");
   CaptureToProto(*stored, resp->mutable_capture());
   return grpc::Status::OK;
 }
 
-grpc::Status CaptureServiceImpl::AddMeasuredCapture(
-    grpc::ServerContext*, const calib::v1::AddMeasuredCaptureRequest* req,
-    calib::v1::Capture* resp) {
+grpc::Status CaptureServiceImpl::AddMeasuredCapture(grpc::ServerContext*,
+                                                    const calib::v1::AddMeasuredCaptureRequest* req,
+                                                    calib::v1::Capture* resp) {
   absl::StatusOr<storage::SessionRecord> session = LoadSession(ctx_->store, req->session_id());
   if (!session.ok()) return ToGrpcStatus(session.status());
   if (absl::Status s = CheckJoints(req->joints_deg(), *session); !s.ok()) return ToGrpcStatus(s);
@@ -359,9 +355,10 @@ grpc::Status CaptureServiceImpl::AddMeasuredCapture(
   const double a[3] = {req->apex_mm().x(), req->apex_mm().y(), req->apex_mm().z()};
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(a[i]) || std::abs(a[i]) > 100'000) {
-      return Invalid(absl::StrFormat("apex_mm component %d = %g is not a finite coordinate "
-                                     "within 100 m (mm expected)",
-                                     i, a[i]));
+      return Invalid(
+          absl::StrFormat("apex_mm component %d = %g is not a finite coordinate "
+                          "within 100 m (mm expected)",
+                          i, a[i]));
     }
   }
   if (absl::Status s = CheckPoseFree(ctx_->store, req->session_id(), req->pose_id()); !s.ok()) {
@@ -456,8 +453,8 @@ absl::Status FillJob(storage::Store* store, const storage::JobRecord& rec, bool 
     absl::StatusOr<storage::ResultRecord> r = store->GetResult(rec.job_id);
     if (!r.ok()) return r.status();
     if (!result.ParseFromString(r->result_data)) {
-      return absl::DataLossError(absl::StrCat("stored result of job '", rec.job_id,
-                                              "' is corrupt"));
+      return absl::DataLossError(
+          absl::StrCat("stored result of job '", rec.job_id, "' is corrupt"));
     }
     have = true;
   }
@@ -585,13 +582,11 @@ grpc::Status CalibrationServiceImpl::GetJobResult(grpc::ServerContext*,
   absl::StatusOr<storage::JobRecord> job = ctx_->store->GetJob(req->job_id());
   if (!job.ok()) return ToGrpcStatus(job.status());
   if (job->state != storage::JobState::kSucceeded) {
-    std::string why = storage::IsTerminal(job->state)
-                          ? absl::StrCat(" (", job->error_message, ")")
-                          : std::string(": wait for it (WatchJob)");
+    std::string why = storage::IsTerminal(job->state) ? absl::StrCat(" (", job->error_message, ")")
+                                                      : std::string(": wait for it (WatchJob)");
     return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
                         absl::StrCat("job '", job->job_id, "' is ",
-                                     storage::JobStateName(job->state), ", it has no result",
-                                     why));
+                                     storage::JobStateName(job->state), ", it has no result", why));
   }
   absl::StatusOr<storage::ResultRecord> r = ctx_->store->GetResult(req->job_id());
   if (!r.ok()) return ToGrpcStatus(r.status());

@@ -30,8 +30,7 @@ class RobotServiceImpl final : public calib::v1::RobotService::Service {
                                calib::v1::ListRobotModelsResponse*) override;
   grpc::Status GetRobotModel(grpc::ServerContext*, const calib::v1::GetRobotModelRequest*,
                              calib::v1::RobotModel*) override;
-  grpc::Status CreateRobotModel(grpc::ServerContext*,
-                                const calib::v1::CreateRobotModelRequest*,
+  grpc::Status CreateRobotModel(grpc::ServerContext*, const calib::v1::CreateRobotModelRequest*,
                                 calib::v1::RobotModel*) override;
 
  private:
@@ -60,8 +59,7 @@ class CaptureServiceImpl final : public calib::v1::CaptureService::Service {
   grpc::Status UploadCapture(grpc::ServerContext*,
                              grpc::ServerReader<calib::v1::UploadCaptureRequest>*,
                              calib::v1::UploadCaptureResponse*) override;
-  grpc::Status AddMeasuredCapture(grpc::ServerContext*,
-                                  const calib::v1::AddMeasuredCaptureRequest*,
+  grpc::Status AddMeasuredCapture(grpc::ServerContext*, const calib::v1::AddMeasuredCaptureRequest*,
                                   calib::v1::Capture*) override;
   grpc::Status GetCapture(grpc::ServerContext*, const calib::v1::GetCaptureRequest*,
                           calib::v1::Capture*) override;
@@ -79,8 +77,7 @@ class CaptureServiceImpl final : public calib::v1::CaptureService::Service {
 class CalibrationServiceImpl final : public calib::v1::CalibrationService::Service {
  public:
   explicit CalibrationServiceImpl(ServiceContext* ctx) : ctx_(ctx) {}
-  grpc::Status SubmitCalibration(grpc::ServerContext*,
-                                 const calib::v1::SubmitCalibrationRequest*,
+  grpc::Status SubmitCalibration(grpc::ServerContext*, const calib::v1::SubmitCalibrationRequest*,
                                  calib::v1::Job*) override;
   grpc::Status GetJob(grpc::ServerContext*, const calib::v1::GetJobRequest*,
                       calib::v1::Job*) override;

@@ -1,13 +1,13 @@
 #include "server/config.h"
 
+#include <grpcpp/support/status.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <grpcpp/support/status.h>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -57,9 +57,10 @@ TEST(Config, FlagOverEnvOverFileOverDefault) {
   EXPECT_EQ(a->config.feature_seed, 9u);
   EXPECT_EQ(a->config.config_file, file);
   // Env over file (config file named by env too).
-  auto b = ParseCommandLine(
-      {"calibd"}, FakeEnv({{"CALIBD_CONFIG", file}, {"CALIBD_PORT", "7000"},
-                           {"CALIBD_DATA_DIR", "/tmp/from-env"}, {"CALIBD_LOG_LEVEL", "warn"}}));
+  auto b = ParseCommandLine({"calibd"}, FakeEnv({{"CALIBD_CONFIG", file},
+                                                 {"CALIBD_PORT", "7000"},
+                                                 {"CALIBD_DATA_DIR", "/tmp/from-env"},
+                                                 {"CALIBD_LOG_LEVEL", "warn"}}));
   ASSERT_TRUE(b.ok()) << b.status();
   EXPECT_EQ(b->config.port, 7000);
   EXPECT_EQ(b->config.data_dir, "/tmp/from-env");

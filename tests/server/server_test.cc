@@ -42,8 +42,8 @@ namespace v1 = ::calib::v1;
 
 std::string FreshDir() {
   static std::atomic<int> n{0};
-  const auto p = std::filesystem::temp_directory_path() /
-                 absl::StrCat("calibd_test_", ::getpid(), "_", n++);
+  const auto p =
+      std::filesystem::temp_directory_path() / absl::StrCat("calibd_test_", ::getpid(), "_", n++);
   std::filesystem::remove_all(p);
   return p.string();
 }
@@ -71,8 +71,7 @@ std::vector<Pose> TruePoses(int n, double noise_mm, unsigned seed) {
     Pose p;
     for (int j = 0; j < 6; ++j) p.joints_deg.push_back(home[j] + 30 * u(rng));
     const Eigen::Vector3d base = *kinematics::ToolPosition(truth, p.joints_deg);
-    p.apex_mm = scanner_from_base * base +
-                Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    p.apex_mm = scanner_from_base * base + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     out.push_back(p);
   }
   return out;
@@ -263,8 +262,7 @@ class ServerTest : public ::testing::Test {
 
 TEST_F(ServerTest, HealthReportsServing) {
   EXPECT_EQ(Health(""), grpc::health::v1::HealthCheckResponse::SERVING);
-  EXPECT_EQ(Health("calib.v1.CalibrationService"),
-            grpc::health::v1::HealthCheckResponse::SERVING);
+  EXPECT_EQ(Health("calib.v1.CalibrationService"), grpc::health::v1::HealthCheckResponse::SERVING);
 }
 
 TEST_F(ServerTest, RobotModels) {
@@ -337,8 +335,7 @@ TEST_F(ServerTest, SessionsCrudPaginationAndErrors) {
     v1::CreateSessionRequest req;
     req.set_robot_model("no-such-arm");
     v1::Session s;
-    EXPECT_EQ(sessions_->CreateSession(&ctx, req, &s).error_code(),
-              grpc::StatusCode::NOT_FOUND);
+    EXPECT_EQ(sessions_->CreateSession(&ctx, req, &s).error_code(), grpc::StatusCode::NOT_FOUND);
   }
   {
     grpc::ClientContext ctx;
@@ -462,14 +459,13 @@ TEST_F(ServerTest, UploadErrorPathsStoreNothing) {
        grpc::StatusCode::INVALID_ARGUMENT, "point count mismatch"},
       {"NaN point", Header(sid, 1, scan.points), nan_payload, 65536,
        grpc::StatusCode::INVALID_ARGUMENT, "point 17"},
-      {"empty scan", Header(sid, 1, 0), "", 65536, grpc::StatusCode::INVALID_ARGUMENT,
-       "empty"},
+      {"empty scan", Header(sid, 1, 0), "", 65536, grpc::StatusCode::INVALID_ARGUMENT, "empty"},
       {"chunk too large", Header(sid, 1, scan.points), scan.bytes, (1 << 20) + 12,
        grpc::StatusCode::RESOURCE_EXHAUSTED, "limit"},
       {"too many points", Header(sid, 1, 300'000), std::string(12, '\0'), 65536,
        grpc::StatusCode::RESOURCE_EXHAUSTED, "max_scan_points"},
-      {"unknown point format", bad_format, scan.bytes, 65536,
-       grpc::StatusCode::INVALID_ARGUMENT, "POINT_FORMAT_XYZ_F32_LE"},
+      {"unknown point format", bad_format, scan.bytes, 65536, grpc::StatusCode::INVALID_ARGUMENT,
+       "POINT_FORMAT_XYZ_F32_LE"},
       {"negative pose id", Header(sid, -2, scan.points), scan.bytes, 65536,
        grpc::StatusCode::INVALID_ARGUMENT, "negative"},
       {"no header", Header(sid, 1, scan.points), scan.bytes, 65536,
@@ -489,8 +485,7 @@ TEST_F(ServerTest, UploadErrorPathsStoreNothing) {
   v1::UploadCaptureHeader h = Header(sid, 1, scan.points);
   h.set_joints_deg(2, std::nan(""));
   v1::UploadCaptureResponse resp;
-  EXPECT_EQ(Upload(h, scan.bytes, 65536, &resp).error_code(),
-            grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(Upload(h, scan.bytes, 65536, &resp).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(CaptureCount(sid), 0);
 
   // The good upload works after all that, once; the second is ALREADY_EXISTS.
@@ -609,8 +604,7 @@ TEST_F(ServerTest, MeasuredCaptureErrors) {
   v1::DeleteCaptureResponse dresp;
   EXPECT_TRUE(captures_->DeleteCapture(&ctx, del, &dresp).ok());
   grpc::ClientContext ctx2;
-  EXPECT_EQ(captures_->DeleteCapture(&ctx2, del, &dresp).error_code(),
-            grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(captures_->DeleteCapture(&ctx2, del, &dresp).error_code(), grpc::StatusCode::NOT_FOUND);
 }
 
 TEST_F(ServerTest, CalibrationJobRunsToAResultThatMatchesTheLibrary) {

@@ -163,8 +163,7 @@ TEST(Store, RefusesNewerSchemaAndBadFiles) {
   { ASSERT_NE(OpenOrDie(path), nullptr); }
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "INSERT INTO schema_version VALUES(99, 0)", nullptr, nullptr,
-                         nullptr),
+  ASSERT_EQ(sqlite3_exec(db, "INSERT INTO schema_version VALUES(99, 0)", nullptr, nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(db);
   auto newer = Store::Open(path);
@@ -176,8 +175,7 @@ TEST(Store, RefusesNewerSchemaAndBadFiles) {
   EXPECT_EQ(missing_dir.status().code(), absl::StatusCode::kInternal);
   OpenOptions bad;
   bad.target_schema_version = 0;
-  EXPECT_EQ(Store::Open(dir.File("x.db"), bad).status().code(),
-            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(Store::Open(dir.File("x.db"), bad).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(Store, RobotCrud) {
@@ -219,8 +217,7 @@ TEST(Store, SessionCrudPaginationAndLimit) {
   } while (!token.empty());
   EXPECT_EQ(pages, 3);
   EXPECT_EQ(seen, (std::vector<std::string>{ids[4], ids[3], ids[2], ids[1], ids[0]}));
-  EXPECT_EQ(store->ListSessions(2, "garbage").status().code(),
-            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(store->ListSessions(2, "garbage").status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(store->ListSessions(0, "").status().code(), absl::StatusCode::kInvalidArgument);
 
   auto got = store->GetSession(ids[2]);
@@ -286,8 +283,7 @@ TEST(Store, CaptureCrudWithScan) {
     token = page->next_page_token;
   } while (!token.empty());
   EXPECT_EQ(poses, (std::vector<int>{0, 1, 2, 5, 7, 9}));
-  EXPECT_EQ(store->ListCaptures("s-404", 4, "").status().code(),
-            absl::StatusCode::kNotFound);
+  EXPECT_EQ(store->ListCaptures("s-404", 4, "").status().code(), absl::StatusCode::kNotFound);
 
   // Re-processing replaces the outcome only.
   CaptureRecord upd = NewCapture(sid, 7);
@@ -388,11 +384,11 @@ TEST(Store, JobLifecycle) {
   EXPECT_EQ(done->state, JobState::kSucceeded);
   EXPECT_GT(done->end_time_ms, 0);
   EXPECT_EQ(store->GetResult(created->job_id)->result_json, "{\"a\":1}");
-  EXPECT_EQ(store->FinishJob(created->job_id, JobState::kFailed,
-                             absl::InternalError("x"), std::nullopt)
-                .status()
-                .code(),
-            absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(
+      store->FinishJob(created->job_id, JobState::kFailed, absl::InternalError("x"), std::nullopt)
+          .status()
+          .code(),
+      absl::StatusCode::kFailedPrecondition);
   // Progress updates of a finished job are ignored.
   ASSERT_TRUE(store->UpdateJobProgress(created->job_id, 9, 30, 9, "late").ok());
   EXPECT_EQ(store->GetJob(created->job_id)->iteration, 4);

@@ -85,8 +85,7 @@ absl::StatusOr<std::string> CompressScan(absl::string_view raw, int level) {
   return out;
 }
 
-absl::StatusOr<std::string> DecompressScan(const std::string& compressed,
-                                           int64_t raw_size) {
+absl::StatusOr<std::string> DecompressScan(const std::string& compressed, int64_t raw_size) {
   if (raw_size < 0) return absl::DataLossError("stored scan has a negative size");
   std::string shuffled(static_cast<std::size_t>(raw_size), '\0');
   uLongf size = static_cast<uLongf>(raw_size);

@@ -10,7 +10,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include "absl/strings/string_view.h"
 #include <utility>
 #include <vector>
 
@@ -21,6 +20,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
 
@@ -105,8 +105,7 @@ CREATE INDEX jobs_by_state ON jobs(state, seq);
 CREATE INDEX jobs_by_session ON jobs(session_id, seq);
 )sql",
 };
-static_assert(std::size(kMigrations) == kLatestSchemaVersion,
-              "one migration per schema version");
+static_assert(std::size(kMigrations) == kLatestSchemaVersion, "one migration per schema version");
 
 int64_t NowMs() { return absl::ToUnixMillis(absl::Now()); }
 
@@ -142,8 +141,7 @@ class Stmt {
     return *this;
   }
   Stmt& Bind(int i, const std::string& v) {
-    Check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()),
-                            SQLITE_TRANSIENT));
+    Check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
     return *this;
   }
   Stmt& BindBlob(int i, const std::string& v) {
@@ -158,8 +156,8 @@ class Stmt {
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
     if (rc == SQLITE_BUSY) {
-      return absl::UnavailableError(absl::StrCat(
-          "storage: database is locked by another process: ", sqlite3_errmsg(db_)));
+      return absl::UnavailableError(
+          absl::StrCat("storage: database is locked by another process: ", sqlite3_errmsg(db_)));
     }
     return SqlError(db_, "step");
   }
@@ -328,13 +326,12 @@ absl::Status OpenOptions::Validate() const {
                         target_schema_version, kLatestSchemaVersion));
   }
   if (busy_timeout_ms < 0) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "OpenOptions.busy_timeout_ms %d is negative", busy_timeout_ms));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("OpenOptions.busy_timeout_ms %d is negative", busy_timeout_ms));
   }
   if (scan_compression_level < 1 || scan_compression_level > 9) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("OpenOptions.scan_compression_level %d is not in [1, 9]",
-                        scan_compression_level));
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "OpenOptions.scan_compression_level %d is not in [1, 9]", scan_compression_level));
   }
   return absl::OkStatus();
 }
@@ -359,8 +356,7 @@ struct Store::Impl {
           absl::StrCat("storage: injected failure before statement: ", sql.substr(0, 40)));
     }
     sqlite3_stmt* stmt = nullptr;
-    const int rc =
-        sqlite3_prepare_v2(db, sql.data(), static_cast<int>(sql.size()), &stmt, nullptr);
+    const int rc = sqlite3_prepare_v2(db, sql.data(), static_cast<int>(sql.size()), &stmt, nullptr);
     if (rc != SQLITE_OK) return SqlError(db, absl::StrCat("prepare '", sql, "'"));
     return Stmt(db, stmt);
   }
@@ -368,8 +364,8 @@ struct Store::Impl {
   absl::Status Exec(const std::string& sql) {
     char* err = nullptr;
     if (sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
-      absl::Status s = absl::InternalError(
-          absl::StrCat("storage: ", err != nullptr ? err : sqlite3_errmsg(db)));
+      absl::Status s =
+          absl::InternalError(absl::StrCat("storage: ", err != nullptr ? err : sqlite3_errmsg(db)));
       sqlite3_free(err);
       return s;
     }
@@ -431,22 +427,22 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path,
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX;
   if (sqlite3_open_v2(path.c_str(), &impl->db, flags, nullptr) != SQLITE_OK) {
     absl::Status s = absl::InternalError(
-        absl::StrCat("storage: cannot open database '", path, "': ",
-                     impl->db != nullptr ? sqlite3_errmsg(impl->db) : "out of memory",
+        absl::StrCat("storage: cannot open database '", path,
+                     "': ", impl->db != nullptr ? sqlite3_errmsg(impl->db) : "out of memory",
                      " (check that the data directory exists and is writable)"));
     return s;
   }
   sqlite3_busy_timeout(impl->db, options.busy_timeout_ms);
   sqlite3_extended_result_codes(impl->db, 1);
-  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL",
-                             "PRAGMA foreign_keys=ON"}) {
+  for (const char* pragma :
+       {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL", "PRAGMA foreign_keys=ON"}) {
     if (absl::Status s = impl->Exec(pragma); !s.ok()) {
       return absl::InternalError(absl::StrCat("storage: '", path, "': ", s.message()));
     }
   }
-  if (absl::Status s = impl->Exec(
-          "CREATE TABLE IF NOT EXISTS schema_version (version INTEGER PRIMARY KEY, "
-          "applied_time_ms INTEGER NOT NULL)");
+  if (absl::Status s =
+          impl->Exec("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER PRIMARY KEY, "
+                     "applied_time_ms INTEGER NOT NULL)");
       !s.ok()) {
     return absl::InternalError(absl::StrCat("storage: '", path, "': ", s.message()));
   }
@@ -468,9 +464,10 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path,
       return ins->Run();
     });
     if (!s.ok()) {
-      return absl::InternalError(absl::StrFormat("storage: migration to schema version %d of "
-                                                 "'%s' failed: %s",
-                                                 v, path, s.message()));
+      return absl::InternalError(
+          absl::StrFormat("storage: migration to schema version %d of "
+                          "'%s' failed: %s",
+                          v, path, s.message()));
     }
   }
   return std::unique_ptr<Store>(new Store(std::move(impl)));
@@ -498,8 +495,8 @@ absl::Status Store::CreateRobot(const RobotRecord& robot) {
     absl::StatusOr<bool> row = q->Step();
     if (!row.ok()) return row.status();
     if (*row) {
-      return absl::AlreadyExistsError(absl::StrCat(
-          "robot model '", robot.name, "' already exists: choose another name"));
+      return absl::AlreadyExistsError(
+          absl::StrCat("robot model '", robot.name, "' already exists: choose another name"));
     }
     absl::StatusOr<Stmt> s = impl_->Prepare(
         "INSERT INTO robots(name, model_text, description, create_time_ms) "
@@ -540,8 +537,7 @@ absl::StatusOr<std::vector<RobotRecord>> Store::ListRobots() {
 
 // --- Sessions ----------------------------------------------------------------------
 
-absl::StatusOr<SessionRecord> Store::CreateSession(const SessionRecord& session,
-                                                   int max_sessions) {
+absl::StatusOr<SessionRecord> Store::CreateSession(const SessionRecord& session, int max_sessions) {
   if (session.robot_model.empty()) {
     return absl::InvalidArgumentError("session robot_model is empty");
   }
@@ -557,10 +553,10 @@ absl::StatusOr<SessionRecord> Store::CreateSession(const SessionRecord& session,
       if (!c.ok()) return c.status();
       if (absl::StatusOr<bool> row = c->Step(); !row.ok()) return row.status();
       if (c->Int(0) >= max_sessions) {
-        return absl::ResourceExhaustedError(absl::StrFormat(
-            "the server holds %d sessions, its limit (max_sessions %d): delete old "
-            "sessions or raise the limit",
-            c->Int(0), max_sessions));
+        return absl::ResourceExhaustedError(
+            absl::StrFormat("the server holds %d sessions, its limit (max_sessions %d): delete old "
+                            "sessions or raise the limit",
+                            c->Int(0), max_sessions));
       }
     }
     absl::StatusOr<Stmt> n = impl_->Prepare(
@@ -594,8 +590,8 @@ absl::StatusOr<SessionRecord> Store::GetSession(const std::string& session_id) {
   absl::StatusOr<bool> row = s->Step();
   if (!row.ok()) return row.status();
   if (!*row) {
-    return absl::NotFoundError(absl::StrCat(
-        "session '", session_id, "' not found (ListSessions shows the known sessions)"));
+    return absl::NotFoundError(absl::StrCat("session '", session_id,
+                                            "' not found (ListSessions shows the known sessions)"));
   }
   return ReadSession(*s);
 }
@@ -636,8 +632,8 @@ absl::Status Store::DeleteSession(const std::string& session_id) {
     absl::StatusOr<bool> exists = impl_->SessionExists(session_id);
     if (!exists.ok()) return exists.status();
     if (!*exists) return absl::NotFoundError(absl::StrCat("session '", session_id, "' not found"));
-    absl::StatusOr<Stmt> a = impl_->Prepare(
-        "SELECT job_id FROM jobs WHERE session_id = ? AND state IN (1, 2) LIMIT 1");
+    absl::StatusOr<Stmt> a =
+        impl_->Prepare("SELECT job_id FROM jobs WHERE session_id = ? AND state IN (1, 2) LIMIT 1");
     if (!a.ok()) return a.status();
     a->Bind(1, session_id);
     absl::StatusOr<bool> row = a->Step();
@@ -677,8 +673,7 @@ absl::StatusOr<CaptureRecord> Store::CreateCapture(const CaptureRecord& capture,
     absl::StatusOr<bool> exists = impl_->SessionExists(capture.session_id);
     if (!exists.ok()) return exists.status();
     if (!*exists) {
-      return absl::NotFoundError(
-          absl::StrCat("session '", capture.session_id, "' not found"));
+      return absl::NotFoundError(absl::StrCat("session '", capture.session_id, "' not found"));
     }
     absl::StatusOr<Stmt> q =
         impl_->Prepare("SELECT state FROM captures WHERE session_id = ? AND pose_id = ?");
@@ -688,10 +683,10 @@ absl::StatusOr<CaptureRecord> Store::CreateCapture(const CaptureRecord& capture,
     if (!row.ok()) return row.status();
     if (*row) {
       if (static_cast<CaptureState>(q->Int(0)) != CaptureState::kRejected) {
-        return absl::AlreadyExistsError(absl::StrFormat(
-            "session '%s' already has an accepted capture at pose_id %d: delete it "
-            "(DeleteCapture) to replace it, or use another pose_id",
-            capture.session_id, capture.pose_id));
+        return absl::AlreadyExistsError(
+            absl::StrFormat("session '%s' already has an accepted capture at pose_id %d: delete it "
+                            "(DeleteCapture) to replace it, or use another pose_id",
+                            capture.session_id, capture.pose_id));
       }
       absl::StatusOr<Stmt> d =
           impl_->Prepare("DELETE FROM captures WHERE session_id = ? AND pose_id = ?");
@@ -699,8 +694,8 @@ absl::StatusOr<CaptureRecord> Store::CreateCapture(const CaptureRecord& capture,
       d->Bind(1, capture.session_id).Bind(2, capture.pose_id);
       if (absl::Status s = d->Run(); !s.ok()) return s;
     }
-    absl::StatusOr<Stmt> s = impl_->Prepare(absl::StrCat(
-        "INSERT INTO captures(", kCaptureColumns, ") VALUES(?,?,?,?,?,?,?,?,?,?,?,?)"));
+    absl::StatusOr<Stmt> s = impl_->Prepare(absl::StrCat("INSERT INTO captures(", kCaptureColumns,
+                                                         ") VALUES(?,?,?,?,?,?,?,?,?,?,?,?)"));
     if (!s.ok()) return s.status();
     s->Bind(1, out.session_id).Bind(2, out.pose_id).Bind(3, JoinJoints(out.joints_deg));
     s->Bind(4, static_cast<int>(out.source)).Bind(5, static_cast<int>(out.state));
@@ -723,8 +718,7 @@ absl::StatusOr<CaptureRecord> Store::CreateCapture(const CaptureRecord& capture,
   return out;
 }
 
-absl::StatusOr<CaptureRecord> Store::GetCapture(const std::string& session_id,
-                                                int pose_id) {
+absl::StatusOr<CaptureRecord> Store::GetCapture(const std::string& session_id, int pose_id) {
   absl::MutexLock lock(&impl_->mu);
   absl::StatusOr<Stmt> s = impl_->Prepare(absl::StrCat(
       "SELECT ", kCaptureColumns, " FROM captures WHERE session_id = ? AND pose_id = ?"));
@@ -737,8 +731,8 @@ absl::StatusOr<CaptureRecord> Store::GetCapture(const std::string& session_id,
     if (exists.ok() && !*exists) {
       return absl::NotFoundError(absl::StrCat("session '", session_id, "' not found"));
     }
-    return absl::NotFoundError(absl::StrFormat("session '%s' has no capture at pose_id %d",
-                                               session_id, pose_id));
+    return absl::NotFoundError(
+        absl::StrFormat("session '%s' has no capture at pose_id %d", session_id, pose_id));
   }
   return ReadCapture(*s);
 }
@@ -802,8 +796,7 @@ absl::StatusOr<std::vector<CaptureRecord>> Store::ListAcceptedCaptures(
   return out;
 }
 
-absl::StatusOr<std::string> Store::GetCaptureScan(const std::string& session_id,
-                                                  int pose_id) {
+absl::StatusOr<std::string> Store::GetCaptureScan(const std::string& session_id, int pose_id) {
   std::string codec;
   std::string data;
   int64_t raw_size = 0;
@@ -840,8 +833,8 @@ absl::Status Store::DeleteCapture(const std::string& session_id, int pose_id) {
     d->Bind(1, session_id).Bind(2, pose_id);
     if (absl::Status s = d->Run(); !s.ok()) return s;
     if (sqlite3_changes(impl_->db) == 0) {
-      return absl::NotFoundError(absl::StrFormat(
-          "session '%s' has no capture at pose_id %d", session_id, pose_id));
+      return absl::NotFoundError(
+          absl::StrFormat("session '%s' has no capture at pose_id %d", session_id, pose_id));
     }
     return absl::OkStatus();
   });
@@ -918,8 +911,7 @@ absl::StatusOr<JobRecord> Store::GetJob(const std::string& job_id) {
   return impl_->LoadJob(job_id);
 }
 
-absl::StatusOr<Page<JobRecord>> Store::ListJobs(const std::string& session_id,
-                                                int page_size,
+absl::StatusOr<Page<JobRecord>> Store::ListJobs(const std::string& session_id, int page_size,
                                                 const std::string& page_token) {
   if (absl::Status s = CheckPageSize(page_size); !s.ok()) return s;
   int64_t before = std::numeric_limits<int64_t>::max();
@@ -957,8 +949,7 @@ absl::StatusOr<Page<JobRecord>> Store::ListJobs(const std::string& session_id,
   return page;
 }
 
-absl::StatusOr<std::vector<JobRecord>> Store::ListJobsInState(
-    const std::vector<JobState>& states) {
+absl::StatusOr<std::vector<JobRecord>> Store::ListJobsInState(const std::vector<JobState>& states) {
   std::vector<std::string> nums;
   for (JobState st : states) nums.push_back(absl::StrCat(static_cast<int>(st)));
   if (nums.empty()) return std::vector<JobRecord>{};
@@ -983,8 +974,8 @@ absl::StatusOr<JobRecord> Store::StartJob(const std::string& job_id) {
     absl::StatusOr<JobRecord> job = impl_->LoadJob(job_id);
     if (!job.ok()) return job.status();
     if (job->state != JobState::kQueued) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "job '", job_id, "' is ", JobStateName(job->state), ", not QUEUED"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("job '", job_id, "' is ", JobStateName(job->state), ", not QUEUED"));
     }
     absl::StatusOr<Stmt> s = impl_->Prepare(
         "UPDATE jobs SET state = 2, start_time_ms = ?, attempt = attempt + 1, "
@@ -997,9 +988,8 @@ absl::StatusOr<JobRecord> Store::StartJob(const std::string& job_id) {
   return impl_->LoadJob(job_id);
 }
 
-absl::Status Store::UpdateJobProgress(const std::string& job_id, int iteration,
-                                      int max_iterations, double rms_mm,
-                                      const std::string& stage) {
+absl::Status Store::UpdateJobProgress(const std::string& job_id, int iteration, int max_iterations,
+                                      double rms_mm, const std::string& stage) {
   absl::MutexLock lock(&impl_->mu);
   return impl_->Write([&]() -> absl::Status {
     absl::StatusOr<Stmt> s = impl_->Prepare(
@@ -1018,12 +1008,12 @@ absl::StatusOr<JobRecord> Store::RequestCancel(const std::string& job_id) {
     absl::StatusOr<JobRecord> job = impl_->LoadJob(job_id);
     if (!job.ok()) return job.status();
     if (IsTerminal(job->state)) return absl::OkStatus();
-    absl::StatusOr<Stmt> s = impl_->Prepare(
-        job->state == JobState::kQueued
-            ? "UPDATE jobs SET cancel_requested = 1, state = 5, end_time_ms = ?, "
-              "error_code = 1, error_message = 'cancelled before it started', "
-              "stage = 'cancelled' WHERE job_id = ?"
-            : "UPDATE jobs SET cancel_requested = 1 WHERE job_id = ?");
+    absl::StatusOr<Stmt> s =
+        impl_->Prepare(job->state == JobState::kQueued
+                           ? "UPDATE jobs SET cancel_requested = 1, state = 5, end_time_ms = ?, "
+                             "error_code = 1, error_message = 'cancelled before it started', "
+                             "stage = 'cancelled' WHERE job_id = ?"
+                           : "UPDATE jobs SET cancel_requested = 1 WHERE job_id = ?");
     if (!s.ok()) return s.status();
     if (job->state == JobState::kQueued) {
       s->Bind(1, NowMs()).Bind(2, job_id);
@@ -1054,8 +1044,8 @@ absl::StatusOr<JobRecord> Store::FinishJob(const std::string& job_id, JobState s
     absl::StatusOr<JobRecord> job = impl_->LoadJob(job_id);
     if (!job.ok()) return job.status();
     if (IsTerminal(job->state)) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "job '", job_id, "' is already ", JobStateName(job->state)));
+      return absl::FailedPreconditionError(
+          absl::StrCat("job '", job_id, "' is already ", JobStateName(job->state)));
     }
     absl::StatusOr<Stmt> s = impl_->Prepare(
         "UPDATE jobs SET state = ?, error_code = ?, error_message = ?, end_time_ms = ?, "
@@ -1085,8 +1075,8 @@ absl::Status Store::RequeueJob(const std::string& job_id, const std::string& sta
     absl::StatusOr<JobRecord> job = impl_->LoadJob(job_id);
     if (!job.ok()) return job.status();
     if (job->state != JobState::kRunning) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "job '", job_id, "' is ", JobStateName(job->state), ", not RUNNING"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("job '", job_id, "' is ", JobStateName(job->state), ", not RUNNING"));
     }
     absl::StatusOr<Stmt> s = impl_->Prepare(
         "UPDATE jobs SET state = 1, iteration = 0, rms_mm = 0, stage = ? WHERE job_id = ?");
@@ -1098,8 +1088,8 @@ absl::Status Store::RequeueJob(const std::string& job_id, const std::string& sta
 
 absl::StatusOr<ResultRecord> Store::GetResult(const std::string& job_id) {
   absl::MutexLock lock(&impl_->mu);
-  absl::StatusOr<Stmt> s = impl_->Prepare(
-      "SELECT job_id, result_data, result_json FROM results WHERE job_id = ?");
+  absl::StatusOr<Stmt> s =
+      impl_->Prepare("SELECT job_id, result_data, result_json FROM results WHERE job_id = ?");
   if (!s.ok()) return s.status();
   s->Bind(1, job_id);
   absl::StatusOr<bool> row = s->Step();

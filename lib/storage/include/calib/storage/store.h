@@ -155,12 +155,10 @@ class Store {
   // --- Sessions ------------------------------------------------------------------
   // Assigns session_id and create_time_ms. ResourceExhausted when `max_sessions` (> 0)
   // sessions already exist.
-  absl::StatusOr<SessionRecord> CreateSession(const SessionRecord& session,
-                                              int max_sessions = 0);
+  absl::StatusOr<SessionRecord> CreateSession(const SessionRecord& session, int max_sessions = 0);
   absl::StatusOr<SessionRecord> GetSession(const std::string& session_id);
   // Newest first. page_size in [1, 1000]; InvalidArgument for a malformed token.
-  absl::StatusOr<Page<SessionRecord>> ListSessions(int page_size,
-                                                   const std::string& page_token);
+  absl::StatusOr<Page<SessionRecord>> ListSessions(int page_size, const std::string& page_token);
   // Deletes the session with its captures, scans, jobs and results.
   // FailedPrecondition while one of its jobs is queued or running.
   absl::Status DeleteSession(const std::string& session_id);
@@ -173,12 +171,10 @@ class Store {
                                               absl::string_view scan_xyz_f32 = {});
   absl::StatusOr<CaptureRecord> GetCapture(const std::string& session_id, int pose_id);
   // By pose_id ascending. NotFound for an unknown session.
-  absl::StatusOr<Page<CaptureRecord>> ListCaptures(const std::string& session_id,
-                                                   int page_size,
+  absl::StatusOr<Page<CaptureRecord>> ListCaptures(const std::string& session_id, int page_size,
                                                    const std::string& page_token);
   // All accepted captures of a session, by pose_id.
-  absl::StatusOr<std::vector<CaptureRecord>> ListAcceptedCaptures(
-      const std::string& session_id);
+  absl::StatusOr<std::vector<CaptureRecord>> ListAcceptedCaptures(const std::string& session_id);
   // The raw scan, decompressed. NotFound when the capture has no scan.
   absl::StatusOr<std::string> GetCaptureScan(const std::string& session_id, int pose_id);
   absl::Status DeleteCapture(const std::string& session_id, int pose_id);
@@ -194,15 +190,13 @@ class Store {
   absl::StatusOr<Page<JobRecord>> ListJobs(const std::string& session_id, int page_size,
                                            const std::string& page_token);
   // Jobs in one of `states`, oldest first (recovery at startup, the runner's queue).
-  absl::StatusOr<std::vector<JobRecord>> ListJobsInState(
-      const std::vector<JobState>& states);
+  absl::StatusOr<std::vector<JobRecord>> ListJobsInState(const std::vector<JobState>& states);
   // QUEUED -> RUNNING: sets start_time_ms, attempt += 1, clears progress.
   // FailedPrecondition when the job is not QUEUED (e.g. cancelled meanwhile).
   absl::StatusOr<JobRecord> StartJob(const std::string& job_id);
   // Progress of a RUNNING job (no-op, OK, for a job no longer running).
-  absl::Status UpdateJobProgress(const std::string& job_id, int iteration,
-                                 int max_iterations, double rms_mm,
-                                 const std::string& stage);
+  absl::Status UpdateJobProgress(const std::string& job_id, int iteration, int max_iterations,
+                                 double rms_mm, const std::string& stage);
   // Marks cancel_requested; a QUEUED job becomes CANCELLED at once. Returns the job.
   absl::StatusOr<JobRecord> RequestCancel(const std::string& job_id);
   // Ends a QUEUED or RUNNING job: state must be terminal; for kSucceeded `result` is
@@ -230,8 +224,7 @@ class Store {
 // Byte-shuffled zlib of a packed float buffer, and back (exposed for tests and tools).
 absl::StatusOr<std::string> CompressScan(absl::string_view raw, int level);
 // DataLoss when `compressed` is corrupt or does not expand to `raw_size` bytes.
-absl::StatusOr<std::string> DecompressScan(const std::string& compressed,
-                                           int64_t raw_size);
+absl::StatusOr<std::string> DecompressScan(const std::string& compressed, int64_t raw_size);
 
 }  // namespace calib::storage
 
