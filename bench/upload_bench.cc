@@ -13,9 +13,9 @@
 //
 //   build/bench/upload_bench [--points 1000000] [--reps 5] [--uploads 8] [--server H:P]
 #include <algorithm>
-#include <cmath>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -47,11 +47,16 @@ int main(int argc, char** argv) {
   Args args;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--points") args.points = std::stoul(v);
-    else if (k == "--reps") args.reps = std::stoi(v);
-    else if (k == "--uploads") args.uploads = std::stoi(v);
-    else if (k == "--server") args.server = v;
-    else if (k == "--calibd") args.calibd = v;
+    if (k == "--points")
+      args.points = std::stoul(v);
+    else if (k == "--reps")
+      args.reps = std::stoi(v);
+    else if (k == "--uploads")
+      args.uploads = std::stoi(v);
+    else if (k == "--server")
+      args.server = v;
+    else if (k == "--calibd")
+      args.calibd = v;
     else {
       std::fprintf(stderr, "unknown flag %s\n", k.c_str());
       return 2;
@@ -145,8 +150,7 @@ int main(int argc, char** argv) {
   for (int r = 0; r < args.reps + 1; ++r) {
     double sent_ms = 0;
     const auto t0 = Clock::now();
-    absl::StatusOr<calib::v1::UploadCaptureResponse> response =
-        timed_upload(next_pose++, &sent_ms);
+    absl::StatusOr<calib::v1::UploadCaptureResponse> response = timed_upload(next_pose++, &sent_ms);
     const double ms = Ms(Clock::now() - t0);
     if (!response.ok()) {
       std::fprintf(stderr, "upload: %s\n", response.status().ToString().c_str());
@@ -158,9 +162,9 @@ int main(int argc, char** argv) {
       return 1;
     }
     if (r == 0) {
-      const double err = (Eigen::Vector3d(c->apex_mm().x(), c->apex_mm().y(), c->apex_mm().z()) -
-                          pose.apex_mm)
-                             .norm();
+      const double err =
+          (Eigen::Vector3d(c->apex_mm().x(), c->apex_mm().y(), c->apex_mm().z()) - pose.apex_mm)
+              .norm();
       std::printf("apex error vs simulator truth: %.2f um\n", 1e3 * err);
       continue;  // warm-up
     }
@@ -205,8 +209,7 @@ int main(int argc, char** argv) {
     const int n = clients * per_client;
     std::printf(
         "throughput, %d client%s: %d uploads of %.1f MB in %.2f s = %.1f MB/s (%.2f scans/s)%s\n",
-        clients, clients == 1 ? "" : "s", n, mb, s, n * mb / s, n / s,
-        failures ? " FAILURES" : "");
+        clients, clients == 1 ? "" : "s", n, mb, s, n * mb / s, n / s, failures ? " FAILURES" : "");
   }
   return 0;
 }

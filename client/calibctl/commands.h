@@ -30,7 +30,7 @@ int Fail(const absl::Status& status);
 int UsageError(const std::string& message);
 
 void AddEstimateCommand(CLI::App& app, Context& ctx);
-void AddServiceCommands(CLI::App& app, Context& ctx);  // robots, sessions, captures, ...
+void AddServiceCommands(CLI::App& app, Context& ctx);   // robots, sessions, captures, ...
 void AddSimulateCommands(CLI::App& app, Context& ctx);  // simulate, demo
 
 }  // namespace calibctl

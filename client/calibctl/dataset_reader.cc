@@ -49,9 +49,9 @@ absl::StatusOr<Dataset> ReadDataset(const std::string& dir, bool prefer_points) 
       pose.has_apex = false;  // the server estimates it from the scan
     }
     if (pose.scan_path.empty() && !pose.has_apex) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "dataset ", dir, ": pose ", p.pose_id,
-          " has neither a scan file (poses.csv) nor a measured apex (points.csv)"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("dataset ", dir, ": pose ", p.pose_id,
+                       " has neither a scan file (poses.csv) nor a measured apex (points.csv)"));
     }
     out.poses.push_back(std::move(pose));
   }

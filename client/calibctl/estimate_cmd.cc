@@ -22,7 +22,9 @@ struct EstimateArgs {
   std::string format;  // "" = from the extension
 };
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+nlohmann::json Vec(const Eigen::Vector3d& v) {
+  return nlohmann::json::array({v.x(), v.y(), v.z()});
+}
 
 int RunEstimate(const EstimateArgs& args) {
   calib::cloud::ScanFormat format = calib::cloud::ScanFormat::kUnknown;
@@ -46,8 +48,7 @@ int RunEstimate(const EstimateArgs& args) {
   options.jig.leg_length_mm = args.leg_length_mm;
   options.seed = args.seed;
   const auto t0 = std::chrono::steady_clock::now();
-  absl::StatusOr<calib::feature::ApexResult> result =
-      calib::feature::EstimateApex(*cloud, options);
+  absl::StatusOr<calib::feature::ApexResult> result = calib::feature::EstimateApex(*cloud, options);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!result.ok()) return Fail(result.status());
@@ -71,8 +72,7 @@ int RunEstimate(const EstimateArgs& args) {
     }
     j["rotation"] = nlohmann::json::array();
     for (int row = 0; row < 3; ++row) {
-      j["rotation"].push_back(
-          {r.rotation(row, 0), r.rotation(row, 1), r.rotation(row, 2)});
+      j["rotation"].push_back({r.rotation(row, 0), r.rotation(row, 1), r.rotation(row, 2)});
     }
     j["face_angles_deg"] = r.face_angles_deg;
     j["orthogonality_error_deg"] = r.orthogonality_error_deg;
@@ -86,9 +86,9 @@ int RunEstimate(const EstimateArgs& args) {
     return kExitOk;
   }
 
-  std::cout << absl::StrFormat("scan      %s (%s, %d points, %d non-finite dropped)\n",
-                               args.file, calib::cloud::ScanFormatName(report.format),
-                               report.points_in, report.non_finite_dropped);
+  std::cout << absl::StrFormat("scan      %s (%s, %d points, %d non-finite dropped)\n", args.file,
+                               calib::cloud::ScanFormatName(report.format), report.points_in,
+                               report.non_finite_dropped);
   std::cout << absl::StrFormat("apex_mm   %.4f %.4f %.4f\n", r.apex_mm.x(), r.apex_mm.y(),
                                r.apex_mm.z());
   Table faces({"face", "normal_x", "normal_y", "normal_z", "points", "rms_mm"});
@@ -101,11 +101,11 @@ int RunEstimate(const EstimateArgs& args) {
   faces.Print(std::cout);
   std::cout << absl::StrFormat(
       "face angles %.3f %.3f %.3f deg (orthogonality error %.3f deg), condition %.3f\n",
-      r.face_angles_deg[0], r.face_angles_deg[1], r.face_angles_deg[2],
-      r.orthogonality_error_deg, r.condition_number);
+      r.face_angles_deg[0], r.face_angles_deg[1], r.face_angles_deg[2], r.orthogonality_error_deg,
+      r.condition_number);
   std::cout << absl::StrFormat("strategy %s, seed %d, %d points used, %d refine passes, %.1f ms\n",
-                               calib::feature::ApexStrategyName(r.strategy), r.seed,
-                               r.points_used, r.refine_iterations, ms);
+                               calib::feature::ApexStrategyName(r.strategy), r.seed, r.points_used,
+                               r.refine_iterations, ms);
   return kExitOk;
 }
 
@@ -120,8 +120,7 @@ void AddEstimateCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--strategy", args->strategy, "refined | paper")->capture_default_str();
   cmd->add_option("--leg-length-mm", args->leg_length_mm, "jig edge length, mm")
       ->capture_default_str();
-  cmd->add_option("--seed", args->seed, "seed of the estimator's sampling")
-      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "seed of the estimator's sampling")->capture_default_str();
   cmd->add_option("--format", args->format, "ply | pcd | xyz (default: from the extension)");
   cmd->callback([&ctx, args] { ctx.action = [args] { return RunEstimate(*args); }; });
 }

@@ -10,8 +10,8 @@
 namespace calibctl {
 
 int Fail(const absl::Status& status) {
-  std::cerr << "calibctl: " << absl::StatusCodeToString(status.code()) << ": "
-            << status.message() << "\n";
+  std::cerr << "calibctl: " << absl::StatusCodeToString(status.code()) << ": " << status.message()
+            << "\n";
   return kExitError;
 }
 

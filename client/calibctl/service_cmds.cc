@@ -1,12 +1,14 @@
 // calibctl commands that talk to calibd: health, robots, sessions, captures, upload,
 // calibrate, jobs, result.
+#include "service_cmds.h"
+
 #include <google/protobuf/util/json_util.h>
 
 #include <algorithm>
-#include <map>
 #include <atomic>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -26,7 +28,6 @@
 #include "dataset_reader.h"
 #include "nlohmann/json.hpp"
 #include "output.h"
-#include "service_cmds.h"
 
 namespace calibctl {
 
@@ -127,14 +128,13 @@ void PrintCaptures(const std::vector<v1::Capture>& captures) {
 }
 
 void PrintJobs(const std::vector<v1::Job>& jobs) {
-  Table t({"job_id", "session_id", "state", "iteration", "rms_mm", "attempt", "created",
-           "error"});
+  Table t({"job_id", "session_id", "state", "iteration", "rms_mm", "attempt", "created", "error"});
   for (const auto& j : jobs) {
     t.AddRow({j.job_id(), j.session_id(), calib::client::JobStateName(j.state()),
               std::to_string(j.progress().iteration()), Fixed(j.progress().rms_mm(), 4),
               std::to_string(j.attempt()), Timestamp(j.create_time()),
-              j.has_error() ? absl::StrCat(absl::StatusCodeToString(static_cast<absl::StatusCode>(
-                                               j.error().code())),
+              j.has_error() ? absl::StrCat(absl::StatusCodeToString(
+                                               static_cast<absl::StatusCode>(j.error().code())),
                                            ": ", j.error().message())
                             : ""});
   }
@@ -179,23 +179,25 @@ int PrintResultTables(const v1::CalibrationResult& r, std::ostream& out,
                            r.kfold().mean_test_rms_after_mm(), r.kfold().std_test_rms_after_mm());
   }
   out << "\nParameters (identified ones first):\n";
-  std::vector<std::string> header = {"name", "unit", "nominal", "identified", "delta",
-                                     "std_error"};
+  std::vector<std::string> header = {"name", "unit", "nominal", "identified", "delta", "std_error"};
   if (!truth.empty()) header.insert(header.end(), {"true", "error", "error/std"});
   header.push_back("status");
   Table params(header);
   std::vector<const v1::ParameterReport*> sorted;
   for (const auto& p : r.parameters()) sorted.push_back(&p);
-  std::stable_sort(sorted.begin(), sorted.end(), [](const auto* x, const auto* y) {
-    return x->identified() > y->identified();
-  });
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const auto* x, const auto* y) { return x->identified() > y->identified(); });
   for (const auto* p : sorted) {
     const int digits = p->unit() == "deg" ? 5 : 4;
-    std::string status = p->identified() ? "identified" : absl::StrCat("fixed: ", p->fixed_reason());
+    std::string status =
+        p->identified() ? "identified" : absl::StrCat("fixed: ", p->fixed_reason());
     if (p->pinned()) status += " (pinned)";
     if (p->freed()) status += " (freed)";
-    std::vector<std::string> row = {p->name(), p->unit(), Fixed(p->nominal(), digits),
-                                    Fixed(p->value(), digits), Fixed(p->delta(), digits),
+    std::vector<std::string> row = {p->name(),
+                                    p->unit(),
+                                    Fixed(p->nominal(), digits),
+                                    Fixed(p->value(), digits),
+                                    Fixed(p->delta(), digits),
                                     p->identified() ? Fixed(p->std_error(), digits) : "-"};
     if (!truth.empty()) {
       auto t = truth.find(p->name());
@@ -205,8 +207,7 @@ int PrintResultTables(const v1::CalibrationResult& r, std::ostream& out,
         const double err = p->value() - t->second;
         row.push_back(Fixed(t->second, digits));
         row.push_back(p->identified() ? Fixed(err, digits) : "-");
-        row.push_back(p->identified() && p->std_error() > 0 ? Fixed(err / p->std_error(), 1)
-                                                            : "-");
+        row.push_back(p->identified() && p->std_error() > 0 ? Fixed(err / p->std_error(), 1) : "-");
       }
     }
     row.push_back(status);
@@ -281,11 +282,10 @@ absl::StatusOr<UploadSummary> UploadDataset(Client& client, const std::string& s
       }
       const DatasetPose& pose = dataset.poses[i];
       absl::StatusOr<v1::Capture> capture =
-          pose.has_apex ? client.AddMeasuredCapture(session_id, pose.pose_id, pose.joints_deg,
-                                                    pose.apex_mm[0], pose.apex_mm[1],
-                                                    pose.apex_mm[2])
-                        : client.UploadCaptureFile(session_id, pose.pose_id, pose.joints_deg,
-                                                   pose.scan_path);
+          pose.has_apex
+              ? client.AddMeasuredCapture(session_id, pose.pose_id, pose.joints_deg,
+                                          pose.apex_mm[0], pose.apex_mm[1], pose.apex_mm[2])
+              : client.UploadCaptureFile(session_id, pose.pose_id, pose.joints_deg, pose.scan_path);
       std::lock_guard<std::mutex> lock(mu);
       ++done;
       if (!capture.ok()) {
@@ -319,8 +319,7 @@ absl::StatusOr<UploadSummary> UploadDataset(Client& client, const std::string& s
   return summary;
 }
 
-void PrintUploadSummary(const std::string& session_id, const UploadSummary& s,
-                        std::ostream& out) {
+void PrintUploadSummary(const std::string& session_id, const UploadSummary& s, std::ostream& out) {
   out << absl::StrFormat(
       "session %s: %d captures uploaded in %.1f s (%d points): %d accepted, %d rejected\n",
       session_id, s.total, s.seconds, s.point_count, s.accepted, s.rejected.size());
@@ -328,8 +327,8 @@ void PrintUploadSummary(const std::string& session_id, const UploadSummary& s,
     out << "rejected scans:\n";
     Table t({"pose", "points", "reason"});
     for (const auto& c : s.rejected) {
-      t.AddRow({std::to_string(c.pose_id()), std::to_string(c.point_count()),
-                c.rejection_reason()});
+      t.AddRow(
+          {std::to_string(c.pose_id()), std::to_string(c.point_count()), c.rejection_reason()});
     }
     t.Print(out);
   }
@@ -468,8 +467,8 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
         }
         Table t({"name", "kind", "joints", "description"});
         for (const auto& m : *models) {
-          t.AddRow({m.name(), m.builtin() ? "built-in" : "custom",
-                    std::to_string(m.joint_count()), m.description()});
+          t.AddRow({m.name(), m.builtin() ? "built-in" : "custom", std::to_string(m.joint_count()),
+                    m.description()});
         }
         t.Print(std::cout);
         return kExitOk;
@@ -523,7 +522,8 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
       }
       return kExitOk;
     });
-    CLI::App* del = sessions->add_subcommand("delete", "delete a session with its captures and jobs");
+    CLI::App* del =
+        sessions->add_subcommand("delete", "delete a session with its captures and jobs");
     del->add_option("SESSION", a->id, "session id")->required();
     Bind(del, ctx, [a](Client& c) {
       absl::Status s = c.DeleteSession(a->id);
@@ -558,8 +558,8 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
       }
       if (cap->state() != v1::CAPTURE_STATE_ACCEPTED) {
         return Fail(absl::FailedPreconditionError(
-            absl::StrCat("pose ", cap->pose_id(), " stored but rejected: ",
-                         cap->rejection_reason(), " (upload a new scan at this pose to replace it)")));
+            absl::StrCat("pose ", cap->pose_id(), " stored but rejected: ", cap->rejection_reason(),
+                         " (upload a new scan at this pose to replace it)")));
       }
       return kExitOk;
     });
@@ -661,10 +661,10 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
       if (!dataset.ok()) return Fail(dataset.status());
       std::string session_id = a->session;
       if (session_id.empty()) {
-        absl::StatusOr<v1::Session> s = c.CreateSession(
-            dataset->robot_model.empty() ? a->robot : dataset->robot_model,
-            a->name.empty() ? a->file : a->name,
-            a->leg_length_mm > 0 ? a->leg_length_mm : dataset->jig_leg_length_mm);
+        absl::StatusOr<v1::Session> s =
+            c.CreateSession(dataset->robot_model.empty() ? a->robot : dataset->robot_model,
+                            a->name.empty() ? a->file : a->name,
+                            a->leg_length_mm > 0 ? a->leg_length_mm : dataset->jig_leg_length_mm);
         if (!s.ok()) return Fail(s.status());
         session_id = s->session_id();
         if (!ctx.quiet) std::cerr << "created session " << session_id << "\n";
@@ -713,8 +713,7 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
                     "held-out fraction of the poses (default 0.2; 0 = all train)")
         ->check(CLI::Range(0.0, 0.9));
     cal->add_option("--test-poses", a->test_poses, "explicit held-out pose ids")->delimiter(',');
-    cal->add_option("--train-poses", a->train_poses, "explicit training pose ids")
-        ->delimiter(',');
+    cal->add_option("--train-poses", a->train_poses, "explicit training pose ids")->delimiter(',');
     cal->add_option("--reference-pose", a->reference_pose, "reference pose id (default: smallest)");
     cal->add_option("--split-seed", a->split_seed, "seed of the random split")
         ->capture_default_str();

@@ -42,9 +42,8 @@ struct UploadSummary {
 // a progress bar on stderr when `progress`. The first RPC error stops it (the captures
 // already stored stay).
 absl::StatusOr<UploadSummary> UploadDataset(calib::client::Client& client,
-                                            const std::string& session_id,
-                                            const Dataset& dataset, int parallel,
-                                            bool progress);
+                                            const std::string& session_id, const Dataset& dataset,
+                                            int parallel, bool progress);
 void PrintUploadSummary(const std::string& session_id, const UploadSummary& summary,
                         std::ostream& out);
 

@@ -94,8 +94,7 @@ int RunDemo(const SimArgs& a, const Context& ctx) {
   if (!dataset.ok()) return Fail(dataset.status());
 
   std::cerr << "2/4 uploading to calibd at " << ctx.server << "\n";
-  absl::StatusOr<calib::v1::Session> session =
-      client->CreateSession(a.robot, "calibctl demo", 0.0);
+  absl::StatusOr<calib::v1::Session> session = client->CreateSession(a.robot, "calibctl demo", 0.0);
   if (!session.ok()) return Fail(session.status());
   absl::StatusOr<UploadSummary> summary =
       UploadDataset(*client, session->session_id(), *dataset, a.parallel, !ctx.quiet);
@@ -113,16 +112,17 @@ int RunDemo(const SimArgs& a, const Context& ctx) {
   if (a.json) {
     PrintJson(JobJson(*done));
   } else {
-    std::cout << absl::StrFormat("session %s, job %s: %d scans uploaded (%d accepted) in %.1f s\n\n",
-                                 session->session_id(), done->job_id(), summary->total,
-                                 summary->accepted, summary->seconds);
+    std::cout << absl::StrFormat(
+        "session %s, job %s: %d scans uploaded (%d accepted) in %.1f s\n\n", session->session_id(),
+        done->job_id(), summary->total, summary->accepted, summary->seconds);
     return PrintResultTables(done->result(), std::cout, dir + "/truth/true_model.yaml");
   }
   return kExitOk;
 }
 
 void AddSimOptions(CLI::App* cmd, SimArgs& a) {
-  cmd->add_option("--poses", a.poses, "number of poses")->check(CLI::Range(6, 1000))
+  cmd->add_option("--poses", a.poses, "number of poses")
+      ->check(CLI::Range(6, 1000))
       ->capture_default_str();
   cmd->add_option("--seed", a.seed, "seed of the simulation")->capture_default_str();
   cmd->add_flag("--no-scans", a.no_scans, "no rendered scans: measured apexes only");
@@ -130,8 +130,7 @@ void AddSimOptions(CLI::App* cmd, SimArgs& a) {
       ->capture_default_str();
   cmd->add_option("--scan-noise-mm", a.scan_noise_mm, "scanner noise along the ray, mm")
       ->capture_default_str();
-  cmd->add_option("--density", a.density, "scan density, points per mm^2")
-      ->capture_default_str();
+  cmd->add_option("--density", a.density, "scan density, points per mm^2")->capture_default_str();
   cmd->add_option("--joint-noise-deg", a.joint_noise_deg, "encoder noise, deg")
       ->capture_default_str();
 }

@@ -40,9 +40,8 @@ absl::Status ConnectionOptions::Validate() const {
         "upload_timeout is ", absl::FormatDuration(upload_timeout), ", must be in (0, 24h]"));
   }
   if (connect_timeout < absl::ZeroDuration() || connect_timeout > absl::Hours(24)) {
-    return absl::InvalidArgumentError(absl::StrCat("connect_timeout is ",
-                                                   absl::FormatDuration(connect_timeout),
-                                                   ", must be in [0, 24h]"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "connect_timeout is ", absl::FormatDuration(connect_timeout), ", must be in [0, 24h]"));
   }
   if (chunk_bytes == 0 || chunk_bytes >= kMaxChunkBytes) {
     return absl::InvalidArgumentError(
@@ -82,8 +81,7 @@ absl::StatusOr<Client> Client::Connect(const std::string& address,
                                        const ConnectionOptions& options) {
   absl::StatusOr<std::shared_ptr<Connection>> connection = MakeConnection(address, options);
   if (!connection.ok()) return connection.status();
-  if (absl::Status s = WaitForConnected(**connection, options.connect_timeout, address);
-      !s.ok()) {
+  if (absl::Status s = WaitForConnected(**connection, options.connect_timeout, address); !s.ok()) {
     return s;
   }
   return Client(*std::move(connection), options);
@@ -192,8 +190,7 @@ absl::StatusOr<v1::Capture> Client::UploadCapture(const std::string& session_id,
   return std::move(*response->mutable_capture());
 }
 
-absl::StatusOr<v1::Capture> Client::UploadCaptureFile(const std::string& session_id,
-                                                      int pose_id,
+absl::StatusOr<v1::Capture> Client::UploadCaptureFile(const std::string& session_id, int pose_id,
                                                       absl::Span<const double> joints_deg,
                                                       const std::string& scan_path) {
   absl::StatusOr<cloud::PointCloud> cloud = cloud::ReadScan(scan_path);
@@ -203,8 +200,7 @@ absl::StatusOr<v1::Capture> Client::UploadCaptureFile(const std::string& session
                        absl::Span<const float>(data, 3 * cloud->points.size()));
 }
 
-absl::StatusOr<v1::Capture> Client::AddMeasuredCapture(const std::string& session_id,
-                                                       int pose_id,
+absl::StatusOr<v1::Capture> Client::AddMeasuredCapture(const std::string& session_id, int pose_id,
                                                        absl::Span<const double> joints_deg,
                                                        double x_mm, double y_mm, double z_mm) {
   v1::AddMeasuredCaptureRequest request;
@@ -290,33 +286,32 @@ absl::StatusOr<v1::Job> Client::Watch(
   bool have_final = false;
   bool stopped = false;
   v1::Job final_job;
-  absl::Status status =
-      connection_->WatchJob(request, [&](const v1::WatchJobResponse& message) {
-        if (message.done()) {
-          have_final = true;
-          final_job = message.job();
-          if (on_progress) on_progress(message.job().progress());
-          return false;
-        }
-        if (on_progress && !on_progress(message.progress())) {
-          stopped = true;
-          return false;
-        }
-        return true;
-      });
+  absl::Status status = connection_->WatchJob(request, [&](const v1::WatchJobResponse& message) {
+    if (message.done()) {
+      have_final = true;
+      final_job = message.job();
+      if (on_progress) on_progress(message.job().progress());
+      return false;
+    }
+    if (on_progress && !on_progress(message.progress())) {
+      stopped = true;
+      return false;
+    }
+    return true;
+  });
   if (have_final) return final_job;
   if (!status.ok()) return status;
   if (stopped) {
     return absl::CancelledError(
         absl::StrCat("stopped watching job ", job_id, " (it keeps running on the server)"));
   }
-  return absl::UnavailableError(absl::StrCat(
-      "the watch stream of job ", job_id, " ended before the job was done; watch again"));
+  return absl::UnavailableError(absl::StrCat("the watch stream of job ", job_id,
+                                             " ended before the job was done; watch again"));
 }
 
-absl::StatusOr<v1::Job> Client::Wait(
-    const std::string& job_id, const std::function<bool(const v1::JobProgress&)>& on_progress,
-    const WaitOptions& options) {
+absl::StatusOr<v1::Job> Client::Wait(const std::string& job_id,
+                                     const std::function<bool(const v1::JobProgress&)>& on_progress,
+                                     const WaitOptions& options) {
   const absl::Time deadline = absl::Now() + options.timeout;
   absl::Status last = absl::OkStatus();
   while (true) {
@@ -327,8 +322,7 @@ absl::StatusOr<v1::Job> Client::Wait(
     // server dropped while draining (UNAVAILABLE / CANCELLED / ABORTED), a broken call.
     const absl::StatusCode code = last.code();
     const bool retry = code == absl::StatusCode::kUnavailable ||
-                       code == absl::StatusCode::kAborted ||
-                       code == absl::StatusCode::kInternal ||
+                       code == absl::StatusCode::kAborted || code == absl::StatusCode::kInternal ||
                        code == absl::StatusCode::kUnknown ||
                        (code == absl::StatusCode::kCancelled &&
                         last.message().find("stopped watching") == std::string_view::npos);
@@ -336,10 +330,12 @@ absl::StatusOr<v1::Job> Client::Wait(
     if (absl::Now() + options.retry_interval > deadline) break;
     absl::SleepFor(options.retry_interval);
   }
-  return absl::DeadlineExceededError(
-      absl::StrCat("job ", job_id, " not done within ", absl::FormatDuration(options.timeout),
-                   " (last error: ", last.ToString(), "); it may still be running: `calibctl "
-                   "jobs get ", job_id, "`"));
+  return absl::DeadlineExceededError(absl::StrCat("job ", job_id, " not done within ",
+                                                  absl::FormatDuration(options.timeout),
+                                                  " (last error: ", last.ToString(),
+                                                  "); it may still be running: `calibctl "
+                                                  "jobs get ",
+                                                  job_id, "`"));
 }
 
 absl::StatusOr<v1::CalibrationResult> Client::GetResult(const std::string& job_id) {

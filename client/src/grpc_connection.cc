@@ -20,8 +20,7 @@ namespace {
 absl::Status ToAbsl(const grpc::Status& status) {
   if (status.ok()) return absl::OkStatus();
   // grpc::StatusCode and absl::StatusCode share the google.rpc.Code numbering.
-  return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
-                      status.error_message());
+  return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
 }
 
 std::chrono::system_clock::time_point DeadlineIn(absl::Duration d) {
@@ -51,8 +50,7 @@ class GrpcConnection final : public Connection {
   }
   absl::StatusOr<v1::RobotModel> CreateRobotModel(
       const v1::CreateRobotModelRequest& request) override {
-    return Unary(request, &v1::RobotService::Stub::CreateRobotModel, *robots_,
-                 v1::RobotModel{});
+    return Unary(request, &v1::RobotService::Stub::CreateRobotModel, *robots_, v1::RobotModel{});
   }
 
   absl::StatusOr<v1::Session> CreateSession(const v1::CreateSessionRequest& request) override {
@@ -94,8 +92,7 @@ class GrpcConnection final : public Connection {
   }
   absl::StatusOr<v1::Capture> AddMeasuredCapture(
       const v1::AddMeasuredCaptureRequest& request) override {
-    return Unary(request, &v1::CaptureService::Stub::AddMeasuredCapture, *captures_,
-                 v1::Capture{});
+    return Unary(request, &v1::CaptureService::Stub::AddMeasuredCapture, *captures_, v1::Capture{});
   }
   absl::StatusOr<v1::Capture> GetCapture(const v1::GetCaptureRequest& request) override {
     return Unary(request, &v1::CaptureService::Stub::GetCapture, *captures_, v1::Capture{});
@@ -111,16 +108,14 @@ class GrpcConnection final : public Connection {
         .status();
   }
 
-  absl::StatusOr<v1::Job> SubmitCalibration(
-      const v1::SubmitCalibrationRequest& request) override {
+  absl::StatusOr<v1::Job> SubmitCalibration(const v1::SubmitCalibrationRequest& request) override {
     return Unary(request, &v1::CalibrationService::Stub::SubmitCalibration, *jobs_, v1::Job{});
   }
   absl::StatusOr<v1::Job> GetJob(const v1::GetJobRequest& request) override {
     return Unary(request, &v1::CalibrationService::Stub::GetJob, *jobs_, v1::Job{});
   }
   absl::StatusOr<v1::ListJobsResponse> ListJobs(const v1::ListJobsRequest& request) override {
-    return Unary(request, &v1::CalibrationService::Stub::ListJobs, *jobs_,
-                 v1::ListJobsResponse{});
+    return Unary(request, &v1::CalibrationService::Stub::ListJobs, *jobs_, v1::ListJobsResponse{});
   }
   absl::StatusOr<v1::Job> CancelJob(const v1::CancelJobRequest& request) override {
     return Unary(request, &v1::CalibrationService::Stub::CancelJob, *jobs_, v1::Job{});
@@ -174,8 +169,8 @@ class GrpcConnection final : public Connection {
  private:
   template <typename Request, typename Response, typename Stub>
   absl::StatusOr<Response> Unary(const Request& request,
-                                 grpc::Status (Stub::*method)(grpc::ClientContext*,
-                                                              const Request&, Response*),
+                                 grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&,
+                                                              Response*),
                                  Stub& stub, Response response) {
     grpc::ClientContext context;
     context.set_deadline(DeadlineIn(options_.call_timeout));
@@ -225,8 +220,7 @@ absl::Status WaitForConnected(Connection& connection, absl::Duration timeout,
     return absl::OkStatus();
   }
   return absl::UnavailableError(
-      absl::StrCat("cannot reach calibd at ", address, " within ",
-                   absl::FormatDuration(timeout),
+      absl::StrCat("cannot reach calibd at ", address, " within ", absl::FormatDuration(timeout),
                    ": is it running? Start it with `calibd --port N` or set --server / "
                    "CALIB_SERVER to its HOST:PORT"));
 }

@@ -130,8 +130,8 @@ TEST(CalibctlServer, UnreachableServerIsUnavailableWithTheAddress) {
     EXPECT_NE(r.err.find("UNAVAILABLE"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("127.0.0.1:1"), std::string::npos) << r.err;
   }
-  const RunResult env =
-      RunProcess(kCalibctl, {"--timeout", "1", "sessions", "list"}, {{"CALIB_SERVER", "127.0.0.1:1"}});
+  const RunResult env = RunProcess(kCalibctl, {"--timeout", "1", "sessions", "list"},
+                                   {{"CALIB_SERVER", "127.0.0.1:1"}});
   EXPECT_EQ(env.exit_code, 1);
   EXPECT_NE(env.err.find("127.0.0.1:1"), std::string::npos) << env.err;
 }

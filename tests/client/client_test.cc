@@ -48,16 +48,13 @@ class FakeConnection : public Connection {
   absl::StatusOr<v1::Session> GetSession(const v1::GetSessionRequest& r) override {
     return absl::NotFoundError("session " + r.session_id() + " not found");
   }
-  absl::StatusOr<v1::ListSessionsResponse> ListSessions(
-      const v1::ListSessionsRequest& r) override {
+  absl::StatusOr<v1::ListSessionsResponse> ListSessions(const v1::ListSessionsRequest& r) override {
     session_page_tokens_seen.push_back(r.page_token());
     const std::size_t page = session_page_tokens_seen.size() - 1;
     if (page >= session_pages.size()) return absl::InternalError("too many pages requested");
     return session_pages[page];
   }
-  absl::Status DeleteSession(const v1::DeleteSessionRequest&) override {
-    return absl::OkStatus();
-  }
+  absl::Status DeleteSession(const v1::DeleteSessionRequest&) override { return absl::OkStatus(); }
   absl::StatusOr<v1::UploadCaptureResponse> UploadCapture(
       const std::function<bool(v1::UploadCaptureRequest&)>& next) override {
     v1::UploadCaptureRequest m;
@@ -269,7 +266,8 @@ TEST(ClientWait, DoesNotRetryAnApplicationError) {
 
 TEST(ClientWait, GivesUpAtTheTimeoutWithDeadlineExceeded) {
   auto fake = std::make_shared<FakeConnection>();
-  for (int i = 0; i < 1000; ++i) fake->watch_scripts.push_back({{}, absl::UnavailableError("down")});
+  for (int i = 0; i < 1000; ++i)
+    fake->watch_scripts.push_back({{}, absl::UnavailableError("down")});
   Client client(fake);
   WaitOptions wait;
   wait.timeout = absl::Milliseconds(50);

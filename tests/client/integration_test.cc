@@ -89,10 +89,9 @@ class IntegrationTest : public ::testing::Test {
   void AddMeasured(const std::string& session, const sim::VirtualCell& cell) {
     for (std::size_t i = 0; i < cell.poses.size(); ++i) {
       const auto& p = cell.poses[i];
-      absl::StatusOr<v1::Capture> c =
-          client_->AddMeasuredCapture(session, static_cast<int>(i), p.joints_deg,
-                                      p.measured_apex_mm.x(), p.measured_apex_mm.y(),
-                                      p.measured_apex_mm.z());
+      absl::StatusOr<v1::Capture> c = client_->AddMeasuredCapture(
+          session, static_cast<int>(i), p.joints_deg, p.measured_apex_mm.x(),
+          p.measured_apex_mm.y(), p.measured_apex_mm.z());
       ASSERT_TRUE(c.ok()) << c.status();
     }
   }
@@ -130,11 +129,11 @@ TEST_F(IntegrationTest, WholeWorkflowThroughTheLibrary) {
   const std::string session = NewSession();
   for (std::size_t i = 0; i < cell->poses.size(); ++i) {
     const sim::CellPose& pose = cell->poses[i];
-    absl::StatusOr<v1::Capture> c = client_->UploadCapture(
-        session, static_cast<int>(i), pose.joints_deg, Xyz(pose.scan->cloud));
+    absl::StatusOr<v1::Capture> c = client_->UploadCapture(session, static_cast<int>(i),
+                                                           pose.joints_deg, Xyz(pose.scan->cloud));
     ASSERT_TRUE(c.ok()) << c.status();
-    ASSERT_EQ(c->state(), v1::CAPTURE_STATE_ACCEPTED) << "pose " << i << ": "
-                                                       << c->rejection_reason();
+    ASSERT_EQ(c->state(), v1::CAPTURE_STATE_ACCEPTED)
+        << "pose " << i << ": " << c->rejection_reason();
     // The server's apex against the simulator's true apex: scan noise 0.02 mm over
     // thousands of points per face puts the floor at a few micrometres.
     EXPECT_LT(Dist(c->apex_mm(), pose.true_apex_mm), 0.01) << "pose " << i;
@@ -250,8 +249,8 @@ TEST_F(IntegrationTest, UploadDirSummarisesRejectedScans) {
     for (int k = 0; k < 80; ++k) plane.points.emplace_back(-40.f + i, -40.f + k, 650.f);
   }
   ASSERT_TRUE(cloud::WritePly(dir + "/scans/p005.ply", plane).ok());
-  std::vector<std::string> args = {"--server", server_.address(), "upload", dir, "--robot",
-                                   "rb5-850"};
+  std::vector<std::string> args = {"--server", server_.address(), "upload",
+                                   dir,        "--robot",         "rb5-850"};
   RunResult up = RunProcess(kCalibctl, args);
   ASSERT_EQ(up.exit_code, 0) << up.err;
   EXPECT_NE(up.err.find("11 accepted, 1 rejected"), std::string::npos) << up.err;
@@ -399,11 +398,11 @@ TEST_F(IntegrationTest, CapturesSurviveARestartBetweenUploadAndCalibration) {
   for (std::size_t i = 0; i < cell->poses.size(); ++i) {
     const auto& p = cell->poses[i];
     absl::StatusOr<v1::Capture> c =
-        i % 2 == 0 ? client_->UploadCapture(session, static_cast<int>(i), p.joints_deg,
-                                            Xyz(p.scan->cloud))
-                   : client_->AddMeasuredCapture(session, static_cast<int>(i), p.joints_deg,
-                                                 p.measured_apex_mm.x(), p.measured_apex_mm.y(),
-                                                 p.measured_apex_mm.z());
+        i % 2 == 0
+            ? client_->UploadCapture(session, static_cast<int>(i), p.joints_deg, Xyz(p.scan->cloud))
+            : client_->AddMeasuredCapture(session, static_cast<int>(i), p.joints_deg,
+                                          p.measured_apex_mm.x(), p.measured_apex_mm.y(),
+                                          p.measured_apex_mm.z());
     ASSERT_TRUE(c.ok()) << c.status();
     stored[c->pose_id()] = *c;
   }
@@ -493,7 +492,8 @@ TEST_F(IntegrationTest, TwoClientsUploadingAtOnce) {
         return;
       }
       if (r->state() != v1::CAPTURE_STATE_ACCEPTED || Dist(r->apex_mm(), p.true_apex_mm) > 0.01) {
-        errors[who] = absl::InternalError(absl::StrCat("pose ", i, " wrong: ", r->rejection_reason()));
+        errors[who] =
+            absl::InternalError(absl::StrCat("pose ", i, " wrong: ", r->rejection_reason()));
         return;
       }
     }

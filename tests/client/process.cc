@@ -71,8 +71,8 @@ absl::Status CalibdProcess::Start(const std::string& binary, const std::string& 
   int pipe_fds[2];
   if (pipe(pipe_fds) != 0) return absl::InternalError("pipe failed");
   log_path_ = data_dir + ".calibd.log";
-  std::vector<std::string> args = {binary, "--data-dir", data_dir, "--bind", "127.0.0.1",
-                                   "--port", "0"};
+  std::vector<std::string> args = {binary,      "--data-dir", data_dir, "--bind",
+                                   "127.0.0.1", "--port",     "0"};
   if (std::find(extra_args.begin(), extra_args.end(), "--log-level") == extra_args.end()) {
     args.insert(args.end(), {"--log-level", "info"});
   }
@@ -167,8 +167,8 @@ RunResult RunProcess(const std::string& binary, const std::vector<std::string>& 
     result.err = absl::StrCat("cannot start ", binary, ": ", std::strerror(rc));
     return result;
   }
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
   int status = 0;
   while (true) {
     const pid_t w = waitpid(pid, &status, WNOHANG);

@@ -82,8 +82,7 @@ class Connection {
 
   virtual absl::StatusOr<v1::ListRobotModelsResponse> ListRobotModels(
       const v1::ListRobotModelsRequest& request) = 0;
-  virtual absl::StatusOr<v1::RobotModel> GetRobotModel(
-      const v1::GetRobotModelRequest& request) = 0;
+  virtual absl::StatusOr<v1::RobotModel> GetRobotModel(const v1::GetRobotModelRequest& request) = 0;
   virtual absl::StatusOr<v1::RobotModel> CreateRobotModel(
       const v1::CreateRobotModelRequest& request) = 0;
 
@@ -124,8 +123,8 @@ class Connection {
 // The gRPC connection to calibd at `address` ("host:port", insecure channel; TLS is not
 // supported yet). Does not contact the server: use Client::Connect to wait for it.
 // InvalidArgument for an empty address or bad options.
-absl::StatusOr<std::shared_ptr<Connection>> MakeConnection(
-    const std::string& address, const ConnectionOptions& options = {});
+absl::StatusOr<std::shared_ptr<Connection>> MakeConnection(const std::string& address,
+                                                           const ConnectionOptions& options = {});
 
 // Options of Client::Wait.
 struct WaitOptions {
@@ -185,8 +184,8 @@ class Client {
                                                 const std::string& scan_path);
   // Adds a capture whose apex was measured elsewhere.
   absl::StatusOr<v1::Capture> AddMeasuredCapture(const std::string& session_id, int pose_id,
-                                                 absl::Span<const double> joints_deg,
-                                                 double x_mm, double y_mm, double z_mm);
+                                                 absl::Span<const double> joints_deg, double x_mm,
+                                                 double y_mm, double z_mm);
   absl::StatusOr<v1::Capture> GetCapture(const std::string& session_id, int pose_id);
   // Every capture of the session (follows the pages), by pose id.
   absl::StatusOr<std::vector<v1::Capture>> ListCaptures(const std::string& session_id);
