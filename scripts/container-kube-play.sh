@@ -55,11 +55,13 @@ cleanup() {
   if [ "$KEEP" -eq 0 ]; then
     podman kube down "$KUBE" >/dev/null 2>&1 || true
     podman volume rm -f calibd-data >/dev/null 2>&1 || true
+    # podman keeps each played ConfigMap as a volume of the same name.
+    for cm in $(grep -o 'calibd-config-[a-z0-9]*' "$KUBE" 2>/dev/null | sort -u); do
+      podman volume rm -f "$cm" >/dev/null 2>&1 || true
+    done
   fi
   exit "$rc"
 }
-trap cleanup EXIT
-
 if ctl --timeout 2 health >/dev/null 2>&1; then
   echo "container-kube-play: something already answers on $SERVER; pick another --port" >&2
   exit 2
@@ -68,6 +70,8 @@ if podman volume exists calibd-data; then
   echo "container-kube-play: volume calibd-data exists (a previous --keep run?); remove it: podman volume rm calibd-data" >&2
   exit 2
 fi
+
+trap cleanup EXIT  # only now: a refused run must not remove someone's volume
 
 play() {
   local start deadline
