@@ -1,5 +1,6 @@
 # calib::cloud: the point-cloud type and scan file I/O (PLY, PCD, XYZ).
 add_library(calib_cloud
+  src/huge_pages.cc
   src/scan_io.cc
 )
 add_library(calib::cloud ALIAS calib_cloud)

@@ -30,6 +30,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/cloud/huge_pages.h"
 
 namespace calib::cloud {
 namespace {
@@ -186,23 +187,6 @@ double LoadScalar(const char* p, Scalar s, bool swap) {
       return LoadAs<double>(p, swap);
   }
   return 0.0;
-}
-
-// Asks the kernel for transparent huge pages on the 2 MB-aligned interior of a fresh,
-// not yet touched buffer: a 12 MB cloud then costs 6 page faults instead of 3000 (which
-// dominate filling a new buffer on virtual machines). A hint only; errors are ignored.
-void AdviseHugePages(const void* data, std::size_t bytes) {
-#ifdef MADV_HUGEPAGE
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  if (bytes < 2 * kHuge) return;
-  const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t b = (begin + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t e = (begin + bytes) & ~(kHuge - 1);
-  if (e > b) ::madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
-#else
-  (void)data;
-  (void)bytes;
-#endif
 }
 
 // Reserves room for `n` more points, hinting huge pages when the buffer is new.

@@ -7,8 +7,6 @@
 // on or off never changes the face points that stay visible, which tests rely on.
 #include "calib/sim/scanner.h"
 
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -16,6 +14,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/cloud/huge_pages.h"
 
 namespace calib::sim {
 namespace {
@@ -179,22 +178,6 @@ struct Hole {
   Vector3d centre;  // scanner frame, on the face
 };
 
-// Transparent huge pages for the fresh output buffers: a few faults instead of one per
-// 4 kB, which dominate filling a new buffer on virtual machines. A hint; errors ignored.
-void AdviseHugePages(const void* data, std::size_t bytes) {
-#ifdef MADV_HUGEPAGE
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  if (bytes < 2 * kHuge) return;
-  const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t b = (begin + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t e = (begin + bytes) & ~(kHuge - 1);
-  if (e > b) ::madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
-#else
-  (void)data;
-  (void)bytes;
-#endif
-}
-
 void Emit(const Vector3d& p, double sigma, double g, std::int8_t label, RenderedScan& out) {
   const Vector3d q = p + (sigma * g / p.norm()) * p;
   out.cloud.points.emplace_back(q.cast<float>());
@@ -330,8 +313,9 @@ absl::StatusOr<RenderedScan> RenderScan(const feature::CubeCornerJig& jig,
   RenderedScan out;
   out.cloud.points.reserve(static_cast<std::size_t>(expected * 1.01) + 16);
   out.labels.reserve(static_cast<std::size_t>(expected * 1.01) + 16);
-  AdviseHugePages(out.cloud.points.data(), out.cloud.points.capacity() * sizeof(Eigen::Vector3f));
-  AdviseHugePages(out.labels.data(), out.labels.capacity());
+  cloud::AdviseHugePages(out.cloud.points.data(),
+                         out.cloud.points.capacity() * sizeof(Eigen::Vector3f));
+  cloud::AdviseHugePages(out.labels.data(), out.labels.capacity());
   const double sigma = options.noise_sigma_mm;
 
   for (std::size_t k = 0; k < poses.size(); ++k) {
