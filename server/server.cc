@@ -140,6 +140,9 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   // Chunks above max_chunk_bytes get our RESOURCE_EXHAUSTED with a message; gRPC's own
   // limit stays at 4 MiB.
   builder.SetMaxReceiveMessageSize(4 << 20);
+  // gRPC sets SO_REUSEPORT by default: a second calibd on the same port would silently
+  // share it (and the requests). Refuse instead.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.RegisterService(impl->robot_service.get());
   builder.RegisterService(impl->session_service.get());
   builder.RegisterService(impl->capture_service.get());

@@ -311,6 +311,16 @@ TEST_F(ServerTest, ReflectionListsTheServices) {
   }
 }
 
+TEST_F(ServerTest, ASecondServerOnTheSamePortIsRefused) {
+  ServerConfig other = config_;
+  other.port = server_->port();
+  other.data_dir = FreshDir();
+  absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(other);
+  EXPECT_EQ(s.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_THAT(s.status().message(), HasSubstr("cannot listen"));
+  std::filesystem::remove_all(other.data_dir);
+}
+
 TEST_F(ServerTest, RobotModels) {
   {
     grpc::ClientContext ctx;
