@@ -296,6 +296,27 @@ JobRecord ReadJob(const Stmt& s) {
   return r;
 }
 
+// Reads a page of a query that selects page_size + 1 rows, newest first, with the row's seq
+// in column 0: at most page_size records, and a next_page_token (the seq of the last one
+// returned) when there are more.
+template <typename Record>
+absl::StatusOr<Page<Record>> ReadSeqPage(Stmt& s, int page_size, Record (*read_row)(const Stmt&)) {
+  Page<Record> page;
+  int64_t last_seq = 0;
+  while (true) {
+    absl::StatusOr<bool> row = s.Step();
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    if (static_cast<int>(page.items.size()) == page_size) {
+      page.next_page_token = absl::StrCat(last_seq);
+      break;
+    }
+    last_seq = s.Int(0);
+    page.items.push_back(read_row(s));
+  }
+  return page;
+}
+
 }  // namespace
 
 bool IsTerminal(JobState state) {
@@ -610,20 +631,7 @@ absl::StatusOr<Page<SessionRecord>> Store::ListSessions(int page_size,
       "SELECT ", kSessionColumns, " FROM sessions s WHERE s.seq < ? ORDER BY s.seq DESC LIMIT ?"));
   if (!s.ok()) return s.status();
   s->Bind(1, before).Bind(2, page_size + 1);
-  Page<SessionRecord> page;
-  int64_t last_seq = 0;
-  while (true) {
-    absl::StatusOr<bool> row = s->Step();
-    if (!row.ok()) return row.status();
-    if (!*row) break;
-    if (static_cast<int>(page.items.size()) == page_size) {
-      page.next_page_token = absl::StrCat(last_seq);
-      break;
-    }
-    last_seq = s->Int(0);
-    page.items.push_back(ReadSession(*s));
-  }
-  return page;
+  return ReadSeqPage<SessionRecord>(*s, page_size, ReadSession);
 }
 
 absl::Status Store::DeleteSession(const std::string& session_id) {
@@ -933,20 +941,7 @@ absl::StatusOr<Page<JobRecord>> Store::ListJobs(const std::string& session_id, i
       "ORDER BY seq DESC LIMIT ?"));
   if (!s.ok()) return s.status();
   s->Bind(1, before).Bind(2, session_id).Bind(3, session_id).Bind(4, page_size + 1);
-  Page<JobRecord> page;
-  int64_t last_seq = 0;
-  while (true) {
-    absl::StatusOr<bool> row = s->Step();
-    if (!row.ok()) return row.status();
-    if (!*row) break;
-    if (static_cast<int>(page.items.size()) == page_size) {
-      page.next_page_token = absl::StrCat(last_seq);
-      break;
-    }
-    last_seq = s->Int(0);
-    page.items.push_back(ReadJob(*s));
-  }
-  return page;
+  return ReadSeqPage<JobRecord>(*s, page_size, ReadJob);
 }
 
 absl::StatusOr<std::vector<JobRecord>> Store::ListJobsInState(const std::vector<JobState>& states) {
