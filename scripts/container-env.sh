@@ -91,3 +91,39 @@ calib_debian_mirror() {
   fi
   echo "${m:-http://deb.debian.org/debian}"
 }
+
+# The arguments shared by the scripts that run the image with the host's calibctl:
+# [--port N] [--calibctl PATH] [--keep]. Usage: calib_parse_run_args DEFAULT_PORT "$@".
+# Sets PORT, CALIBCTL (may stay empty: see calib_find_calibctl) and KEEP (0/1).
+calib_parse_run_args() {
+  PORT=$1
+  shift
+  CALIBCTL=""
+  KEEP=0
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --port) PORT=$2; shift 2 ;;
+      --calibctl) CALIBCTL=$2; shift 2 ;;
+      --keep) KEEP=1; shift ;;
+      *) echo "usage: $0 [--port N] [--calibctl PATH] [--keep]" >&2; exit 2 ;;
+    esac
+  done
+}
+
+# When CALIBCTL is empty, sets it to the host's built calibctl (build/client/calibctl, or
+# the first one found in $CALIB_BUILD_DIR, build, build-deploy). Exits 2 with a message
+# prefixed by $1 (the script's name) when there is none.
+calib_find_calibctl() {
+  local who=$1 d c
+  if [ -z "$CALIBCTL" ]; then
+    for d in "${CALIB_BUILD_DIR:-build}" build build-deploy; do
+      if [ -x "$d/client/calibctl" ] && [ -f "$d/client/calibctl" ]; then CALIBCTL=$d/client/calibctl; break; fi
+      c=$(find "$d" -maxdepth 3 -type f -name calibctl -perm -u+x 2>/dev/null | head -n1 || true)
+      if [ -n "$c" ]; then CALIBCTL=$c; break; fi
+    done
+  fi
+  if [ -z "$CALIBCTL" ] || [ ! -x "$CALIBCTL" ]; then
+    echo "$who: host calibctl not found; build it (scripts/build.sh) or pass --calibctl PATH" >&2
+    exit 2
+  fi
+}

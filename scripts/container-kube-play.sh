@@ -18,23 +18,8 @@ source scripts/container-env.sh
 CALIB_CONTAINER_ENGINE=podman calib_pick_engine
 calib_configure_podman
 
-PORT=50552
-CALIBCTL=""
-KEEP=0
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --port) PORT=$2; shift 2 ;;
-    --calibctl) CALIBCTL=$2; shift 2 ;;
-    --keep) KEEP=1; shift ;;
-    *) echo "usage: $0 [--port N] [--calibctl PATH] [--keep]" >&2; exit 2 ;;
-  esac
-done
-if [ -z "$CALIBCTL" ]; then
-  CALIBCTL=$(find "${CALIB_BUILD_DIR:-build}" build build-deploy -maxdepth 3 -type f -name calibctl \
-             -perm -u+x 2>/dev/null | head -n1 || true)
-fi
-[ -n "$CALIBCTL" ] && [ -x "$CALIBCTL" ] || {
-  echo "container-kube-play: host calibctl not found; pass --calibctl PATH" >&2; exit 2; }
+calib_parse_run_args 50552 "$@"
+calib_find_calibctl container-kube-play
 [ -d deploy/validate/node_modules ] || (cd deploy/validate && npm ci --no-audit --no-fund --loglevel=error)
 podman image exists "$CALIB_IMAGE" || {
   echo "container-kube-play: image $CALIB_IMAGE not found; run scripts/container-build.sh" >&2; exit 2; }

@@ -17,28 +17,8 @@ cd "$(dirname "$0")/.."
 source scripts/container-env.sh
 calib_pick_engine
 
-PORT=50551
-CALIBCTL=""
-KEEP=0
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --port) PORT=$2; shift 2 ;;
-    --calibctl) CALIBCTL=$2; shift 2 ;;
-    --keep) KEEP=1; shift ;;
-    *) echo "usage: $0 [--port N] [--calibctl PATH] [--keep]" >&2; exit 2 ;;
-  esac
-done
-if [ -z "$CALIBCTL" ]; then
-  for d in "${CALIB_BUILD_DIR:-build}" build build-deploy; do
-    if [ -x "$d/client/calibctl" ] && [ -f "$d/client/calibctl" ]; then CALIBCTL=$d/client/calibctl; break; fi
-    c=$(find "$d" -maxdepth 3 -type f -name calibctl -perm -u+x 2>/dev/null | head -n1 || true)
-    if [ -n "$c" ]; then CALIBCTL=$c; break; fi
-  done
-fi
-if [ -z "$CALIBCTL" ] || [ ! -x "$CALIBCTL" ]; then
-  echo "container-smoke: host calibctl not found; build it (scripts/build.sh) or pass --calibctl PATH" >&2
-  exit 2
-fi
+calib_parse_run_args 50551 "$@"
+calib_find_calibctl container-smoke
 
 if [ "$ENGINE" = podman ]; then calib_configure_podman; fi
 if ! $ENGINE image inspect "$CALIB_IMAGE" >/dev/null 2>&1; then
