@@ -32,12 +32,13 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(absl REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(gRPC CONFIG REQUIRED)  # at the top: calib::base_grpc, server/, client/
 
 # ---------------------------------------------------------------------------
 # Project
 # ---------------------------------------------------------------------------
 # Libraries, in dependency order. Each defines calib::<area>.
-foreach(area cloud feature sim kinematics calibration storage)
+foreach(area base cloud feature kinematics dataset sim calibration storage)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/lib/${area}/CMakeLists.txt")
     add_subdirectory(lib/${area})
   endif()

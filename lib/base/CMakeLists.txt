@@ -1,0 +1,14 @@
+# calib::base: what every other target shares: status macros, units, the one
+# absl <-> gRPC status conversion (calib::base_grpc, header-only, for server/ and client/),
+# and safe quoting of untrusted strings.
+add_library(calib_base STATIC src/text.cc)
+add_library(calib::base ALIAS calib_base)
+target_include_directories(calib_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(calib_base PUBLIC absl::status absl::statusor absl::strings)
+calib_set_warnings(calib_base)
+
+# Header-only: grpc_status.h. Linking it pulls in gRPC's headers, so only server/ and
+# client/ do.
+add_library(calib_base_grpc INTERFACE)
+add_library(calib::base_grpc ALIAS calib_base_grpc)
+target_link_libraries(calib_base_grpc INTERFACE calib::base gRPC::grpc++)

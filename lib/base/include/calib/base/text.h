@@ -1,0 +1,19 @@
+// Quoting untrusted strings (ids, names, file contents) in error messages and logs.
+#ifndef CALIB_BASE_TEXT_H_
+#define CALIB_BASE_TEXT_H_
+
+#include <cstddef>
+#include <string>
+
+#include "absl/strings/string_view.h"
+
+namespace calib::base {
+
+// `text` with control characters, quotes, backslashes and non-ASCII bytes escaped (C
+// style: \n, \t, \x1b, ...) and cut to at most `max_bytes` input bytes, with "..." and the
+// total length appended when cut. Safe to put into one log line or a gRPC status message.
+std::string QuoteForMessage(absl::string_view text, std::size_t max_bytes = 64);
+
+}  // namespace calib::base
+
+#endif  // CALIB_BASE_TEXT_H_
