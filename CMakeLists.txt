@@ -24,6 +24,7 @@ option(CALIB_WERROR "Treat warnings in project code as errors" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(CalibWarnings)  # calib_set_warnings(<target>)
+include(CalibSanitizers)  # CALIB_SANITIZE, CALIB_FUZZ
 
 # ---------------------------------------------------------------------------
 # Dependencies (all from Debian 12 packages; see scripts/install-deps.sh)
