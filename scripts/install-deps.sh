@@ -6,6 +6,8 @@ set -euo pipefail
 PACKAGES=(
   # toolchain
   build-essential cmake ninja-build ccache pkg-config git clang-format
+  # fuzzing (libFuzzer) and sanitizer runtimes: scripts/fuzz.sh, scripts/sanitize.sh
+  clang libclang-rt-14-dev
   # numerics and point clouds
   libeigen3-dev libpcl-dev libceres-dev
   # RPC
