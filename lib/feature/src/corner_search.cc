@@ -152,7 +152,8 @@ absl::StatusOr<Corner> FindJigCorner(const std::vector<PlaneGroup>& groups, std:
     return absl::FailedPreconditionError(absl::StrFormat(
         "several candidate corners: %d convex trirectangular corners, the best two at %s mm "
         "(%d samples) and %s mm (%d samples), %.1f mm apart; the scan must contain exactly "
-        "one jig (crop it, or lower ambiguity_ratio %.2f to accept the strongest)",
+        "one jig (crop it, or raise ambiguity_ratio %.2f above the second/best support ratio to "
+        "accept the strongest)",
         static_cast<int>(corners.size()), Vec(corners[0].apex + centre), corners[0].support,
         Vec(corners[1].apex + centre), corners[1].support,
         (corners[0].apex - corners[1].apex).norm(), o.ambiguity_ratio));
