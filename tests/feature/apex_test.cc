@@ -14,38 +14,26 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <random>
 #include <thread>
 #include <vector>
 
+#include "calib/base/units.h"
 #include "calib/sim/scanner.h"
+#include "test_scans.h"
 
 namespace calib::feature {
 namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+using test_util::BaseScan;
 using ::testing::HasSubstr;
-
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 struct Case {
   sim::RenderedScan scan;
   JigPose truth;
 };
-
-sim::ScanOptions BaseScan(std::uint64_t seed, std::size_t points, bool cluttered) {
-  sim::ScanOptions so;
-  so.target_points = points;
-  so.noise_sigma_mm = 0.02;
-  so.seed = seed;
-  if (cluttered) {
-    so.outlier_fraction = 0.05;
-    so.flange_plate = true;
-  }
-  return so;
-}
 
 // A random facing pose about 700 mm from the scanner.
 JigPose RandomPose(std::uint64_t seed) {
@@ -147,26 +135,23 @@ void AccuracyOverSeeds(bool cluttered, ApexStrategy strategy, int seeds, Stats* 
   *rot_deg = Summarize(e_rot);
 }
 
-TEST(EstimateApexTest, RefinedReachesLeastSquaresFloorOnCleanScans) {
+// The refined strategy within 1.5x of the floor over 12 seeds; prints the figures.
+void ExpectRefinedAtTheFloor(bool cluttered, const char* label) {
   Stats ours, floor, rot;
-  AccuracyOverSeeds(/*cluttered=*/false, ApexStrategy::kRefined, 12, &ours, &floor, &rot);
+  AccuracyOverSeeds(cluttered, ApexStrategy::kRefined, 12, &ours, &floor, &rot);
   std::printf(
-      "clean 30k: ours rms %.3f um (max %.3f), floor rms %.3f um (max %.3f), "
-      "rotation rms %.5f deg\n",
-      ours.rms * 1e3, ours.max * 1e3, floor.rms * 1e3, floor.max * 1e3, rot.rms);
+      "%s: ours rms %.3f um (max %.3f), floor rms %.3f um (max %.3f), rotation rms %.5f deg\n",
+      label, ours.rms * 1e3, ours.max * 1e3, floor.rms * 1e3, floor.max * 1e3, rot.rms);
   EXPECT_LE(ours.rms, 1.5 * floor.rms);
   EXPECT_LT(rot.max, 0.02);
 }
 
+TEST(EstimateApexTest, RefinedReachesLeastSquaresFloorOnCleanScans) {
+  ExpectRefinedAtTheFloor(/*cluttered=*/false, "clean 30k");
+}
+
 TEST(EstimateApexTest, RefinedReachesLeastSquaresFloorOnClutteredScans) {
-  Stats ours, floor, rot;
-  AccuracyOverSeeds(/*cluttered=*/true, ApexStrategy::kRefined, 12, &ours, &floor, &rot);
-  std::printf(
-      "cluttered 30k (5%% outliers + flange): ours rms %.3f um (max %.3f), floor "
-      "rms %.3f um (max %.3f), rotation rms %.5f deg\n",
-      ours.rms * 1e3, ours.max * 1e3, floor.rms * 1e3, floor.max * 1e3, rot.rms);
-  EXPECT_LE(ours.rms, 1.5 * floor.rms);
-  EXPECT_LT(rot.max, 0.02);
+  ExpectRefinedAtTheFloor(/*cluttered=*/true, "cluttered 30k (5% outliers + flange)");
 }
 
 TEST(EstimateApexTest, PaperStrategyWorksWithLooserBound) {
@@ -423,6 +408,18 @@ TEST(EstimateApexTest, OtherLegLength) {
   EXPECT_LT((r->apex_mm - pose.apex_mm).norm(), 0.005);
 }
 
+// Both strategies fail on `cloud` with `code` and `reason` in the message.
+void ExpectBothStrategiesFail(const cloud::PointCloud& cloud, absl::StatusCode code,
+                              const char* reason) {
+  for (const ApexStrategy strategy : {ApexStrategy::kRefined, ApexStrategy::kPaper}) {
+    ApexOptions options;
+    options.strategy = strategy;
+    const absl::StatusOr<ApexResult> r = EstimateApex(cloud, options);
+    EXPECT_EQ(r.status().code(), code) << ApexStrategyName(strategy) << ": " << r.status();
+    EXPECT_THAT(r.status().message(), HasSubstr(reason));
+  }
+}
+
 TEST(EstimateApexTest, NoJigIsNotFound) {
   const CubeCornerJig jig;
   sim::ScanOptions so = BaseScan(4, 30000, true);
@@ -430,13 +427,7 @@ TEST(EstimateApexTest, NoJigIsNotFound) {
   so.background_wall = true;
   const Case c = Render(jig, RandomPose(4), so);
   ASSERT_GT(c.scan.cloud.size(), 1000u);
-  for (const ApexStrategy strategy : {ApexStrategy::kRefined, ApexStrategy::kPaper}) {
-    ApexOptions options;
-    options.strategy = strategy;
-    const absl::StatusOr<ApexResult> r = EstimateApex(c.scan.cloud, options);
-    EXPECT_EQ(r.status().code(), absl::StatusCode::kNotFound) << r.status();
-    EXPECT_THAT(r.status().message(), HasSubstr("no cube-corner jig found"));
-  }
+  ExpectBothStrategiesFail(c.scan.cloud, absl::StatusCode::kNotFound, "no cube-corner jig found");
   // Pure noise.
   cloud::PointCloud noise;
   std::mt19937_64 rng(3);
@@ -452,13 +443,8 @@ TEST(EstimateApexTest, TwoFacesIsAClearFailure) {
     sim::ScanOptions so = BaseScan(5, 30000, false);
     so.hidden_faces_mask = hidden;
     const Case c = Render(jig, RandomPose(5), so);
-    for (const ApexStrategy strategy : {ApexStrategy::kRefined, ApexStrategy::kPaper}) {
-      ApexOptions options;
-      options.strategy = strategy;
-      const absl::StatusOr<ApexResult> r = EstimateApex(c.scan.cloud, options);
-      EXPECT_EQ(r.status().code(), absl::StatusCode::kFailedPrecondition) << r.status();
-      EXPECT_THAT(r.status().message(), HasSubstr("only two perpendicular faces"));
-    }
+    ExpectBothStrategiesFail(c.scan.cloud, absl::StatusCode::kFailedPrecondition,
+                             "only two perpendicular faces");
   }
 }
 
@@ -468,13 +454,8 @@ TEST(EstimateApexTest, TwoJigsAreAmbiguous) {
   const JigPose b = sim::FacingPose(Vector3d(70.0, 10.0, 720.0), 10.0, 80.0, 2);
   absl::StatusOr<sim::RenderedScan> scan = sim::RenderScan(jig, {a, b}, BaseScan(6, 30000, true));
   ASSERT_TRUE(scan.ok()) << scan.status();
-  for (const ApexStrategy strategy : {ApexStrategy::kRefined, ApexStrategy::kPaper}) {
-    ApexOptions options;
-    options.strategy = strategy;
-    const absl::StatusOr<ApexResult> r = EstimateApex(scan->cloud, options);
-    EXPECT_EQ(r.status().code(), absl::StatusCode::kFailedPrecondition) << r.status();
-    EXPECT_THAT(r.status().message(), HasSubstr("several candidate corners"));
-  }
+  ExpectBothStrategiesFail(scan->cloud, absl::StatusCode::kFailedPrecondition,
+                           "several candidate corners");
 }
 
 TEST(EstimateApexTest, DeterministicAndThreadSafe) {
