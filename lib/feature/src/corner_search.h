@@ -1,4 +1,4 @@
-// Stage 3 of both strategies: the jig's corner among the plane groups.
+// Stage 4 of both strategies: the jig's corner among the plane groups.
 #ifndef CALIB_FEATURE_SRC_CORNER_SEARCH_H_
 #define CALIB_FEATURE_SRC_CORNER_SEARCH_H_
 

@@ -1,5 +1,5 @@
-// Plane samples (local plane hypotheses) and their incremental clustering into plane
-// groups: the paper's section 2.2, used by both strategies.
+// Stage 3 of both strategies: plane samples (local plane hypotheses) and their incremental
+// clustering into plane groups (the paper's section 2.2).
 #ifndef CALIB_FEATURE_SRC_PLANE_CLUSTERING_H_
 #define CALIB_FEATURE_SRC_PLANE_CLUSTERING_H_
 
