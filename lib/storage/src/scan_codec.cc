@@ -1,6 +1,8 @@
 // Raw scan compression: the packed float32 bytes are byte-shuffled (all first bytes, then
 // all second bytes, ...: exponents and high mantissa bytes of nearby coordinates are
 // similar, so their byte statistics are skewed) and then deflated (Huffman only).
+#include "calib/storage/scan_codec.h"
+
 #include <zlib.h>
 
 #include <cstddef>
@@ -12,7 +14,6 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/string_view.h"
-#include "calib/storage/store.h"
 
 namespace calib::storage {
 namespace {

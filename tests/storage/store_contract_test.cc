@@ -1,198 +1,44 @@
-#include "calib/storage/store.h"
+// The Store contract (store_contract.h), against the interface only.
+#include "store_contract.h"
 
-#include <sqlite3.h>
-
-#include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <random>
+#include <atomic>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "calib/storage/store.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "storage_test_util.h"
 
 namespace calib::storage {
 namespace {
 
 using ::testing::HasSubstr;
+using testutil::NewCapture;
+using testutil::NewSession;
+using testutil::SyntheticScan;
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = std::filesystem::temp_directory_path() /
-            absl::StrCat("calib_store_test_", ::getpid(), "_", counter_++);
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  static inline int counter_ = 0;
-  std::filesystem::path path_;
-};
-
-std::unique_ptr<Store> OpenOrDie(const std::string& path, const OpenOptions& o = {}) {
-  absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path, o);
-  EXPECT_TRUE(s.ok()) << s.status();
-  return s.ok() ? *std::move(s) : nullptr;
-}
-
-SessionRecord NewSession() {
-  SessionRecord s;
-  s.robot_model = "rb5-850";
-  s.joint_count = 6;
-  s.jig_leg_length_mm = 50;
-  s.display_name = "cell 3";
-  return s;
-}
-
-CaptureRecord NewCapture(const std::string& session, int pose) {
-  CaptureRecord c;
-  c.session_id = session;
-  c.pose_id = pose;
-  c.joints_deg = {0.1 * pose, -90.25, 1e-17, 45, -0.3333333333333333, 180};
-  c.apex_mm[0] = 1.5;
-  c.apex_mm[1] = -2.25;
-  c.apex_mm[2] = 700.125;
-  c.feature_data = std::string("\0\x01\x02 feature", 11);
-  c.point_count = 4;
-  return c;
-}
-
-// A scan that looks like a real one: points on a plane patch with noise.
-std::string SyntheticScan(int n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<float> noise(0.f, 0.02f);
-  std::uniform_real_distribution<float> u(-50.f, 50.f);
-  std::string bytes(static_cast<size_t>(n) * 12, '\0');
-  for (int i = 0; i < n; ++i) {
-    float p[3] = {u(rng), u(rng), 0};
-    p[2] = 700.f + 0.3f * p[0] + noise(rng);
-    std::memcpy(bytes.data() + 12 * i, p, 12);
-  }
-  return bytes;
-}
-
-int CountRows(const std::string& db_path, const std::string& table) {
-  sqlite3* db = nullptr;
-  EXPECT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
-  sqlite3_stmt* st = nullptr;
-  const std::string sql = "SELECT COUNT(*) FROM " + table;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK);
-  EXPECT_EQ(sqlite3_step(st), SQLITE_ROW);
-  const int n = sqlite3_column_int(st, 0);
-  sqlite3_finalize(st);
-  sqlite3_close(db);
-  return n;
-}
-
-TEST(ScanCodec, RoundTripsAndCompresses) {
-  const std::string raw = SyntheticScan(20000, 7);
-  absl::StatusOr<std::string> c = CompressScan(raw, 1);
-  ASSERT_TRUE(c.ok()) << c.status();
-  EXPECT_LT(c->size(), raw.size());  // byte shuffling makes float data compressible
-  absl::StatusOr<std::string> back = DecompressScan(*c, static_cast<int64_t>(raw.size()));
-  ASSERT_TRUE(back.ok()) << back.status();
-  EXPECT_EQ(*back, raw);
-  // A tail that is not a whole float survives too.
-  const std::string odd = raw.substr(0, 1001);
-  absl::StatusOr<std::string> c2 = CompressScan(odd, 6);
-  ASSERT_TRUE(c2.ok());
-  EXPECT_EQ(*DecompressScan(*c2, 1001), odd);
-}
-
-TEST(ScanCodec, CorruptDataIsDataLoss) {
-  absl::StatusOr<std::string> c = CompressScan(SyntheticScan(100, 1), 1);
-  ASSERT_TRUE(c.ok());
-  std::string bad = *c;
-  bad[bad.size() / 2] ^= 0x5a;
-  bad.resize(bad.size() - 3);
-  EXPECT_EQ(DecompressScan(bad, 1200).status().code(), absl::StatusCode::kDataLoss);
-  EXPECT_EQ(DecompressScan(*c, 1199).status().code(), absl::StatusCode::kDataLoss);
-  EXPECT_EQ(CompressScan("x", 0).status().code(), absl::StatusCode::kInvalidArgument);
-}
-
-TEST(Store, FreshDatabaseIsMigratedToLatestInWalMode) {
-  TempDir dir;
-  auto store = OpenOrDie(dir.File("calib.db"));
-  ASSERT_NE(store, nullptr);
-  EXPECT_EQ(*store->SchemaVersion(), kLatestSchemaVersion);
-  EXPECT_EQ(CountRows(dir.File("calib.db"), "schema_version"), kLatestSchemaVersion);
-  EXPECT_TRUE(std::filesystem::exists(dir.File("calib.db-wal")));
-}
-
-TEST(Store, MigratesAnOldDatabaseKeepingItsData) {
-  TempDir dir;
-  const std::string path = dir.File("calib.db");
-  std::string id;
-  {
-    OpenOptions v1;
-    v1.target_schema_version = 1;
-    auto store = OpenOrDie(path, v1);
-    ASSERT_NE(store, nullptr);
-    EXPECT_EQ(*store->SchemaVersion(), 1);
-    id = store->CreateSession(NewSession())->session_id;
-    ASSERT_TRUE(store->CreateCapture(NewCapture(id, 3)).ok());
-  }
-  auto store = OpenOrDie(path);
-  ASSERT_NE(store, nullptr);
-  EXPECT_EQ(*store->SchemaVersion(), 2);
-  EXPECT_EQ(store->GetCapture(id, 3)->pose_id, 3);
-  // The v2 indexes exist.
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  sqlite3_stmt* st = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db,
-                               "SELECT COUNT(*) FROM sqlite_master WHERE type='index' AND "
-                               "name IN ('jobs_by_state','jobs_by_session')",
-                               -1, &st, nullptr),
-            SQLITE_OK);
-  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int(st, 0), 2);
-  sqlite3_finalize(st);
-  sqlite3_close(db);
-}
-
-TEST(Store, RefusesNewerSchemaAndBadFiles) {
-  TempDir dir;
-  const std::string path = dir.File("calib.db");
-  { ASSERT_NE(OpenOrDie(path), nullptr); }
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "INSERT INTO schema_version VALUES(99, 0)", nullptr, nullptr, nullptr),
-            SQLITE_OK);
-  sqlite3_close(db);
-  auto newer = Store::Open(path);
-  ASSERT_FALSE(newer.ok());
-  EXPECT_EQ(newer.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_THAT(newer.status().message(), HasSubstr("99"));
-
-  auto missing_dir = Store::Open(dir.File("no/such/dir/calib.db"));
-  EXPECT_EQ(missing_dir.status().code(), absl::StatusCode::kInternal);
-  OpenOptions bad;
-  bad.target_schema_version = 0;
-  EXPECT_EQ(Store::Open(dir.File("x.db"), bad).status().code(), absl::StatusCode::kInvalidArgument);
-}
-
-TEST(Store, RobotCrud) {
-  auto store = OpenOrDie(":memory:");
+TEST_P(StoreContractTest, RobotCrud) {
+  Store* store = store_.get();
   ASSERT_TRUE(store->CreateRobot({"my-arm", "model text", "desc", 0}).ok());
   EXPECT_EQ(store->CreateRobot({"my-arm", "other", "", 0}).code(),
             absl::StatusCode::kAlreadyExists);
   EXPECT_EQ(store->GetRobot("my-arm")->model_text, "model text");
+  EXPECT_GT(store->GetRobot("my-arm")->create_time_ms, 0);
   EXPECT_EQ(store->GetRobot("nope").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(store->CreateRobot({"", "t", "", 0}).code(), absl::StatusCode::kInvalidArgument);
   ASSERT_TRUE(store->CreateRobot({"a-arm", "t", "", 0}).ok());
   auto all = store->ListRobots();
   ASSERT_EQ(all->size(), 2u);
   EXPECT_EQ((*all)[0].name, "a-arm");
 }
 
-TEST(Store, SessionCrudPaginationAndLimit) {
-  auto store = OpenOrDie(":memory:");
+TEST_P(StoreContractTest, SessionCrudPaginationAndLimit) {
+  Store* store = store_.get();
   std::vector<std::string> ids;
   for (int i = 0; i < 5; ++i) {
     auto s = store->CreateSession(NewSession(), /*max_sessions=*/5);
@@ -232,9 +78,95 @@ TEST(Store, SessionCrudPaginationAndLimit) {
   EXPECT_EQ(store->CreateSession(NewSession())->session_id, "s-000006");
 }
 
-TEST(Store, CaptureCrudWithScan) {
-  auto store = OpenOrDie(":memory:");
-  const std::string sid = store->CreateSession(NewSession())->session_id;
+TEST_P(StoreContractTest, SessionLimitBoundaries) {
+  Store* store = store_.get();
+  constexpr int kLimit = 3;
+  // N-1 sessions exist: one more is allowed, reaching the limit.
+  for (int i = 0; i < kLimit; ++i) {
+    ASSERT_TRUE(store->CreateSession(NewSession(), kLimit).ok()) << "session " << i + 1;
+  }
+  // N exist: refused, and nothing is stored.
+  auto at_limit = store->CreateSession(NewSession(), kLimit);
+  EXPECT_EQ(at_limit.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(at_limit.status().message(), HasSubstr("max_sessions 3"));
+  EXPECT_EQ(store->ListSessions(1000, "")->items.size(), 3u);
+  // A limit of N+1 admits one more; then N+1 exist and a limit of N refuses too.
+  ASSERT_TRUE(store->CreateSession(NewSession(), kLimit + 1).ok());
+  EXPECT_EQ(store->CreateSession(NewSession(), kLimit + 1).status().code(),
+            absl::StatusCode::kResourceExhausted);
+  EXPECT_EQ(store->CreateSession(NewSession(), kLimit).status().code(),
+            absl::StatusCode::kResourceExhausted);
+  // Deleting one frees a place.
+  ASSERT_TRUE(store->DeleteSession("s-000001").ok());
+  auto freed = store->CreateSession(NewSession(), kLimit + 1);
+  ASSERT_TRUE(freed.ok()) << freed.status();
+  EXPECT_EQ(freed->session_id, "s-000005");
+  // 0 and negative mean no limit.
+  EXPECT_TRUE(store->CreateSession(NewSession(), 0).ok());
+  EXPECT_TRUE(store->CreateSession(NewSession(), -1).ok());
+  EXPECT_EQ(store->ListSessions(1000, "")->items.size(), 6u);
+}
+
+TEST_P(StoreContractTest, PageSizeBoundaries) {
+  Store* store = store_.get();
+  const std::string sid = AddSession();
+  for (int p = 0; p < 3; ++p) ASSERT_TRUE(store->CreateCapture(NewCapture(sid, p)).ok());
+  JobRecord j;
+  j.session_id = sid;
+  for (int i = 0; i < 2; ++i) ASSERT_TRUE(store->CreateJob(j).ok());
+  AddSession();
+  AddSession();  // 3 sessions, 3 captures, 2 jobs
+
+  for (int bad : {-1, 0, 1001}) {
+    SCOPED_TRACE(bad);
+    EXPECT_EQ(store->ListSessions(bad, "").status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_EQ(store->ListCaptures(sid, bad, "").status().code(),
+              absl::StatusCode::kInvalidArgument);
+    EXPECT_EQ(store->ListJobs("", bad, "").status().code(), absl::StatusCode::kInvalidArgument);
+  }
+  EXPECT_EQ(store->ListCaptures(sid, 2, "-1").status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(store->ListJobs("", 2, "x").status().code(), absl::StatusCode::kInvalidArgument);
+
+  // The largest page holds everything and is the last.
+  auto big = store->ListCaptures(sid, 1000, "");
+  ASSERT_TRUE(big.ok()) << big.status();
+  EXPECT_EQ(big->items.size(), 3u);
+  EXPECT_TRUE(big->next_page_token.empty());
+  // A page exactly as large as what is left is the last page.
+  auto exact_sessions = store->ListSessions(3, "");
+  ASSERT_TRUE(exact_sessions.ok());
+  EXPECT_EQ(exact_sessions->items.size(), 3u);
+  EXPECT_TRUE(exact_sessions->next_page_token.empty());
+  auto exact_jobs = store->ListJobs(sid, 2, "");
+  ASSERT_TRUE(exact_jobs.ok());
+  EXPECT_EQ(exact_jobs->items.size(), 2u);
+  EXPECT_TRUE(exact_jobs->next_page_token.empty());
+  // One fewer: a full page and a token to a last page of one.
+  auto first = store->ListCaptures(sid, 2, "");
+  ASSERT_TRUE(first.ok());
+  ASSERT_EQ(first->items.size(), 2u);
+  ASSERT_FALSE(first->next_page_token.empty());
+  auto last = store->ListCaptures(sid, 2, first->next_page_token);
+  ASSERT_TRUE(last.ok()) << last.status();
+  ASSERT_EQ(last->items.size(), 1u);
+  EXPECT_EQ(last->items[0].pose_id, 2);
+  EXPECT_TRUE(last->next_page_token.empty());
+  // Pages of one walk every item once.
+  std::vector<std::string> jobs;
+  std::string token;
+  do {
+    auto page = store->ListJobs("", 1, token);
+    ASSERT_TRUE(page.ok()) << page.status();
+    ASSERT_EQ(page->items.size(), 1u);
+    jobs.push_back(page->items[0].job_id);
+    token = page->next_page_token;
+  } while (!token.empty());
+  EXPECT_EQ(jobs, (std::vector<std::string>{"j-000002", "j-000001"}));
+}
+
+TEST_P(StoreContractTest, CaptureCrudWithScan) {
+  Store* store = store_.get();
+  const std::string sid = AddSession();
   const std::string scan = SyntheticScan(5000, 3);
   CaptureRecord c = NewCapture(sid, 7);
   c.point_count = 5000;
@@ -309,40 +241,93 @@ TEST(Store, CaptureCrudWithScan) {
   EXPECT_EQ(store->DeleteCapture(sid, 7).code(), absl::StatusCode::kNotFound);
 }
 
-TEST(Store, FailedWriteLeavesNothing) {
-  TempDir dir;
-  const std::string path = dir.File("calib.db");
-  auto store = OpenOrDie(path);
-  const std::string sid = store->CreateSession(NewSession())->session_id;
-  // CreateCapture's statements: 0 session check, 1 pose check, 2 insert capture,
-  // 3 insert scan. Failing before the scan insert must undo the capture row too.
-  store->FailNextWriteForTesting(3);
-  auto r = store->CreateCapture(NewCapture(sid, 1), SyntheticScan(1000, 2));
-  EXPECT_EQ(r.status().code(), absl::StatusCode::kInternal);
-  EXPECT_EQ(store->GetCapture(sid, 1).status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(CountRows(path, "captures"), 0);
-  EXPECT_EQ(CountRows(path, "scans"), 0);
-  // The next write works (the failure was one-shot and the transaction is closed).
-  ASSERT_TRUE(store->CreateCapture(NewCapture(sid, 1), SyntheticScan(1000, 2)).ok());
-  EXPECT_EQ(CountRows(path, "captures"), 1);
-  EXPECT_EQ(CountRows(path, "scans"), 1);
+// A second upload at an accepted pose is refused and changes nothing: not the listing,
+// not the record, not the stored scan bytes, not the session's counts.
+TEST_P(StoreContractTest, DuplicateCaptureChangesNothing) {
+  Store* store = store_.get();
+  const std::string sid = AddSession();
+  const std::string scan = SyntheticScan(2000, 5);
+  CaptureRecord first = NewCapture(sid, 4);
+  first.point_count = 2000;
+  ASSERT_TRUE(store->CreateCapture(first, scan).ok());
+  ASSERT_TRUE(store->CreateCapture(NewCapture(sid, 8)).ok());
 
-  // A job that fails while storing its result stays RUNNING without a result row.
+  CaptureRecord second = NewCapture(sid, 4);
+  second.joints_deg = {1, 2, 3, 4, 5, 6};
+  second.apex_mm[0] = -77;
+  second.feature_data = "other feature";
+  second.point_count = 10;
+  second.state = CaptureState::kRejected;
+  second.rejection_reason = "should not be stored";
+  for (const std::string& other_scan : {SyntheticScan(10, 99), std::string()}) {
+    auto dup = store->CreateCapture(second, other_scan);
+    EXPECT_EQ(dup.status().code(), absl::StatusCode::kAlreadyExists) << dup.status();
+  }
+
+  auto page = store->ListCaptures(sid, 1000, "");
+  ASSERT_TRUE(page.ok()) << page.status();
+  ASSERT_EQ(page->items.size(), 2u);
+  const CaptureRecord& kept = page->items[0];
+  EXPECT_EQ(kept.pose_id, 4);
+  EXPECT_EQ(kept.joints_deg, first.joints_deg);
+  EXPECT_EQ(kept.apex_mm[0], first.apex_mm[0]);
+  EXPECT_EQ(kept.feature_data, first.feature_data);
+  EXPECT_EQ(kept.point_count, 2000);
+  EXPECT_EQ(kept.state, CaptureState::kAccepted);
+  EXPECT_EQ(kept.rejection_reason, "");
+  auto stored_scan = store->GetCaptureScan(sid, 4);
+  ASSERT_TRUE(stored_scan.ok()) << stored_scan.status();
+  EXPECT_EQ(*stored_scan, scan);
+  EXPECT_EQ(store->GetSession(sid)->capture_count, 2);
+  EXPECT_EQ(store->GetSession(sid)->accepted_capture_count, 2);
+}
+
+// Whatever statement of a write fails, the write leaves nothing; the first call that
+// gets through stores everything.
+TEST_P(StoreContractTest, WriteFailingAtAnyStatementLeavesNothing) {
+  Store* store = store_.get();
+  const std::string sid = AddSession();
+  const std::string scan = SyntheticScan(500, 8);
+  int failures = 0;
+  for (int k = 0; k < 20; ++k) {
+    store->FailNextWriteForTesting(k);
+    auto r = store->CreateCapture(NewCapture(sid, 1), scan);
+    if (r.ok()) break;
+    ++failures;
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInternal) << r.status();
+    EXPECT_EQ(store->GetCapture(sid, 1).status().code(), absl::StatusCode::kNotFound) << k;
+    EXPECT_EQ(store->GetCaptureScan(sid, 1).status().code(), absl::StatusCode::kNotFound) << k;
+    EXPECT_EQ(store->GetSession(sid)->capture_count, 0) << k;
+  }
+  EXPECT_GE(failures, 2) << "a capture with a scan is more than one statement";
+  auto stored_scan = store->GetCaptureScan(sid, 1);
+  ASSERT_TRUE(stored_scan.ok()) << stored_scan.status();
+  EXPECT_EQ(*stored_scan, scan);
+
   JobRecord j;
   j.session_id = sid;
   const std::string jid = store->CreateJob(j)->job_id;
   ASSERT_TRUE(store->StartJob(jid).ok());
-  store->FailNextWriteForTesting(2);  // 0 load, 1 update state, 2 insert result
-  auto fin = store->FinishJob(jid, JobState::kSucceeded, absl::OkStatus(),
-                              ResultRecord{jid, "result", "{}"});
-  EXPECT_FALSE(fin.ok());
-  EXPECT_EQ(store->GetJob(jid)->state, JobState::kRunning);
-  EXPECT_EQ(store->GetResult(jid).status().code(), absl::StatusCode::kNotFound);
+  failures = 0;
+  for (int k = 0; k < 20; ++k) {
+    store->FailNextWriteForTesting(k);
+    auto fin = store->FinishJob(jid, JobState::kSucceeded, absl::OkStatus(),
+                                ResultRecord{jid, "result bytes"});
+    if (fin.ok()) break;
+    ++failures;
+    EXPECT_EQ(store->GetJob(jid)->state, JobState::kRunning) << k;
+    EXPECT_EQ(store->GetResult(jid).status().code(), absl::StatusCode::kNotFound) << k;
+  }
+  EXPECT_GE(failures, 2) << "a job end with its result is more than one statement";
+  EXPECT_EQ(store->GetJob(jid)->state, JobState::kSucceeded);
+  auto result = store->GetResult(jid);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->result_data, "result bytes");
 }
 
-TEST(Store, JobLifecycle) {
-  auto store = OpenOrDie(":memory:");
-  const std::string sid = store->CreateSession(NewSession())->session_id;
+TEST_P(StoreContractTest, JobLifecycle) {
+  Store* store = store_.get();
+  const std::string sid = AddSession();
   JobRecord j;
   j.session_id = sid;
   j.request_data = "req";
@@ -351,6 +336,8 @@ TEST(Store, JobLifecycle) {
   ASSERT_TRUE(created.ok()) << created.status();
   EXPECT_EQ(created->job_id, "j-000001");
   EXPECT_EQ(created->state, JobState::kQueued);
+  EXPECT_EQ(store->GetJob(created->job_id)->request_data, "req");
+  EXPECT_EQ(store->GetJob(created->job_id)->capture_count, 12);
   JobRecord bad = j;
   bad.session_id = "s-nope";
   EXPECT_EQ(store->CreateJob(bad).status().code(), absl::StatusCode::kNotFound);
@@ -379,11 +366,11 @@ TEST(Store, JobLifecycle) {
   ASSERT_TRUE(store->UpdateJobProgress(created->job_id, 4, 30, 0.1, "identifying").ok());
 
   auto done = store->FinishJob(created->job_id, JobState::kSucceeded, absl::OkStatus(),
-                               ResultRecord{created->job_id, "bytes", "{\"a\":1}"});
+                               ResultRecord{created->job_id, std::string("by\0tes", 6)});
   ASSERT_TRUE(done.ok()) << done.status();
   EXPECT_EQ(done->state, JobState::kSucceeded);
   EXPECT_GT(done->end_time_ms, 0);
-  EXPECT_EQ(store->GetResult(created->job_id)->result_json, "{\"a\":1}");
+  EXPECT_EQ(store->GetResult(created->job_id)->result_data, std::string("by\0tes", 6));
   EXPECT_EQ(
       store->FinishJob(created->job_id, JobState::kFailed, absl::InternalError("x"), std::nullopt)
           .status()
@@ -410,7 +397,7 @@ TEST(Store, JobLifecycle) {
   EXPECT_EQ(store->GetJob("j-404").status().code(), absl::StatusCode::kNotFound);
 
   // Listing newest first, filtered by session.
-  const std::string sid2 = store->CreateSession(NewSession())->session_id;
+  const std::string sid2 = AddSession();
   JobRecord other;
   other.session_id = sid2;
   ASSERT_TRUE(store->CreateJob(other).ok());
@@ -424,6 +411,7 @@ TEST(Store, JobLifecycle) {
   ASSERT_EQ(rest->items.size(), 1u);
   EXPECT_EQ(rest->items[0].job_id, "j-000001");
   EXPECT_TRUE(rest->next_page_token.empty());
+  EXPECT_EQ(store->ListJobs("s-404", 2, "").status().code(), absl::StatusCode::kNotFound);
 
   // Deleting the session takes its jobs and results with it.
   ASSERT_TRUE(store->DeleteSession(sid).ok());
@@ -431,33 +419,25 @@ TEST(Store, JobLifecycle) {
   EXPECT_EQ(store->GetResult("j-000001").status().code(), absl::StatusCode::kNotFound);
 }
 
-TEST(Store, ReopenPersistsEverything) {
-  TempDir dir;
-  const std::string path = dir.File("calib.db");
+TEST_P(StoreContractTest, ReopenPersistsEverything) {
   const std::string scan = SyntheticScan(3000, 11);
-  std::string sid;
-  std::string jid;
-  {
-    auto store = OpenOrDie(path);
-    sid = store->CreateSession(NewSession())->session_id;
-    ASSERT_TRUE(store->CreateCapture(NewCapture(sid, 4), scan).ok());
-    ASSERT_TRUE(store->CreateRobot({"arm", "text", "", 0}).ok());
-    JobRecord j;
-    j.session_id = sid;
-    jid = store->CreateJob(j)->job_id;
-    ASSERT_TRUE(store->StartJob(jid).ok());
-  }
-  auto store = OpenOrDie(path);
-  EXPECT_EQ(store->GetSession(sid)->capture_count, 1);
-  EXPECT_EQ(*store->GetCaptureScan(sid, 4), scan);
-  EXPECT_EQ(store->GetRobot("arm")->model_text, "text");
-  EXPECT_EQ(store->GetJob(jid)->state, JobState::kRunning);  // recovery is the server's
+  const std::string sid = AddSession();
+  ASSERT_TRUE(store_->CreateCapture(NewCapture(sid, 4), scan).ok());
+  ASSERT_TRUE(store_->CreateRobot({"arm", "text", "", 0}).ok());
+  JobRecord j;
+  j.session_id = sid;
+  const std::string jid = store_->CreateJob(j)->job_id;
+  ASSERT_TRUE(store_->StartJob(jid).ok());
+  Reopen();
+  EXPECT_EQ(store_->GetSession(sid)->capture_count, 1);
+  EXPECT_EQ(*store_->GetCaptureScan(sid, 4), scan);
+  EXPECT_EQ(store_->GetRobot("arm")->model_text, "text");
+  EXPECT_EQ(store_->GetJob(jid)->state, JobState::kRunning);  // recovery is the server's
 }
 
-TEST(Store, ConcurrentWritersAreSerialized) {
-  TempDir dir;
-  auto store = OpenOrDie(dir.File("calib.db"));
-  const std::string sid = store->CreateSession(NewSession())->session_id;
+TEST_P(StoreContractTest, ConcurrentWritersAreSerialized) {
+  Store* store = store_.get();
+  const std::string sid = AddSession();
   std::vector<std::thread> threads;
   std::atomic<int> failures{0};
   for (int t = 0; t < 4; ++t) {

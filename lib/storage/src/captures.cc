@@ -1,0 +1,186 @@
+// SqliteStore: captures and their raw scans (table scans, compressed with scan_codec.h).
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/string_view.h"
+#include "absl/synchronization/mutex.h"
+#include "calib/base/status_macros.h"
+#include "calib/storage/records.h"
+#include "calib/storage/scan_codec.h"
+#include "row_codec.h"
+#include "sqlite_store_impl.h"
+#include "sqlite_util.h"
+
+namespace calib::storage {
+namespace {
+
+constexpr char kWherePose[] = " WHERE session_id = ? AND pose_id = ?";
+
+absl::Status NoCaptureError(const std::string& session_id, int pose_id) {
+  return absl::NotFoundError(
+      absl::StrFormat("session '%s' has no capture at pose_id %d", session_id, pose_id));
+}
+
+absl::StatusOr<CaptureRecord> ReadCapture(const Stmt& s) { return ReadRow(s, kCaptureTable); }
+
+// Runs `sql` (a statement on one capture, ending in kWherePose) on (session_id, pose_id)
+// after `bind` bound the parameters before them; NotFound when it changed no row.
+absl::Status ChangeCapture(Connection& db, const std::string& sql, const std::string& session_id,
+                           int pose_id, int first_key_param,
+                           const std::function<void(Stmt&)>& bind = nullptr) {
+  ASSIGN_OR_RETURN(Stmt s, db.Prepare(sql));
+  if (bind) bind(s);
+  s.Bind(first_key_param, session_id).Bind(first_key_param + 1, pose_id);
+  RETURN_IF_ERROR(s.Run());
+  if (db.Changes() == 0) return NoCaptureError(session_id, pose_id);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<CaptureRecord> SqliteStore::LoadCapture(const std::string& session_id, int pose_id) {
+  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(CaptureSelect(), kWherePose)));
+  s.Bind(1, session_id).Bind(2, pose_id);
+  ASSIGN_OR_RETURN(const bool found, s.Step());
+  if (!found) {
+    RETURN_IF_ERROR(RequireSession(session_id));
+    return NoCaptureError(session_id, pose_id);
+  }
+  return ReadCapture(s);
+}
+
+absl::StatusOr<CaptureRecord> SqliteStore::CreateCapture(const CaptureRecord& capture,
+                                                         absl::string_view scan_xyz_f32) {
+  if (capture.pose_id < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("pose_id %d is negative: pose ids are >= 0", capture.pose_id));
+  }
+  // Compress outside the lock: it is the slow part.
+  std::string compressed;
+  if (!scan_xyz_f32.empty()) {
+    ASSIGN_OR_RETURN(compressed, CompressScan(scan_xyz_f32, options_.scan_compression_level));
+  }
+  CaptureRecord out = capture;
+  out.create_time_ms = NowMs();
+  absl::MutexLock lock(&mu_);
+  const absl::Status written = db_->Write([&]() -> absl::Status {
+    RETURN_IF_ERROR(RequireSession(capture.session_id));
+    ASSIGN_OR_RETURN(Stmt q, db_->Prepare(absl::StrCat("SELECT state FROM captures", kWherePose)));
+    q.Bind(1, capture.session_id).Bind(2, capture.pose_id);
+    ASSIGN_OR_RETURN(const bool exists, q.Step());
+    if (exists) {
+      if (static_cast<CaptureState>(q.Int(0)) != CaptureState::kRejected) {
+        return absl::AlreadyExistsError(
+            absl::StrFormat("session '%s' already has an accepted capture at pose_id %d: delete it "
+                            "(DeleteCapture) to replace it, or use another pose_id",
+                            capture.session_id, capture.pose_id));
+      }
+      // A rejected capture is replaced; its scan goes with it (ON DELETE CASCADE).
+      RETURN_IF_ERROR(ChangeCapture(*db_, absl::StrCat("DELETE FROM captures", kWherePose),
+                                    capture.session_id, capture.pose_id, 1));
+    }
+    ASSIGN_OR_RETURN(Stmt s, db_->Prepare(InsertSql(kCaptureTable)));
+    BindRow(s, kCaptureTable, out);
+    RETURN_IF_ERROR(s.Run());
+    if (scan_xyz_f32.empty()) return absl::OkStatus();
+    ASSIGN_OR_RETURN(Stmt sc, db_->Prepare("INSERT INTO scans(session_id, pose_id, codec, "
+                                           "raw_size, data) VALUES(?, ?, ?, ?, ?)"));
+    sc.Bind(1, out.session_id).Bind(2, out.pose_id).Bind(3, std::string(kScanCodecName));
+    sc.Bind(4, static_cast<int64_t>(scan_xyz_f32.size())).BindBlob(5, compressed);
+    return sc.Run();
+  });
+  RETURN_IF_ERROR(written);
+  return out;
+}
+
+absl::StatusOr<CaptureRecord> SqliteStore::GetCapture(const std::string& session_id, int pose_id) {
+  absl::MutexLock lock(&mu_);
+  return LoadCapture(session_id, pose_id);
+}
+
+absl::StatusOr<Page<CaptureRecord>> SqliteStore::ListCaptures(const std::string& session_id,
+                                                              int page_size,
+                                                              const std::string& page_token) {
+  ASSIGN_OR_RETURN(const int64_t after, PageCursor(page_size, page_token, -1));
+  absl::MutexLock lock(&mu_);
+  RETURN_IF_ERROR(RequireSession(session_id));
+  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(
+                               CaptureSelect(),
+                               " WHERE session_id = ? AND pose_id > ? ORDER BY pose_id LIMIT ?")));
+  s.Bind(1, session_id).Bind(2, after).Bind(3, page_size + 1);
+  return ReadPage<CaptureRecord>(s, page_size, /*key_column=*/1, ReadCapture);
+}
+
+absl::StatusOr<std::vector<CaptureRecord>> SqliteStore::ListAcceptedCaptures(
+    const std::string& session_id) {
+  absl::MutexLock lock(&mu_);
+  RETURN_IF_ERROR(RequireSession(session_id));
+  ASSIGN_OR_RETURN(
+      Stmt s, db_->Prepare(absl::StrCat(CaptureSelect(),
+                                        " WHERE session_id = ? AND state = 1 ORDER BY pose_id")));
+  s.Bind(1, session_id);
+  return ReadAll<CaptureRecord>(s, ReadCapture);
+}
+
+absl::StatusOr<std::string> SqliteStore::GetCaptureScan(const std::string& session_id,
+                                                        int pose_id) {
+  std::string codec;
+  std::string data;
+  int64_t raw_size = 0;
+  {
+    absl::MutexLock lock(&mu_);
+    ASSIGN_OR_RETURN(
+        Stmt s, db_->Prepare(absl::StrCat("SELECT codec, raw_size, data FROM scans", kWherePose)));
+    s.Bind(1, session_id).Bind(2, pose_id);
+    ASSIGN_OR_RETURN(const bool found, s.Step());
+    if (!found) {
+      return absl::NotFoundError(absl::StrFormat(
+          "session '%s' has no stored scan at pose_id %d (no such capture, or it was "
+          "added from a measured apex)",
+          session_id, pose_id));
+    }
+    codec = s.Text(0);
+    raw_size = s.Int(1);
+    data = s.Blob(2);
+  }
+  // Decompress outside the lock.
+  if (codec != kScanCodecName) {
+    return absl::DataLossError(absl::StrCat("stored scan has unknown codec '", codec, "'"));
+  }
+  return DecompressScan(data, raw_size);
+}
+
+absl::Status SqliteStore::DeleteCapture(const std::string& session_id, int pose_id) {
+  absl::MutexLock lock(&mu_);
+  return db_->Write([&]() -> absl::Status {
+    return ChangeCapture(*db_, absl::StrCat("DELETE FROM captures", kWherePose), session_id,
+                         pose_id, 1);
+  });
+}
+
+absl::StatusOr<CaptureRecord> SqliteStore::UpdateCaptureFeature(const CaptureRecord& update) {
+  absl::MutexLock lock(&mu_);
+  const absl::Status written = db_->Write([&]() -> absl::Status {
+    return ChangeCapture(
+        *db_,
+        absl::StrCat("UPDATE captures SET state = ?, rejection_reason = ?, apex_x_mm = ?, "
+                     "apex_y_mm = ?, apex_z_mm = ?, feature_data = ?",
+                     kWherePose),
+        update.session_id, update.pose_id, 7, [&](Stmt& s) {
+          s.Bind(1, static_cast<int>(update.state)).Bind(2, update.rejection_reason);
+          s.Bind(3, update.apex_mm[0]).Bind(4, update.apex_mm[1]).Bind(5, update.apex_mm[2]);
+          s.BindBlob(6, update.feature_data);
+        });
+  });
+  RETURN_IF_ERROR(written);
+  return LoadCapture(update.session_id, update.pose_id);
+}
+
+}  // namespace calib::storage

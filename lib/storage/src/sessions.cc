@@ -1,0 +1,104 @@
+// SqliteStore: sessions (ids "s-000001" from the table's AUTOINCREMENT sequence).
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/synchronization/mutex.h"
+#include "calib/base/status_macros.h"
+#include "calib/storage/records.h"
+#include "row_codec.h"
+#include "sqlite_store_impl.h"
+#include "sqlite_util.h"
+
+namespace calib::storage {
+namespace {
+
+absl::Status CheckSessionLimit(Connection& db, int max_sessions) {
+  if (max_sessions <= 0) return absl::OkStatus();
+  ASSIGN_OR_RETURN(Stmt c, db.Prepare("SELECT COUNT(*) FROM sessions"));
+  RETURN_IF_ERROR(c.Step());
+  if (c.Int(0) >= max_sessions) {
+    return absl::ResourceExhaustedError(
+        absl::StrFormat("the server holds %d sessions, its limit (max_sessions %d): delete old "
+                        "sessions or raise the limit",
+                        c.Int(0), max_sessions));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<SessionRecord> SqliteStore::CreateSession(const SessionRecord& session,
+                                                         int max_sessions) {
+  if (session.robot_model.empty()) {
+    return absl::InvalidArgumentError("session robot_model is empty");
+  }
+  if (session.joint_count <= 0) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("session joint_count %d must be positive", session.joint_count));
+  }
+  absl::MutexLock lock(&mu_);
+  SessionRecord out = session;
+  out.capture_count = 0;
+  out.accepted_capture_count = 0;
+  const absl::Status written = db_->Write([&]() -> absl::Status {
+    RETURN_IF_ERROR(CheckSessionLimit(*db_, max_sessions));
+    ASSIGN_OR_RETURN(const int64_t seq, NextSeq("sessions"));
+    out.session_id = absl::StrFormat("s-%06d", seq);
+    out.create_time_ms = NowMs();
+    ASSIGN_OR_RETURN(Stmt s, db_->Prepare(InsertSql(kSessionTable, "INSERT", /*with_seq=*/true)));
+    s.Bind(1, seq);
+    BindRow(s, kSessionTable, out, /*first_param=*/2);
+    return s.Run();
+  });
+  RETURN_IF_ERROR(written);
+  return out;
+}
+
+absl::StatusOr<SessionRecord> SqliteStore::GetSession(const std::string& session_id) {
+  absl::MutexLock lock(&mu_);
+  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(SessionSelect(), " WHERE s.session_id = ?")));
+  s.Bind(1, session_id);
+  ASSIGN_OR_RETURN(const bool found, s.Step());
+  if (!found) {
+    return absl::NotFoundError(absl::StrCat("session '", session_id,
+                                            "' not found (ListSessions shows the known sessions)"));
+  }
+  return ReadSessionRow(s);
+}
+
+absl::StatusOr<Page<SessionRecord>> SqliteStore::ListSessions(int page_size,
+                                                              const std::string& page_token) {
+  ASSIGN_OR_RETURN(const int64_t before,
+                   PageCursor(page_size, page_token, std::numeric_limits<int64_t>::max()));
+  absl::MutexLock lock(&mu_);
+  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(
+                               SessionSelect(), " WHERE s.seq < ? ORDER BY s.seq DESC LIMIT ?")));
+  s.Bind(1, before).Bind(2, page_size + 1);
+  return ReadPage<SessionRecord>(s, page_size, /*key_column=*/0, ReadSessionRow);
+}
+
+absl::Status SqliteStore::DeleteSession(const std::string& session_id) {
+  absl::MutexLock lock(&mu_);
+  return db_->Write([&]() -> absl::Status {
+    RETURN_IF_ERROR(RequireSession(session_id));
+    ASSIGN_OR_RETURN(Stmt a, db_->Prepare("SELECT job_id FROM jobs WHERE session_id = ? AND "
+                                          "state IN (1, 2) LIMIT 1"));
+    a.Bind(1, session_id);
+    ASSIGN_OR_RETURN(const bool active, a.Step());
+    if (active) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("session '", session_id, "' has an active job '", a.Text(0),
+                       "': cancel it (CancelJob) and wait until it is done, then delete"));
+    }
+    ASSIGN_OR_RETURN(Stmt d, db_->Prepare("DELETE FROM sessions WHERE session_id = ?"));
+    d.Bind(1, session_id);
+    return d.Run();
+  });
+}
+
+}  // namespace calib::storage

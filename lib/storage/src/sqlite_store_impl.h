@@ -1,0 +1,100 @@
+// SqliteStore: the SQLite implementation of calib::storage::Store. Internal: users get a
+// Store from Store::Open / OpenSqliteStore (sqlite_store.h).
+//
+// One connection, serialized by mu_; every write runs in Connection::Write (BEGIN
+// IMMEDIATE ... COMMIT, ROLLBACK on any failure). The methods are defined one entity per
+// file: sqlite_store.cc (open, schema version, testing hook), robots.cc, sessions.cc,
+// captures.cc, jobs.cc (jobs and results).
+#ifndef CALIB_STORAGE_SRC_SQLITE_STORE_IMPL_H_
+#define CALIB_STORAGE_SRC_SQLITE_STORE_IMPL_H_
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "absl/synchronization/mutex.h"
+#include "calib/storage/store.h"
+#include "sqlite_util.h"
+
+namespace calib::storage {
+
+class SqliteStore final : public Store {
+ public:
+  SqliteStore(std::unique_ptr<Connection> db, const OpenOptions& options)
+      : db_(std::move(db)), options_(options) {}
+
+  using Store::CreateCapture;
+  using Store::CreateSession;
+
+  absl::StatusOr<int> SchemaVersion() override;
+
+  absl::Status CreateRobot(const RobotRecord& robot) override;
+  absl::StatusOr<RobotRecord> GetRobot(const std::string& name) override;
+  absl::StatusOr<std::vector<RobotRecord>> ListRobots() override;
+
+  absl::StatusOr<SessionRecord> CreateSession(const SessionRecord& session,
+                                              int max_sessions) override;
+  absl::StatusOr<SessionRecord> GetSession(const std::string& session_id) override;
+  absl::StatusOr<Page<SessionRecord>> ListSessions(int page_size,
+                                                   const std::string& page_token) override;
+  absl::Status DeleteSession(const std::string& session_id) override;
+
+  absl::StatusOr<CaptureRecord> CreateCapture(const CaptureRecord& capture,
+                                              absl::string_view scan_xyz_f32) override;
+  absl::StatusOr<CaptureRecord> GetCapture(const std::string& session_id, int pose_id) override;
+  absl::StatusOr<Page<CaptureRecord>> ListCaptures(const std::string& session_id, int page_size,
+                                                   const std::string& page_token) override;
+  absl::StatusOr<std::vector<CaptureRecord>> ListAcceptedCaptures(
+      const std::string& session_id) override;
+  absl::StatusOr<std::string> GetCaptureScan(const std::string& session_id, int pose_id) override;
+  absl::Status DeleteCapture(const std::string& session_id, int pose_id) override;
+  absl::StatusOr<CaptureRecord> UpdateCaptureFeature(const CaptureRecord& update) override;
+
+  absl::StatusOr<JobRecord> CreateJob(const JobRecord& job) override;
+  absl::StatusOr<JobRecord> GetJob(const std::string& job_id) override;
+  absl::StatusOr<Page<JobRecord>> ListJobs(const std::string& session_id, int page_size,
+                                           const std::string& page_token) override;
+  absl::StatusOr<std::vector<JobRecord>> ListJobsInState(
+      const std::vector<JobState>& states) override;
+  absl::StatusOr<JobRecord> StartJob(const std::string& job_id) override;
+  absl::Status UpdateJobProgress(const std::string& job_id, int iteration, int max_iterations,
+                                 double rms_mm, const std::string& stage) override;
+  absl::StatusOr<JobRecord> RequestCancel(const std::string& job_id) override;
+  absl::StatusOr<JobRecord> FinishJob(const std::string& job_id, JobState state,
+                                      const absl::Status& error,
+                                      const std::optional<ResultRecord>& result) override;
+  absl::Status RequeueJob(const std::string& job_id, const std::string& stage) override;
+  absl::StatusOr<ResultRecord> GetResult(const std::string& job_id) override;
+
+  void FailNextWriteForTesting(int statement_index) override;
+
+ private:
+  // OK when the session exists, else NotFound.
+  absl::Status RequireSession(const std::string& session_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // The seq the next row of `table` (sessions, jobs) gets: ids are never reused.
+  absl::StatusOr<int64_t> NextSeq(absl::string_view table) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // NotFound for an unknown job.
+  absl::StatusOr<JobRecord> LoadJob(const std::string& job_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::StatusOr<CaptureRecord> LoadCapture(const std::string& session_id, int pose_id)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // The one shape of every job transition: in one write, loads the job (NotFound),
+  // lets `change` check its state and update it, then returns the job as stored.
+  absl::StatusOr<JobRecord> ChangeJob(const std::string& job_id,
+                                      const std::function<absl::Status(const JobRecord&)>& change);
+
+  absl::Mutex mu_;
+  std::unique_ptr<Connection> db_ ABSL_GUARDED_BY(mu_);
+  const OpenOptions options_;
+};
+
+}  // namespace calib::storage
+
+#endif  // CALIB_STORAGE_SRC_SQLITE_STORE_IMPL_H_
