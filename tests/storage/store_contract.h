@@ -8,6 +8,7 @@
 #ifndef CALIB_TESTS_STORAGE_STORE_CONTRACT_H_
 #define CALIB_TESTS_STORAGE_STORE_CONTRACT_H_
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <ostream>
@@ -61,6 +62,16 @@ class StoreContractTest : public ::testing::TestWithParam<StoreBackend> {
     absl::StatusOr<SessionRecord> s = store_->CreateSession(testutil::NewSession());
     EXPECT_TRUE(s.ok()) << s.status();
     return s.ok() ? s->session_id : std::string();
+  }
+
+  // Stores NewCapture(session_id, pose) with `scan` (its point_count to match) and returns
+  // the record as given (fails the test when the store refuses it).
+  CaptureRecord AddScanCapture(const std::string& session_id, int pose, const std::string& scan) {
+    CaptureRecord c = testutil::NewCapture(session_id, pose);
+    c.point_count = static_cast<int64_t>(scan.size() / 12);
+    absl::StatusOr<CaptureRecord> stored = store_->CreateCapture(c, scan);
+    EXPECT_TRUE(stored.ok()) << stored.status();
+    return c;
   }
 
   testutil::TempDir dir_;

@@ -168,9 +168,8 @@ TEST_P(StoreContractTest, CaptureCrudWithScan) {
   Store* store = store_.get();
   const std::string sid = AddSession();
   const std::string scan = SyntheticScan(5000, 3);
-  CaptureRecord c = NewCapture(sid, 7);
-  c.point_count = 5000;
-  ASSERT_TRUE(store->CreateCapture(c, scan).ok());
+  const CaptureRecord c = AddScanCapture(sid, 7, scan);
+  ASSERT_EQ(c.point_count, 5000);
   auto got = store->GetCapture(sid, 7);
   ASSERT_TRUE(got.ok()) << got.status();
   EXPECT_EQ(got->joints_deg, c.joints_deg);  // exact round trip of doubles
@@ -247,10 +246,8 @@ TEST_P(StoreContractTest, DuplicateCaptureChangesNothing) {
   Store* store = store_.get();
   const std::string sid = AddSession();
   const std::string scan = SyntheticScan(2000, 5);
-  CaptureRecord first = NewCapture(sid, 4);
-  first.point_count = 2000;
-  ASSERT_TRUE(store->CreateCapture(first, scan).ok());
-  ASSERT_TRUE(store->CreateCapture(NewCapture(sid, 8)).ok());
+  const CaptureRecord first = AddScanCapture(sid, 4, scan);
+  AddScanCapture(sid, 8, "");
 
   CaptureRecord second = NewCapture(sid, 4);
   second.joints_deg = {1, 2, 3, 4, 5, 6};

@@ -59,10 +59,7 @@ absl::StatusOr<JobRecord> SqliteStore::CreateJob(const JobRecord& job) {
   JobRecord out = job;
   const absl::Status written = db_->Write([&]() -> absl::Status {
     RETURN_IF_ERROR(RequireSession(job.session_id));
-    ASSIGN_OR_RETURN(const int64_t seq, NextSeq("jobs"));
-    out.job_id = absl::StrFormat("j-%06d", seq);
     out.state = JobState::kQueued;
-    out.create_time_ms = NowMs();
     out.attempt = 0;
     out.start_time_ms = out.end_time_ms = 0;
     out.error_code = 0;
@@ -70,10 +67,7 @@ absl::StatusOr<JobRecord> SqliteStore::CreateJob(const JobRecord& job) {
     out.iteration = 0;
     out.rms_mm = 0;
     out.cancel_requested = false;
-    ASSIGN_OR_RETURN(Stmt s, db_->Prepare(InsertSql(kJobTable, "INSERT", /*with_seq=*/true)));
-    s.Bind(1, seq);
-    BindRow(s, kJobTable, out, /*first_param=*/2);
-    return s.Run();
+    return InsertNumbered(*db_, kJobTable, "j-", &JobRecord::job_id, out);
   });
   RETURN_IF_ERROR(written);
   return out;

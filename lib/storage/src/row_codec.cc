@@ -52,61 +52,70 @@ constexpr Column<CaptureRecord> ApexAxis(const char* name) {
           [](Stmt& s, int i, const CaptureRecord& r) { s.Bind(i, r.apex_mm[kAxis]); }};
 }
 
+// The column of each field is named after it.
+#define CALIB_COLUMN(R, member) Field<&R::member>(#member)
+#define CALIB_BLOB_COLUMN(R, member) BlobField<&R::member>(#member)
+
+// robots: custom models, keyed by name.
 constexpr Column<RobotRecord> kRobotColumns[] = {
-    Field<&RobotRecord::name>("name"),
-    Field<&RobotRecord::model_text>("model_text"),
-    Field<&RobotRecord::description>("description"),
-    Field<&RobotRecord::create_time_ms>("create_time_ms"),
+    CALIB_COLUMN(RobotRecord, name),
+    CALIB_COLUMN(RobotRecord, model_text),
+    CALIB_COLUMN(RobotRecord, description),
+    CALIB_COLUMN(RobotRecord, create_time_ms),
 };
 
+// sessions (plus seq: their order and page token).
 constexpr Column<SessionRecord> kSessionColumns[] = {
-    Field<&SessionRecord::session_id>("session_id"),
-    Field<&SessionRecord::display_name>("display_name"),
-    Field<&SessionRecord::robot_model>("robot_model"),
-    Field<&SessionRecord::joint_count>("joint_count"),
-    Field<&SessionRecord::jig_leg_length_mm>("jig_leg_length_mm"),
-    Field<&SessionRecord::create_time_ms>("create_time_ms"),
+    CALIB_COLUMN(SessionRecord, session_id),        CALIB_COLUMN(SessionRecord, display_name),
+    CALIB_COLUMN(SessionRecord, robot_model),       CALIB_COLUMN(SessionRecord, joint_count),
+    CALIB_COLUMN(SessionRecord, jig_leg_length_mm), CALIB_COLUMN(SessionRecord, create_time_ms),
 };
 
+// captures, keyed by (session_id, pose_id).
 constexpr Column<CaptureRecord> kCaptureColumns[] = {
-    Field<&CaptureRecord::session_id>("session_id"),
-    Field<&CaptureRecord::pose_id>("pose_id"),
+    CALIB_COLUMN(CaptureRecord, session_id),
+    CALIB_COLUMN(CaptureRecord, pose_id),
     {"joints_deg", ReadJoints, BindJoints},
-    Field<&CaptureRecord::source>("source"),
-    Field<&CaptureRecord::state>("state"),
-    Field<&CaptureRecord::rejection_reason>("rejection_reason"),
+    CALIB_COLUMN(CaptureRecord, source),
+    CALIB_COLUMN(CaptureRecord, state),
+    CALIB_COLUMN(CaptureRecord, rejection_reason),
     ApexAxis<0>("apex_x_mm"),
     ApexAxis<1>("apex_y_mm"),
     ApexAxis<2>("apex_z_mm"),
-    BlobField<&CaptureRecord::feature_data>("feature_data"),
-    Field<&CaptureRecord::point_count>("point_count"),
-    Field<&CaptureRecord::create_time_ms>("create_time_ms"),
+    CALIB_BLOB_COLUMN(CaptureRecord, feature_data),
+    CALIB_COLUMN(CaptureRecord, point_count),
+    CALIB_COLUMN(CaptureRecord, create_time_ms),
 };
 
+// jobs (plus seq: their order and page token).
 constexpr Column<JobRecord> kJobColumns[] = {
-    Field<&JobRecord::job_id>("job_id"),
-    Field<&JobRecord::session_id>("session_id"),
-    Field<&JobRecord::display_name>("display_name"),
-    Field<&JobRecord::state>("state"),
-    BlobField<&JobRecord::request_data>("request_data"),
-    Field<&JobRecord::error_code>("error_code"),
-    Field<&JobRecord::error_message>("error_message"),
-    Field<&JobRecord::iteration>("iteration"),
-    Field<&JobRecord::max_iterations>("max_iterations"),
-    Field<&JobRecord::rms_mm>("rms_mm"),
-    Field<&JobRecord::stage>("stage"),
-    Field<&JobRecord::attempt>("attempt"),
-    Field<&JobRecord::capture_count>("capture_count"),
-    Field<&JobRecord::create_time_ms>("create_time_ms"),
-    Field<&JobRecord::start_time_ms>("start_time_ms"),
-    Field<&JobRecord::end_time_ms>("end_time_ms"),
-    Field<&JobRecord::cancel_requested>("cancel_requested"),
+    CALIB_COLUMN(JobRecord, job_id),
+    CALIB_COLUMN(JobRecord, session_id),
+    CALIB_COLUMN(JobRecord, display_name),
+    CALIB_COLUMN(JobRecord, state),
+    CALIB_BLOB_COLUMN(JobRecord, request_data),
+    CALIB_COLUMN(JobRecord, error_code),
+    CALIB_COLUMN(JobRecord, error_message),
+    CALIB_COLUMN(JobRecord, iteration),
+    CALIB_COLUMN(JobRecord, max_iterations),
+    CALIB_COLUMN(JobRecord, rms_mm),
+    CALIB_COLUMN(JobRecord, stage),
+    CALIB_COLUMN(JobRecord, attempt),
+    CALIB_COLUMN(JobRecord, capture_count),
+    CALIB_COLUMN(JobRecord, create_time_ms),
+    CALIB_COLUMN(JobRecord, start_time_ms),
+    CALIB_COLUMN(JobRecord, end_time_ms),
+    CALIB_COLUMN(JobRecord, cancel_requested),
 };
 
+// results, keyed by job_id (one copy: the serialized result).
 constexpr Column<ResultRecord> kResultColumns[] = {
-    Field<&ResultRecord::job_id>("job_id"),
-    BlobField<&ResultRecord::result_data>("result_data"),
+    CALIB_COLUMN(ResultRecord, job_id),
+    CALIB_BLOB_COLUMN(ResultRecord, result_data),
 };
+
+#undef CALIB_COLUMN
+#undef CALIB_BLOB_COLUMN
 
 }  // namespace
 

@@ -14,6 +14,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/string_view.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
@@ -147,6 +148,26 @@ absl::StatusOr<R> ReadRow(const Stmt& s, const Table<R>& table, int first_column
   int c = first_column;
   for (const Column<R>& col : table.columns) RETURN_IF_ERROR(col.read(s, c++, record));
   return record;
+}
+
+// Inserts `record` as the next row of `table` (sessions or jobs, whose AUTOINCREMENT seq
+// is never reused, also after deletes): sets record.*id to `id_prefix` and the seq in six
+// digits ("s-000001") and record.create_time_ms to now. Two statements (the seq, the
+// insert).
+template <typename R>
+absl::Status InsertNumbered(Connection& db, const Table<R>& table, absl::string_view id_prefix,
+                            std::string R::*id, R& record) {
+  ASSIGN_OR_RETURN(Stmt next, db.Prepare("SELECT COALESCE((SELECT seq FROM sqlite_sequence "
+                                         "WHERE name = ?), 0) + 1"));
+  next.Bind(1, std::string(table.name));
+  RETURN_IF_ERROR(next.Step());
+  const int64_t seq = next.Int(0);
+  record.*id = absl::StrFormat("%s%06d", id_prefix, seq);
+  record.create_time_ms = NowMs();
+  ASSIGN_OR_RETURN(Stmt insert, db.Prepare(InsertSql(table, "INSERT", /*with_seq=*/true)));
+  insert.Bind(1, seq);
+  BindRow(insert, table, record, /*first_param=*/2);
+  return insert.Run();
 }
 
 // The row readers of each listing (the SELECTs that feed them are built from the same

@@ -47,13 +47,7 @@ absl::StatusOr<SessionRecord> SqliteStore::CreateSession(const SessionRecord& se
   out.accepted_capture_count = 0;
   const absl::Status written = db_->Write([&]() -> absl::Status {
     RETURN_IF_ERROR(CheckSessionLimit(*db_, max_sessions));
-    ASSIGN_OR_RETURN(const int64_t seq, NextSeq("sessions"));
-    out.session_id = absl::StrFormat("s-%06d", seq);
-    out.create_time_ms = NowMs();
-    ASSIGN_OR_RETURN(Stmt s, db_->Prepare(InsertSql(kSessionTable, "INSERT", /*with_seq=*/true)));
-    s.Bind(1, seq);
-    BindRow(s, kSessionTable, out, /*first_param=*/2);
-    return s.Run();
+    return InsertNumbered(*db_, kSessionTable, "s-", &SessionRecord::session_id, out);
   });
   RETURN_IF_ERROR(written);
   return out;

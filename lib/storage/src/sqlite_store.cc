@@ -51,13 +51,4 @@ absl::Status SqliteStore::RequireSession(const std::string& session_id) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<int64_t> SqliteStore::NextSeq(absl::string_view table) {
-  ASSIGN_OR_RETURN(
-      Stmt s, db_->Prepare("SELECT COALESCE((SELECT seq FROM sqlite_sequence WHERE name = ?), 0) "
-                           "+ 1"));
-  s.Bind(1, std::string(table));
-  RETURN_IF_ERROR(s.Step());
-  return s.Int(0);
-}
-
 }  // namespace calib::storage

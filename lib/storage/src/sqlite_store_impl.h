@@ -79,8 +79,6 @@ class SqliteStore final : public Store {
  private:
   // OK when the session exists, else NotFound.
   absl::Status RequireSession(const std::string& session_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // The seq the next row of `table` (sessions, jobs) gets: ids are never reused.
-  absl::StatusOr<int64_t> NextSeq(absl::string_view table) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // NotFound for an unknown job.
   absl::StatusOr<JobRecord> LoadJob(const std::string& job_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<CaptureRecord> LoadCapture(const std::string& session_id, int pose_id)

@@ -31,14 +31,10 @@ struct SessionRecord {
   // Assigned by CreateSession ("s-000001", never reused); ignored on input.
   std::string session_id;
   std::string display_name;
-  // A preset name or a custom RobotRecord::name; not empty.
-  std::string robot_model;
-  // Joints per pose; > 0.
-  int joint_count = 0;
-  // Leg length of the cube-corner jig, millimetres.
-  double jig_leg_length_mm = 0;
-  // Assigned by CreateSession.
-  int64_t create_time_ms = 0;
+  std::string robot_model;       // a preset name or a custom RobotRecord::name; not empty
+  int joint_count = 0;           // joints per pose; > 0
+  double jig_leg_length_mm = 0;  // leg length of the cube-corner jig
+  int64_t create_time_ms = 0;    // assigned by CreateSession
 
   // Filled by reads (ignored on input): all captures, and the accepted ones.
   int capture_count = 0;
