@@ -47,6 +47,20 @@ absl::StatusOr<int> Unbox(bool fail) {
   return *box;
 }
 
+absl::Status Nested(bool inner_fails) {
+  // A RETURN_IF_ERROR inside a lambda inside another one (builds under -Wshadow -Werror).
+  RETURN_IF_ERROR([&]() -> absl::Status {
+    RETURN_IF_ERROR(FailIf(inner_fails));
+    return absl::OkStatus();
+  }());
+  return absl::OkStatus();
+}
+
+TEST(StatusMacros, NestedReturnIfErrorPropagates) {
+  EXPECT_TRUE(Nested(false).ok());
+  EXPECT_EQ(Nested(true).message(), "bad");
+}
+
 TEST(StatusMacros, ReturnIfErrorReturnsTheFailureAndStopsThere) {
   int steps = 0;
   EXPECT_TRUE(Chain(false, &steps).ok());

@@ -35,13 +35,16 @@ const absl::Status& AsStatus(const absl::StatusOr<T>& s) {
 #define CALIB_STATUS_MACROS_CONCAT_INNER_(a, b) a##b
 #define CALIB_STATUS_MACROS_CONCAT_(a, b) CALIB_STATUS_MACROS_CONCAT_INNER_(a, b)
 
-#define RETURN_IF_ERROR(expr)                                               \
-  do {                                                                      \
-    const auto& calib_status_macros_value_ = (expr);                        \
-    if (!calib_status_macros_value_.ok()) {                                 \
-      return ::calib::base::internal::AsStatus(calib_status_macros_value_); \
-    }                                                                       \
+#define CALIB_RETURN_IF_ERROR_IMPL_(tmp, expr)                    \
+  do {                                                            \
+    const auto& tmp = (expr);                                     \
+    if (!tmp.ok()) return ::calib::base::internal::AsStatus(tmp); \
   } while (false)
+
+// The temporary's name carries __LINE__, so a RETURN_IF_ERROR inside a lambda inside
+// another RETURN_IF_ERROR does not shadow (-Wshadow).
+#define RETURN_IF_ERROR(expr) \
+  CALIB_RETURN_IF_ERROR_IMPL_(CALIB_STATUS_MACROS_CONCAT_(calib_status_value_, __LINE__), expr)
 
 #define CALIB_ASSIGN_OR_RETURN_IMPL_(tmp, lhs, expr) \
   auto tmp = (expr);                                 \
