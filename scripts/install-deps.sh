@@ -15,6 +15,9 @@ PACKAGES=(
   libsqlite3-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev
+  # HTML report (lib/report): Vega 5 charts, embedded into the library at build time;
+  # headless Chromium for the report's browser test (tests/report)
+  libjs-vega chromium
 )
 
 missing=()
