@@ -113,10 +113,8 @@ TEST_F(BrowserTest, HostileNamesStayText) {
 
 TEST_F(BrowserTest, FailedJobReportHasNoCharts) {
   testing::JobData d = testing::HandMadeJob();
-  d.job.clear_result();
-  d.job.set_state(calib::v1::JOB_STATE_FAILED);
-  d.job.mutable_error()->set_code(9);
-  d.job.mutable_error()->set_message("session has 3 accepted captures; the method needs 8");
+  testing::EndUnsuccessfully(calib::v1::JOB_STATE_FAILED, 9,
+                             "session has 3 accepted captures; the method needs 8", &d);
   const testing::PageLoad p = LoadReport(d, "report_failed");
   EXPECT_TRUE(p.console.empty()) << absl::StrJoin(p.console, "\n");
   EXPECT_TRUE(Contains(p.dom, "FAILED_PRECONDITION: session has 3 accepted captures"));

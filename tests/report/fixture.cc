@@ -53,6 +53,23 @@ void AddParameter(calib::v1::CalibrationResult* r, const std::string& name, cons
   p->set_fixed_reason(reason);
 }
 
+// The job fields both fixtures set the same way: a SUCCEEDED job of `session_id`.
+void InitSucceededJob(const std::string& job_id, const std::string& session_id,
+                      const std::string& display_name, int capture_count, calib::v1::Job* job) {
+  job->set_name("jobs/" + job_id);
+  job->set_job_id(job_id);
+  job->set_session_id(session_id);
+  job->set_display_name(display_name);
+  job->set_state(calib::v1::JOB_STATE_SUCCEEDED);
+  job->set_done(true);
+  job->set_attempt(1);
+  job->set_capture_count(capture_count);
+  job->mutable_create_time()->set_seconds(1700000000);
+  job->mutable_start_time()->set_seconds(1700000001);
+  job->mutable_end_time()->set_seconds(1700000002);
+  job->mutable_request()->set_session_id(session_id);
+}
+
 const double kHandJointsDeg[] = {0, 10, 20, 30, 40, 50, 60, 70};
 
 }  // namespace
@@ -104,18 +121,7 @@ JobData HandMadeJob() {
     for (int j = 0; j < 3; ++j) f->add_faces()->set_point_count(300);
   }
   calib::v1::Job& job = d.job;
-  job.set_name("jobs/j-hand");
-  job.set_job_id("j-hand");
-  job.set_session_id("s-hand");
-  job.set_display_name("hand-made job");
-  job.set_state(calib::v1::JOB_STATE_SUCCEEDED);
-  job.set_done(true);
-  job.set_attempt(1);
-  job.set_capture_count(8);
-  job.mutable_create_time()->set_seconds(1700000000);
-  job.mutable_start_time()->set_seconds(1700000001);
-  job.mutable_end_time()->set_seconds(1700000002);
-  job.mutable_request()->set_session_id("s-hand");
+  InitSucceededJob("j-hand", "s-hand", "hand-made job", 8, &job);
   job.mutable_request()->mutable_options()->set_k_folds(2);
   calib::v1::CalibrationResult* r = job.mutable_result();
   r->set_robot_name("one-joint");
@@ -170,6 +176,14 @@ JobData HandMadeJob() {
     f->set_converged(true);
   }
   return d;
+}
+
+void EndUnsuccessfully(calib::v1::JobState state, int code, const std::string& message,
+                       JobData* d) {
+  d->job.clear_result();
+  d->job.set_state(state);
+  d->job.mutable_error()->set_code(code);
+  d->job.mutable_error()->set_message(message);
 }
 
 JobData RealRunJob() {
@@ -233,18 +247,8 @@ JobData RealRunJob() {
       calibration::Calibrate(cell->nominal, obs, options);
   EXPECT_TRUE(result.ok()) << result.status();
   calib::v1::Job& job = d.job;
-  job.set_name("jobs/j-real");
-  job.set_job_id("j-real");
-  job.set_session_id("s-real");
-  job.set_display_name("RB5-850 virtual cell, seed 17");
-  job.set_state(calib::v1::JOB_STATE_SUCCEEDED);
-  job.set_done(true);
-  job.set_attempt(1);
-  job.set_capture_count(static_cast<int>(d.captures.size()));
-  job.mutable_create_time()->set_seconds(1700000000);
-  job.mutable_start_time()->set_seconds(1700000001);
-  job.mutable_end_time()->set_seconds(1700000003);
-  job.mutable_request()->set_session_id("s-real");
+  InitSucceededJob("j-real", "s-real", "RB5-850 virtual cell, seed 17",
+                   static_cast<int>(d.captures.size()), &job);
   job.mutable_request()->mutable_options()->set_k_folds(4);
   job.mutable_request()->mutable_split()->set_test_fraction(13.0 / 63.0);
   if (result.ok()) server::ResultToProto(*result, job.mutable_result());

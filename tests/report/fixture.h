@@ -37,6 +37,10 @@ JobData HandMadeJob();
 // The chord 2 sin(q/2) of the fixture above for pose k (1..6).
 double HandMadeChord(int pose_id);
 
+// Turns `d`'s job into one that ended without a result: `state` (FAILED or CANCELLED)
+// with error `code` (google.rpc numbering) and `message`.
+void EndUnsuccessfully(calib::v1::JobState state, int code, const std::string& message, JobData* d);
+
 // A real calibration of the simulated paper cell: 64 poses with rendered scans, features
 // estimated, one extra capture rejected by the estimator, LM with 4-fold validation.
 JobData RealRunJob();

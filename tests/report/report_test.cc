@@ -132,10 +132,8 @@ TEST(RenderJobReport, InputStringsCannotBreakOutOfTheirElements) {
 
 TEST(RenderJobReport, FailedJobSaysWhatHappenedInsteadOfPlots) {
   testing::JobData d = testing::HandMadeJob();
-  d.job.clear_result();
-  d.job.set_state(calib::v1::JOB_STATE_FAILED);
-  d.job.mutable_error()->set_code(4);
-  d.job.mutable_error()->set_message("job exceeded its deadline of 30 s");
+  testing::EndUnsuccessfully(calib::v1::JOB_STATE_FAILED, 4, "job exceeded its deadline of 30 s",
+                             &d);
   const std::string page = Render(d);
   EXPECT_THAT(page, HasSubstr("The job failed with DEADLINE_EXCEEDED: job exceeded its deadline"));
   EXPECT_THAT(page, HasSubstr("no plots"));
@@ -146,10 +144,7 @@ TEST(RenderJobReport, FailedJobSaysWhatHappenedInsteadOfPlots) {
 
 TEST(RenderJobReport, CancelledAndRunningJobs) {
   testing::JobData d = testing::HandMadeJob();
-  d.job.clear_result();
-  d.job.set_state(calib::v1::JOB_STATE_CANCELLED);
-  d.job.mutable_error()->set_code(1);
-  d.job.mutable_error()->set_message("cancelled by the user");
+  testing::EndUnsuccessfully(calib::v1::JOB_STATE_CANCELLED, 1, "cancelled by the user", &d);
   EXPECT_THAT(Render(d), HasSubstr("The job cancelled with CANCELLED: cancelled by the user"));
   d.job.clear_error();
   d.job.set_state(calib::v1::JOB_STATE_RUNNING);

@@ -8,54 +8,60 @@
 
 namespace calib::report::internal {
 
-std::string Escape(absl::string_view text) {
+namespace {
+
+// `text` with each character for which `replacement` returns non-null replaced by it.
+template <typename F>
+std::string ReplaceChars(absl::string_view text, F replacement) {
   std::string out;
   out.reserve(text.size());
   for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
+    const char* r = replacement(c);
+    if (r != nullptr) {
+      out += r;
+    } else {
+      out += c;
     }
   }
   return out;
 }
 
-std::string JsonForScript(const nlohmann::json& value) {
-  const std::string raw = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  std::string out;
-  out.reserve(raw.size());
-  // '<', '>' and '&' occur only inside JSON strings, where \uXXXX means the same.
-  for (char c : raw) {
+}  // namespace
+
+std::string Escape(absl::string_view text) {
+  return ReplaceChars(text, [](char c) -> const char* {
     switch (c) {
-      case '<':
-        out += "\\u003c";
-        break;
-      case '>':
-        out += "\\u003e";
-        break;
       case '&':
-        out += "\\u0026";
-        break;
+        return "&amp;";
+      case '<':
+        return "&lt;";
+      case '>':
+        return "&gt;";
+      case '"':
+        return "&quot;";
+      case '\'':
+        return "&#39;";
       default:
-        out += c;
+        return nullptr;
     }
-  }
-  return out;
+  });
+}
+
+std::string JsonForScript(const nlohmann::json& value) {
+  // '<', '>' and '&' occur only inside JSON strings, where \uXXXX means the same.
+  return ReplaceChars(value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+                      [](char c) -> const char* {
+                        switch (c) {
+                          case '<':
+                            return "\\u003c";
+                          case '>':
+                            return "\\u003e";
+                          case '&':
+                            return "\\u0026";
+                          default:
+                            return nullptr;
+                        }
+                      });
 }
 
 std::string Num(double value, int digits) {

@@ -1,9 +1,12 @@
 // ReportOptions::Validate and the verdict rule.
 #include <cmath>
+#include <cstddef>
+#include <iterator>
 #include <string>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "calib/base/status_macros.h"
 #include "calib/report/report.h"
 #include "calib/v1/job.pb.h"
 #include "html.h"
@@ -24,29 +27,16 @@ absl::Status CheckRange(const char* field, double value, double lo, bool lo_open
 }  // namespace
 
 absl::Status ReportOptions::Validate() const {
-  if (absl::Status s =
-          CheckRange("max_test_rms_after_mm", max_test_rms_after_mm, 0, true, 1000, false);
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          CheckRange("min_rms_reduction_percent", min_rms_reduction_percent, 0, false, 100, true);
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(CheckRange("max_test_rms_after_mm", max_test_rms_after_mm, 0, true, 1000, false));
+  RETURN_IF_ERROR(
+      CheckRange("min_rms_reduction_percent", min_rms_reduction_percent, 0, false, 100, true));
   return CheckRange("correlation_flag_threshold", correlation_flag_threshold, 0, true, 1, false);
 }
 
 const char* VerdictName(Verdict verdict) {
-  switch (verdict) {
-    case Verdict::kPass:
-      return "PASS";
-    case Verdict::kFail:
-      return "FAIL";
-    case Verdict::kInconclusive:
-      return "INCONCLUSIVE";
-  }
-  return "INCONCLUSIVE";
+  constexpr const char* kNames[] = {"PASS", "FAIL", "INCONCLUSIVE"};  // enum order
+  const auto i = static_cast<size_t>(verdict);
+  return i < std::size(kNames) ? kNames[i] : "INCONCLUSIVE";
 }
 
 Judgement JudgeResult(const calib::v1::CalibrationResult& result, const ReportOptions& options) {

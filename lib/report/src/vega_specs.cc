@@ -51,23 +51,27 @@ json Field(const char* scale, const char* field) { return {{"scale", scale}, {"f
 
 json Tooltip(const std::string& expr) { return {{"signal", expr}}; }
 
+// A mark drawn from `data`, with its "enter" encoding.
+json Mark(const char* type, const std::string& name, const char* data, json enter) {
+  return {{"type", type},
+          {"name", name},
+          {"from", {{"data", data}}},
+          {"encode", {{"enter", std::move(enter)}}}};
+}
+
 // A rect mark over the band scale x, from `field` down to 0, `band_offset` / `band_width`
 // of the band wide.
 json BandBar(const std::string& name, const char* field, double band_offset, double band_width,
              const char* fill, const std::string& tooltip) {
   json x = Field("x", "label");
   x["band"] = band_offset;
-  return {{"type", "rect"},
-          {"name", name},
-          {"from", {{"data", "table"}}},
-          {"encode",
-           {{"enter",
-             {{"x", x},
-              {"width", {{"scale", "x"}, {"band", band_width}}},
-              {"y", Field("y", field)},
-              {"y2", {{"scale", "y"}, {"value", 0}}},
-              {"fill", {{"value", fill}}},
-              {"tooltip", Tooltip(tooltip)}}}}}};
+  return Mark("rect", name, "table",
+              {{"x", x},
+               {"width", {{"scale", "x"}, {"band", band_width}}},
+               {"y", Field("y", field)},
+               {"y2", {{"scale", "y"}, {"value", 0}}},
+               {"fill", {{"value", fill}}},
+               {"tooltip", Tooltip(tooltip)}});
 }
 
 }  // namespace
@@ -126,18 +130,14 @@ json HistogramSpec(const std::string& name, const std::vector<double>& values,
                     Linear("y", "table", {"count"}, "height", true)};
   spec["axes"] = {Axis("bottom", "x", x_title), Axis("left", "y", "poses")};
   spec["marks"] = {
-      {{"type", "rect"},
-       {"name", name + "_bins"},
-       {"from", {{"data", "table"}}},
-       {"encode",
-        {{"enter",
-          {{"x", Field("x", "bin0")},
-           {"x2", {{"scale", "x"}, {"field", "bin1"}, {"offset", -1}}},
-           {"y", Field("y", "count")},
-           {"y2", {{"scale", "y"}, {"value", 0}}},
-           {"fill", {{"value", kBlue}}},
-           {"tooltip", Tooltip("{'from (mm)': format(datum.bin0, '.4f'), 'to (mm)': "
-                               "format(datum.bin1, '.4f'), 'poses': datum.count}")}}}}}}};
+      Mark("rect", name + "_bins", "table",
+           {{"x", Field("x", "bin0")},
+            {"x2", {{"scale", "x"}, {"field", "bin1"}, {"offset", -1}}},
+            {"y", Field("y", "count")},
+            {"y2", {{"scale", "y"}, {"value", 0}}},
+            {"fill", {{"value", kBlue}}},
+            {"tooltip", Tooltip("{'from (mm)': format(datum.bin0, '.4f'), 'to (mm)': "
+                                "format(datum.bin1, '.4f'), 'poses': datum.count}")}})};
   return spec;
 }
 
@@ -160,26 +160,18 @@ json ErrorBarsSpec(const std::string& name, const std::vector<ValueWithError>& r
       "format(datum.lo, '.4g'), '+2 sigma': format(datum.hi, '.4g')}");
   json y_mid = Field("y", "label");
   y_mid["band"] = 0.5;
-  spec["marks"] = {{{"type", "rule"},
-                    {"name", name + "_rules"},
-                    {"from", {{"data", "table"}}},
-                    {"encode",
-                     {{"enter",
-                       {{"x", Field("x", "lo")},
-                        {"x2", Field("x", "hi")},
-                        {"y", y_mid},
-                        {"stroke", {{"value", kBlue}}},
-                        {"strokeWidth", {{"value", 2}}}}}}}},
-                   {{"type", "symbol"},
-                    {"name", name + "_points"},
-                    {"from", {{"data", "table"}}},
-                    {"encode",
-                     {{"enter",
-                       {{"x", Field("x", "value")},
-                        {"y", y_mid},
-                        {"fill", {{"value", kOrange}}},
-                        {"size", {{"value", 40}}},
-                        {"tooltip", tip}}}}}}};
+  spec["marks"] = {Mark("rule", name + "_rules", "table",
+                        {{"x", Field("x", "lo")},
+                         {"x2", Field("x", "hi")},
+                         {"y", y_mid},
+                         {"stroke", {{"value", kBlue}}},
+                         {"strokeWidth", {{"value", 2}}}}),
+                   Mark("symbol", name + "_points", "table",
+                        {{"x", Field("x", "value")},
+                         {"y", y_mid},
+                         {"fill", {{"value", kOrange}}},
+                         {"size", {{"value", 40}}},
+                         {"tooltip", tip}})};
   return spec;
 }
 
@@ -206,18 +198,14 @@ json PanelScatterSpec(const std::string& name, const std::vector<PanelPoint>& po
   json x_scale = {
       {"name", "x"},      {"type", "linear"}, {"domain", {{"data", "panel_data"}, {"field", "x"}}},
       {"range", {0, kW}}, {"nice", true},     {"zero", false}};
-  json points_mark = {
-      {"type", "symbol"},
-      {"name", name + "_points"},
-      {"from", {{"data", "panel_data"}}},
-      {"encode",
-       {{"enter",
-         {{"x", Field("x", "x")},
-          {"y", Field("y", "y")},
-          {"fill", Field("color", "group")},
-          {"size", {{"value", 24}}},
-          {"tooltip", Tooltip("{'angle (deg)': format(datum.x, '.2f'), 'error (mm)': "
-                              "format(datum.y, '.4f'), 'poses': datum.group}")}}}}}};
+  json points_mark =
+      Mark("symbol", name + "_points", "panel_data",
+           {{"x", Field("x", "x")},
+            {"y", Field("y", "y")},
+            {"fill", Field("color", "group")},
+            {"size", {{"value", 24}}},
+            {"tooltip", Tooltip("{'angle (deg)': format(datum.x, '.2f'), 'error (mm)': "
+                                "format(datum.y, '.4f'), 'poses': datum.group}")}});
   spec["marks"] = {
       {{"type", "group"},
        {"name", name + "_panels"},
@@ -257,15 +245,8 @@ json LinesSpec(const std::string& name, const std::vector<SeriesPoint>& points,
   spec["marks"] = {
       {{"type", "group"},
        {"from", {{"facet", {{"data", "table"}, {"name", "series_data"}, {"groupby", "series"}}}}},
-       {"marks",
-        {{{"type", "line"},
-          {"name", name + "_lines"},
-          {"from", {{"data", "series_data"}}},
-          {"encode", {{"enter", line_enter}}}}}}},
-      {{"type", "symbol"},
-       {"name", name + "_points"},
-       {"from", {{"data", "table"}}},
-       {"encode", {{"enter", point_enter}}}}};
+       {"marks", {Mark("line", name + "_lines", "series_data", line_enter)}}},
+      Mark("symbol", name + "_points", "table", point_enter)};
   return spec;
 }
 

@@ -10,11 +10,31 @@
 
 namespace calib::report::internal {
 
-// A category (pose, fold) with a value before and after calibration.
-struct BeforeAfter {
+// Rows of the charts below.
+struct BeforeAfter {  // a category (pose, fold) with a value before and after calibration
   std::string label;
   double before = 0.0;
   double after = 0.0;
+};
+struct LabeledValue {  // a category with one value
+  std::string label;
+  double value = 0.0;
+};
+struct ValueWithError {  // a value with its 2-sigma half-width
+  std::string label;
+  double value = 0.0;
+  double two_sigma = 0.0;
+};
+struct PanelPoint {  // a point (x, y) of panel "q1", group "training" / "held-out"
+  std::string panel;
+  std::string group;
+  double x = 0.0;
+  double y = 0.0;
+};
+struct SeriesPoint {  // a point (x, y) of one line
+  std::string series;
+  double x = 0.0;
+  double y = 0.0;
 };
 
 // Two bars per category, before (left) and after (right). Marks: <name>_before,
@@ -23,10 +43,6 @@ nlohmann::json BeforeAfterBarsSpec(const std::string& name, const std::vector<Be
                                    const std::string& x_title, const std::string& y_title);
 
 // One bar per category. Mark: <name>_bars.
-struct LabeledValue {
-  std::string label;
-  double value = 0.0;
-};
 nlohmann::json BarsSpec(const std::string& name, const std::vector<LabeledValue>& rows,
                         const std::string& x_title, const std::string& y_title);
 
@@ -36,32 +52,16 @@ nlohmann::json HistogramSpec(const std::string& name, const std::vector<double>&
 
 // Horizontal error bars: a point at `value` and a rule over [value - 2 sigma, value +
 // 2 sigma] per row. Marks: <name>_rules, <name>_points.
-struct ValueWithError {
-  std::string label;
-  double value = 0.0;
-  double two_sigma = 0.0;
-};
 nlohmann::json ErrorBarsSpec(const std::string& name, const std::vector<ValueWithError>& rows,
                              const std::string& x_title);
 
-// Small multiples, one panel per series (e.g. per joint): points (x, y) coloured by
-// group. Mark: <name>_points (all points of all panels).
-struct PanelPoint {
-  std::string panel;  // "q1"
-  std::string group;  // "training" / "held-out"
-  double x = 0.0;
-  double y = 0.0;
-};
+// Small multiples, one panel per `panel` (e.g. per joint), three a row: points coloured
+// by group. Mark: <name>_points (all points of all panels).
 nlohmann::json PanelScatterSpec(const std::string& name, const std::vector<PanelPoint>& points,
                                 const std::string& x_title, const std::string& y_title);
 
 // Lines over x, one per series, with a point per value (log y axis: values must be > 0).
 // Marks: <name>_lines, <name>_points.
-struct SeriesPoint {
-  std::string series;
-  double x = 0.0;
-  double y = 0.0;
-};
 nlohmann::json LinesSpec(const std::string& name, const std::vector<SeriesPoint>& points,
                          const std::string& x_title, const std::string& y_title);
 
