@@ -30,7 +30,7 @@ if(TARGET calib::proto)
     PUBLIC $<BUILD_INTERFACE:${CALIB_PROTO_GEN_DIR}>)
   target_link_libraries(calib_client
     PUBLIC absl::status absl::statusor absl::time absl::span protobuf::libprotobuf
-    PRIVATE calib::proto calib::cloud absl::strings absl::str_format)
+    PRIVATE calib::proto calib::base calib::base_grpc calib::cloud absl::strings absl::str_format)
   calib_set_warnings(calib_client)
 
   # calibctl

@@ -4,12 +4,15 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/status_macros.h"
 #include "calib/cloud/scan_io.h"
 
 namespace calib::client {
@@ -20,12 +23,31 @@ absl::Status WaitForConnected(Connection& connection, absl::Duration timeout,
 namespace {
 
 constexpr std::size_t kMaxChunkBytes = 4 * 1024 * 1024;
+// Items asked for per page of a List call; the server may return fewer.
+constexpr int kListPageSize = 1000;
 
-template <typename T>
 std::string Lower(const std::string& enum_name, std::string_view prefix) {
   std::string s = enum_name;
   if (s.rfind(prefix, 0) == 0) s = s.substr(prefix.size());
   return absl::AsciiStrToLower(s);
+}
+
+// Every item of a paged List RPC: calls `list` with `request` (its filter fields set by the
+// caller) page after page, following next_page_token until it is empty. The first error
+// of any page is returned as is.
+template <typename Item, typename Request, typename Response>
+absl::StatusOr<std::vector<Item>> ListAllPages(
+    Connection& connection, absl::StatusOr<Response> (Connection::*list)(const Request&),
+    const google::protobuf::RepeatedPtrField<Item>& (Response::*items)() const, Request request) {
+  std::vector<Item> all;
+  request.set_page_size(kListPageSize);
+  do {
+    ASSIGN_OR_RETURN(const Response page, (connection.*list)(request));
+    const google::protobuf::RepeatedPtrField<Item>& got = (page.*items)();
+    all.insert(all.end(), got.begin(), got.end());
+    request.set_page_token(page.next_page_token());
+  } while (!request.page_token().empty());
+  return all;
 }
 
 }  // namespace
@@ -53,25 +75,18 @@ absl::Status ConnectionOptions::Validate() const {
 }
 
 const char* HealthStateName(HealthState state) {
-  switch (state) {
-    case HealthState::kServing:
-      return "SERVING";
-    case HealthState::kNotServing:
-      return "NOT_SERVING";
-    case HealthState::kServiceUnknown:
-      return "SERVICE_UNKNOWN";
-    case HealthState::kUnknown:
-      break;
-  }
-  return "UNKNOWN";
+  // In the order of the enumerators.
+  static constexpr const char* kNames[] = {"UNKNOWN", "SERVING", "NOT_SERVING", "SERVICE_UNKNOWN"};
+  const auto i = static_cast<std::size_t>(state);
+  return i < std::size(kNames) ? kNames[i] : kNames[0];
 }
 
 std::string CaptureStateName(v1::CaptureState state) {
-  return Lower<v1::CaptureState>(v1::CaptureState_Name(state), "CAPTURE_STATE_");
+  return Lower(v1::CaptureState_Name(state), "CAPTURE_STATE_");
 }
 
 std::string JobStateName(v1::JobState state) {
-  return Lower<v1::JobState>(v1::JobState_Name(state), "JOB_STATE_");
+  return Lower(v1::JobState_Name(state), "JOB_STATE_");
 }
 
 Client::Client(std::shared_ptr<Connection> connection, ConnectionOptions options)
@@ -79,12 +94,9 @@ Client::Client(std::shared_ptr<Connection> connection, ConnectionOptions options
 
 absl::StatusOr<Client> Client::Connect(const std::string& address,
                                        const ConnectionOptions& options) {
-  absl::StatusOr<std::shared_ptr<Connection>> connection = MakeConnection(address, options);
-  if (!connection.ok()) return connection.status();
-  if (absl::Status s = WaitForConnected(**connection, options.connect_timeout, address); !s.ok()) {
-    return s;
-  }
-  return Client(*std::move(connection), options);
+  ASSIGN_OR_RETURN(std::shared_ptr<Connection> connection, MakeConnection(address, options));
+  RETURN_IF_ERROR(WaitForConnected(*connection, options.connect_timeout, address));
+  return Client(std::move(connection), options);
 }
 
 absl::StatusOr<HealthState> Client::CheckHealth(const std::string& service) {
@@ -94,9 +106,8 @@ absl::StatusOr<HealthState> Client::CheckHealth(const std::string& service) {
 // --- Robot models -------------------------------------------------------------------
 
 absl::StatusOr<std::vector<v1::RobotModel>> Client::ListRobotModels() {
-  absl::StatusOr<v1::ListRobotModelsResponse> r = connection_->ListRobotModels({});
-  if (!r.ok()) return r.status();
-  return std::vector<v1::RobotModel>(r->robot_models().begin(), r->robot_models().end());
+  ASSIGN_OR_RETURN(const v1::ListRobotModelsResponse r, connection_->ListRobotModels({}));
+  return std::vector<v1::RobotModel>(r.robot_models().begin(), r.robot_models().end());
 }
 
 absl::StatusOr<v1::RobotModel> Client::GetRobotModel(const std::string& name) {
@@ -132,16 +143,8 @@ absl::StatusOr<v1::Session> Client::GetSession(const std::string& session_id) {
 }
 
 absl::StatusOr<std::vector<v1::Session>> Client::ListSessions() {
-  std::vector<v1::Session> all;
-  v1::ListSessionsRequest request;
-  request.set_page_size(1000);
-  do {
-    absl::StatusOr<v1::ListSessionsResponse> page = connection_->ListSessions(request);
-    if (!page.ok()) return page.status();
-    all.insert(all.end(), page->sessions().begin(), page->sessions().end());
-    request.set_page_token(page->next_page_token());
-  } while (!request.page_token().empty());
-  return all;
+  return ListAllPages(*connection_, &Connection::ListSessions, &v1::ListSessionsResponse::sessions,
+                      v1::ListSessionsRequest{});
 }
 
 absl::Status Client::DeleteSession(const std::string& session_id) {
@@ -159,7 +162,7 @@ absl::StatusOr<v1::Capture> Client::UploadCapture(const std::string& session_id,
     return absl::InvalidArgumentError(absl::StrCat(
         "point buffer has ", xyz_mm.size(), " floats, not a multiple of 3 (x, y, z per point)"));
   }
-  if (absl::Status s = options_.Validate(); !s.ok()) return s;
+  RETURN_IF_ERROR(options_.Validate());
   const std::size_t total_bytes = xyz_mm.size() * sizeof(float);
   const char* bytes = reinterpret_cast<const char*>(xyz_mm.data());
   const std::size_t chunk = options_.chunk_bytes;
@@ -185,19 +188,17 @@ absl::StatusOr<v1::Capture> Client::UploadCapture(const std::string& session_id,
     offset += n;
     return true;
   };
-  absl::StatusOr<v1::UploadCaptureResponse> response = connection_->UploadCapture(next);
-  if (!response.ok()) return response.status();
-  return std::move(*response->mutable_capture());
+  ASSIGN_OR_RETURN(v1::UploadCaptureResponse response, connection_->UploadCapture(next));
+  return std::move(*response.mutable_capture());
 }
 
 absl::StatusOr<v1::Capture> Client::UploadCaptureFile(const std::string& session_id, int pose_id,
                                                       absl::Span<const double> joints_deg,
                                                       const std::string& scan_path) {
-  absl::StatusOr<cloud::PointCloud> cloud = cloud::ReadScan(scan_path);
-  if (!cloud.ok()) return cloud.status();
-  const float* data = cloud->points.empty() ? nullptr : cloud->points.front().data();
+  ASSIGN_OR_RETURN(const cloud::PointCloud cloud, cloud::ReadScan(scan_path));
+  const float* data = cloud.points.empty() ? nullptr : cloud.points.front().data();
   return UploadCapture(session_id, pose_id, joints_deg,
-                       absl::Span<const float>(data, 3 * cloud->points.size()));
+                       absl::Span<const float>(data, 3 * cloud.points.size()));
 }
 
 absl::StatusOr<v1::Capture> Client::AddMeasuredCapture(const std::string& session_id, int pose_id,
@@ -221,17 +222,10 @@ absl::StatusOr<v1::Capture> Client::GetCapture(const std::string& session_id, in
 }
 
 absl::StatusOr<std::vector<v1::Capture>> Client::ListCaptures(const std::string& session_id) {
-  std::vector<v1::Capture> all;
   v1::ListCapturesRequest request;
   request.set_session_id(session_id);
-  request.set_page_size(1000);
-  do {
-    absl::StatusOr<v1::ListCapturesResponse> page = connection_->ListCaptures(request);
-    if (!page.ok()) return page.status();
-    all.insert(all.end(), page->captures().begin(), page->captures().end());
-    request.set_page_token(page->next_page_token());
-  } while (!request.page_token().empty());
-  return all;
+  return ListAllPages(*connection_, &Connection::ListCaptures, &v1::ListCapturesResponse::captures,
+                      std::move(request));
 }
 
 absl::Status Client::DeleteCapture(const std::string& session_id, int pose_id) {
@@ -260,17 +254,10 @@ absl::StatusOr<v1::Job> Client::GetJob(const std::string& job_id) {
 }
 
 absl::StatusOr<std::vector<v1::Job>> Client::ListJobs(const std::string& session_id) {
-  std::vector<v1::Job> all;
   v1::ListJobsRequest request;
   request.set_session_id(session_id);
-  request.set_page_size(1000);
-  do {
-    absl::StatusOr<v1::ListJobsResponse> page = connection_->ListJobs(request);
-    if (!page.ok()) return page.status();
-    all.insert(all.end(), page->jobs().begin(), page->jobs().end());
-    request.set_page_token(page->next_page_token());
-  } while (!request.page_token().empty());
-  return all;
+  return ListAllPages(*connection_, &Connection::ListJobs, &v1::ListJobsResponse::jobs,
+                      std::move(request));
 }
 
 absl::StatusOr<v1::Job> Client::CancelJob(const std::string& job_id) {
@@ -281,26 +268,33 @@ absl::StatusOr<v1::Job> Client::CancelJob(const std::string& job_id) {
 
 absl::StatusOr<v1::Job> Client::Watch(
     const std::string& job_id, const std::function<bool(const v1::JobProgress&)>& on_progress) {
+  return WatchUntil(job_id, on_progress, absl::InfiniteFuture());
+}
+
+absl::StatusOr<v1::Job> Client::WatchUntil(
+    const std::string& job_id, const std::function<bool(const v1::JobProgress&)>& on_progress,
+    absl::Time deadline) {
   v1::WatchJobRequest request;
   request.set_job_id(job_id);
   bool have_final = false;
   bool stopped = false;
   v1::Job final_job;
-  absl::Status status = connection_->WatchJob(request, [&](const v1::WatchJobResponse& message) {
-    if (message.done()) {
-      have_final = true;
-      final_job = message.job();
-      if (on_progress) on_progress(message.job().progress());
-      return false;
-    }
-    if (on_progress && !on_progress(message.progress())) {
-      stopped = true;
-      return false;
-    }
-    return true;
-  });
+  const absl::Status status =
+      connection_->WatchJob(request, deadline, [&](const v1::WatchJobResponse& message) {
+        if (message.done()) {
+          have_final = true;
+          final_job = message.job();
+          if (on_progress) on_progress(message.job().progress());
+          return false;
+        }
+        if (on_progress && !on_progress(message.progress())) {
+          stopped = true;
+          return false;
+        }
+        return true;
+      });
   if (have_final) return final_job;
-  if (!status.ok()) return status;
+  RETURN_IF_ERROR(status);
   if (stopped) {
     return absl::CancelledError(
         absl::StrCat("stopped watching job ", job_id, " (it keeps running on the server)"));
@@ -309,33 +303,48 @@ absl::StatusOr<v1::Job> Client::Watch(
                                              " ended before the job was done; watch again"));
 }
 
+namespace {
+
+// Transport trouble that Wait retries: a server restart (UNAVAILABLE), a stream the server
+// dropped while draining (UNAVAILABLE / CANCELLED / ABORTED), a broken call. Not the
+// CANCELLED of a caller that stopped watching.
+bool IsTransient(const absl::Status& status) {
+  switch (status.code()) {
+    case absl::StatusCode::kUnavailable:
+    case absl::StatusCode::kAborted:
+    case absl::StatusCode::kInternal:
+    case absl::StatusCode::kUnknown:
+      return true;
+    case absl::StatusCode::kCancelled:
+      return status.message().find("stopped watching") == std::string_view::npos;
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
 absl::StatusOr<v1::Job> Client::Wait(const std::string& job_id,
                                      const std::function<bool(const v1::JobProgress&)>& on_progress,
                                      const WaitOptions& options) {
   const absl::Time deadline = absl::Now() + options.timeout;
-  absl::Status last = absl::OkStatus();
+  absl::Status last = absl::OkStatus();  // the last transient error
   while (true) {
-    absl::StatusOr<v1::Job> job = Watch(job_id, on_progress);
+    absl::StatusOr<v1::Job> job = WatchUntil(job_id, on_progress, deadline);
     if (job.ok()) return job;
+    // The stream outlived the whole wait: give up below.
+    if (job.status().code() == absl::StatusCode::kDeadlineExceeded && absl::Now() >= deadline) {
+      break;
+    }
+    if (!IsTransient(job.status())) return job.status();
     last = job.status();
-    // Only transport trouble is retried: a server restart (UNAVAILABLE), a stream the
-    // server dropped while draining (UNAVAILABLE / CANCELLED / ABORTED), a broken call.
-    const absl::StatusCode code = last.code();
-    const bool retry = code == absl::StatusCode::kUnavailable ||
-                       code == absl::StatusCode::kAborted || code == absl::StatusCode::kInternal ||
-                       code == absl::StatusCode::kUnknown ||
-                       (code == absl::StatusCode::kCancelled &&
-                        last.message().find("stopped watching") == std::string_view::npos);
-    if (!retry) return last;
     if (absl::Now() + options.retry_interval > deadline) break;
     absl::SleepFor(options.retry_interval);
   }
-  return absl::DeadlineExceededError(absl::StrCat("job ", job_id, " not done within ",
-                                                  absl::FormatDuration(options.timeout),
-                                                  " (last error: ", last.ToString(),
-                                                  "); it may still be running: `calibctl "
-                                                  "jobs get ",
-                                                  job_id, "`"));
+  return absl::DeadlineExceededError(
+      absl::StrCat("job ", job_id, " not done within ", absl::FormatDuration(options.timeout),
+                   last.ok() ? "" : absl::StrCat(" (last error: ", last.ToString(), ")"),
+                   "; it may still be running: `calibctl jobs get ", job_id, "`"));
 }
 
 absl::StatusOr<v1::CalibrationResult> Client::GetResult(const std::string& job_id) {

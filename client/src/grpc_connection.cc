@@ -4,9 +4,12 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "calib/base/grpc_status.h"
+#include "calib/base/status_macros.h"
 #include "calib/client/client.h"
 #include "calib/v1/capture.grpc.pb.h"
 #include "calib/v1/job.grpc.pb.h"
@@ -17,14 +20,27 @@
 namespace calib::client {
 namespace {
 
-absl::Status ToAbsl(const grpc::Status& status) {
-  if (status.ok()) return absl::OkStatus();
-  // grpc::StatusCode and absl::StatusCode share the google.rpc.Code numbering.
-  return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
-}
+using base::FromGrpcStatus;
+using CaptureStub = v1::CaptureService::Stub;
+using JobStub = v1::CalibrationService::Stub;
+using RobotStub = v1::RobotService::Stub;
+using SessionStub = v1::SessionService::Stub;
 
 std::chrono::system_clock::time_point DeadlineIn(absl::Duration d) {
   return std::chrono::system_clock::now() + absl::ToChronoNanoseconds(d);
+}
+
+HealthState FromHealthProto(grpc::health::v1::HealthCheckResponse::ServingStatus status) {
+  switch (status) {
+    case grpc::health::v1::HealthCheckResponse::SERVING:
+      return HealthState::kServing;
+    case grpc::health::v1::HealthCheckResponse::NOT_SERVING:
+      return HealthState::kNotServing;
+    case grpc::health::v1::HealthCheckResponse::SERVICE_UNKNOWN:
+      return HealthState::kServiceUnknown;
+    default:
+      return HealthState::kUnknown;
+  }
 }
 
 class GrpcConnection final : public Connection {
@@ -32,42 +48,36 @@ class GrpcConnection final : public Connection {
   GrpcConnection(std::shared_ptr<grpc::Channel> channel, ConnectionOptions options)
       : channel_(std::move(channel)),
         options_(std::move(options)),
-        robots_(v1::RobotService::NewStub(channel_)),
-        sessions_(v1::SessionService::NewStub(channel_)),
-        captures_(v1::CaptureService::NewStub(channel_)),
-        jobs_(v1::CalibrationService::NewStub(channel_)),
+        stubs_(v1::RobotService::NewStub(channel_), v1::SessionService::NewStub(channel_),
+               v1::CaptureService::NewStub(channel_), v1::CalibrationService::NewStub(channel_)),
         health_(grpc::health::v1::Health::NewStub(channel_)) {}
 
   std::shared_ptr<grpc::Channel> channel() const { return channel_; }
 
   absl::StatusOr<v1::ListRobotModelsResponse> ListRobotModels(
       const v1::ListRobotModelsRequest& request) override {
-    return Unary(request, &v1::RobotService::Stub::ListRobotModels, *robots_,
-                 v1::ListRobotModelsResponse{});
+    return Unary(&RobotStub::ListRobotModels, request);
   }
   absl::StatusOr<v1::RobotModel> GetRobotModel(const v1::GetRobotModelRequest& request) override {
-    return Unary(request, &v1::RobotService::Stub::GetRobotModel, *robots_, v1::RobotModel{});
+    return Unary(&RobotStub::GetRobotModel, request);
   }
   absl::StatusOr<v1::RobotModel> CreateRobotModel(
       const v1::CreateRobotModelRequest& request) override {
-    return Unary(request, &v1::RobotService::Stub::CreateRobotModel, *robots_, v1::RobotModel{});
+    return Unary(&RobotStub::CreateRobotModel, request);
   }
 
   absl::StatusOr<v1::Session> CreateSession(const v1::CreateSessionRequest& request) override {
-    return Unary(request, &v1::SessionService::Stub::CreateSession, *sessions_, v1::Session{});
+    return Unary(&SessionStub::CreateSession, request);
   }
   absl::StatusOr<v1::Session> GetSession(const v1::GetSessionRequest& request) override {
-    return Unary(request, &v1::SessionService::Stub::GetSession, *sessions_, v1::Session{});
+    return Unary(&SessionStub::GetSession, request);
   }
   absl::StatusOr<v1::ListSessionsResponse> ListSessions(
       const v1::ListSessionsRequest& request) override {
-    return Unary(request, &v1::SessionService::Stub::ListSessions, *sessions_,
-                 v1::ListSessionsResponse{});
+    return Unary(&SessionStub::ListSessions, request);
   }
   absl::Status DeleteSession(const v1::DeleteSessionRequest& request) override {
-    return Unary(request, &v1::SessionService::Stub::DeleteSession, *sessions_,
-                 v1::DeleteSessionResponse{})
-        .status();
+    return Unary(&SessionStub::DeleteSession, request).status();
   }
 
   absl::StatusOr<v1::UploadCaptureResponse> UploadCapture(
@@ -76,7 +86,7 @@ class GrpcConnection final : public Connection {
     context.set_deadline(DeadlineIn(options_.upload_timeout));
     v1::UploadCaptureResponse response;
     std::unique_ptr<grpc::ClientWriter<v1::UploadCaptureRequest>> writer =
-        captures_->UploadCapture(&context, &response);
+        Stub<CaptureStub>().UploadCapture(&context, &response);
     v1::UploadCaptureRequest message;
     while (true) {
       message.Clear();
@@ -86,46 +96,43 @@ class GrpcConnection final : public Connection {
       if (!writer->Write(message)) break;
     }
     writer->WritesDone();
-    absl::Status status = ToAbsl(writer->Finish());
-    if (!status.ok()) return status;
+    RETURN_IF_ERROR(FromGrpcStatus(writer->Finish()));
     return response;
   }
   absl::StatusOr<v1::Capture> AddMeasuredCapture(
       const v1::AddMeasuredCaptureRequest& request) override {
-    return Unary(request, &v1::CaptureService::Stub::AddMeasuredCapture, *captures_, v1::Capture{});
+    return Unary(&CaptureStub::AddMeasuredCapture, request);
   }
   absl::StatusOr<v1::Capture> GetCapture(const v1::GetCaptureRequest& request) override {
-    return Unary(request, &v1::CaptureService::Stub::GetCapture, *captures_, v1::Capture{});
+    return Unary(&CaptureStub::GetCapture, request);
   }
   absl::StatusOr<v1::ListCapturesResponse> ListCaptures(
       const v1::ListCapturesRequest& request) override {
-    return Unary(request, &v1::CaptureService::Stub::ListCaptures, *captures_,
-                 v1::ListCapturesResponse{});
+    return Unary(&CaptureStub::ListCaptures, request);
   }
   absl::Status DeleteCapture(const v1::DeleteCaptureRequest& request) override {
-    return Unary(request, &v1::CaptureService::Stub::DeleteCapture, *captures_,
-                 v1::DeleteCaptureResponse{})
-        .status();
+    return Unary(&CaptureStub::DeleteCapture, request).status();
   }
 
   absl::StatusOr<v1::Job> SubmitCalibration(const v1::SubmitCalibrationRequest& request) override {
-    return Unary(request, &v1::CalibrationService::Stub::SubmitCalibration, *jobs_, v1::Job{});
+    return Unary(&JobStub::SubmitCalibration, request);
   }
   absl::StatusOr<v1::Job> GetJob(const v1::GetJobRequest& request) override {
-    return Unary(request, &v1::CalibrationService::Stub::GetJob, *jobs_, v1::Job{});
+    return Unary(&JobStub::GetJob, request);
   }
   absl::StatusOr<v1::ListJobsResponse> ListJobs(const v1::ListJobsRequest& request) override {
-    return Unary(request, &v1::CalibrationService::Stub::ListJobs, *jobs_, v1::ListJobsResponse{});
+    return Unary(&JobStub::ListJobs, request);
   }
   absl::StatusOr<v1::Job> CancelJob(const v1::CancelJobRequest& request) override {
-    return Unary(request, &v1::CalibrationService::Stub::CancelJob, *jobs_, v1::Job{});
+    return Unary(&JobStub::CancelJob, request);
   }
   absl::Status WatchJob(
-      const v1::WatchJobRequest& request,
+      const v1::WatchJobRequest& request, absl::Time deadline,
       const std::function<bool(const v1::WatchJobResponse& message)>& on_message) override {
-    grpc::ClientContext context;  // no deadline: a job may run for long; Wait() bounds it
+    grpc::ClientContext context;
+    if (deadline != absl::InfiniteFuture()) context.set_deadline(absl::ToChronoTime(deadline));
     std::unique_ptr<grpc::ClientReader<v1::WatchJobResponse>> reader =
-        jobs_->WatchJob(&context, request);
+        Stub<JobStub>().WatchJob(&context, request);
     v1::WatchJobResponse message;
     bool stopped = false;
     while (reader->Read(&message)) {
@@ -137,12 +144,11 @@ class GrpcConnection final : public Connection {
     }
     const grpc::Status status = reader->Finish();
     if (stopped) return absl::OkStatus();
-    return ToAbsl(status);
+    return FromGrpcStatus(status);
   }
   absl::StatusOr<v1::CalibrationResult> GetJobResult(
       const v1::GetJobResultRequest& request) override {
-    return Unary(request, &v1::CalibrationService::Stub::GetJobResult, *jobs_,
-                 v1::CalibrationResult{});
+    return Unary(&JobStub::GetJobResult, request);
   }
 
   absl::StatusOr<HealthState> CheckHealth(const std::string& service) override {
@@ -153,38 +159,33 @@ class GrpcConnection final : public Connection {
     context.set_deadline(DeadlineIn(options_.call_timeout));
     const grpc::Status status = health_->Check(&context, request, &response);
     if (status.error_code() == grpc::StatusCode::NOT_FOUND) return HealthState::kServiceUnknown;
-    if (!status.ok()) return ToAbsl(status);
-    switch (response.status()) {
-      case grpc::health::v1::HealthCheckResponse::SERVING:
-        return HealthState::kServing;
-      case grpc::health::v1::HealthCheckResponse::NOT_SERVING:
-        return HealthState::kNotServing;
-      case grpc::health::v1::HealthCheckResponse::SERVICE_UNKNOWN:
-        return HealthState::kServiceUnknown;
-      default:
-        return HealthState::kUnknown;
-    }
+    RETURN_IF_ERROR(FromGrpcStatus(status));
+    return FromHealthProto(response.status());
   }
 
  private:
-  template <typename Request, typename Response, typename Stub>
-  absl::StatusOr<Response> Unary(const Request& request,
-                                 grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&,
-                                                              Response*),
-                                 Stub& stub, Response response) {
+  template <typename S>
+  S& Stub() {
+    return *std::get<std::unique_ptr<S>>(stubs_);
+  }
+
+  // One unary call of `method` on its service's stub, with the call deadline.
+  template <typename S, typename Request, typename Response>
+  absl::StatusOr<Response> Unary(grpc::Status (S::*method)(grpc::ClientContext*, const Request&,
+                                                           Response*),
+                                 const Request& request) {
     grpc::ClientContext context;
     context.set_deadline(DeadlineIn(options_.call_timeout));
-    absl::Status status = ToAbsl((stub.*method)(&context, request, &response));
-    if (!status.ok()) return status;
+    Response response;
+    RETURN_IF_ERROR(FromGrpcStatus((Stub<S>().*method)(&context, request, &response)));
     return response;
   }
 
   std::shared_ptr<grpc::Channel> channel_;
   ConnectionOptions options_;
-  std::unique_ptr<v1::RobotService::Stub> robots_;
-  std::unique_ptr<v1::SessionService::Stub> sessions_;
-  std::unique_ptr<v1::CaptureService::Stub> captures_;
-  std::unique_ptr<v1::CalibrationService::Stub> jobs_;
+  std::tuple<std::unique_ptr<RobotStub>, std::unique_ptr<SessionStub>, std::unique_ptr<CaptureStub>,
+             std::unique_ptr<JobStub>>
+      stubs_;
   std::unique_ptr<grpc::health::v1::Health::Stub> health_;
 };
 
@@ -196,7 +197,7 @@ absl::StatusOr<std::shared_ptr<Connection>> MakeConnection(const std::string& ad
     return absl::InvalidArgumentError(
         "server address is empty: give HOST:PORT, e.g. 127.0.0.1:50051");
   }
-  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  RETURN_IF_ERROR(options.Validate());
   grpc::ChannelArguments args;
   // Uploads send chunks well below this; results can be large.
   args.SetMaxReceiveMessageSize(64 * 1024 * 1024);

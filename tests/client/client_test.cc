@@ -1,116 +1,29 @@
-// calib::client::Client over a fake Connection (no server): chunking of uploads,
-// pagination, Wait's reconnects, option validation.
+// calib::client::Client over a mock Connection (no server): chunking of uploads,
+// pagination, Wait's reconnects and deadline, option validation.
 #include "calib/client/client.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <deque>
 #include <random>
 
 #include "absl/strings/str_cat.h"
+#include "mock_connection.h"
 
 namespace calib::client {
 namespace {
 
-// A Connection that records what the client sends and answers from scripts.
-class FakeConnection : public Connection {
- public:
-  // Upload: every message the client produced.
-  std::vector<v1::UploadCaptureRequest> upload_messages;
-  // Pages returned by ListSessions, in order.
-  std::vector<v1::ListSessionsResponse> session_pages;
-  std::vector<std::string> session_page_tokens_seen;
-  // WatchJob: one entry per call: the messages to stream, then the status to return.
-  struct WatchScript {
-    std::vector<v1::WatchJobResponse> messages;
-    absl::Status status;
-  };
-  std::deque<WatchScript> watch_scripts;
-  int watch_calls = 0;
+using ::testing::_;
+using ::testing::AllOf;
+using ::testing::InSequence;
+using ::testing::Property;
+using ::testing::Return;
+using ::testing::StrictMock;
 
-  absl::StatusOr<v1::ListRobotModelsResponse> ListRobotModels(
-      const v1::ListRobotModelsRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::StatusOr<v1::RobotModel> GetRobotModel(const v1::GetRobotModelRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::StatusOr<v1::RobotModel> CreateRobotModel(const v1::CreateRobotModelRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::StatusOr<v1::Session> CreateSession(const v1::CreateSessionRequest& r) override {
-    v1::Session s;
-    s.set_session_id("s-1");
-    s.set_robot_model(r.robot_model());
-    return s;
-  }
-  absl::StatusOr<v1::Session> GetSession(const v1::GetSessionRequest& r) override {
-    return absl::NotFoundError("session " + r.session_id() + " not found");
-  }
-  absl::StatusOr<v1::ListSessionsResponse> ListSessions(const v1::ListSessionsRequest& r) override {
-    session_page_tokens_seen.push_back(r.page_token());
-    const std::size_t page = session_page_tokens_seen.size() - 1;
-    if (page >= session_pages.size()) return absl::InternalError("too many pages requested");
-    return session_pages[page];
-  }
-  absl::Status DeleteSession(const v1::DeleteSessionRequest&) override { return absl::OkStatus(); }
-  absl::StatusOr<v1::UploadCaptureResponse> UploadCapture(
-      const std::function<bool(v1::UploadCaptureRequest&)>& next) override {
-    v1::UploadCaptureRequest m;
-    while (true) {
-      m.Clear();
-      if (!next(m)) break;
-      upload_messages.push_back(m);
-      if (upload_messages.size() > 100000) return absl::InternalError("runaway upload");
-    }
-    v1::UploadCaptureResponse response;
-    response.mutable_capture()->set_pose_id(upload_messages.front().header().pose_id());
-    response.mutable_capture()->set_state(v1::CAPTURE_STATE_ACCEPTED);
-    return response;
-  }
-  absl::StatusOr<v1::Capture> AddMeasuredCapture(const v1::AddMeasuredCaptureRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::StatusOr<v1::Capture> GetCapture(const v1::GetCaptureRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::StatusOr<v1::ListCapturesResponse> ListCaptures(const v1::ListCapturesRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::Status DeleteCapture(const v1::DeleteCaptureRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::StatusOr<v1::Job> SubmitCalibration(const v1::SubmitCalibrationRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::StatusOr<v1::Job> GetJob(const v1::GetJobRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::StatusOr<v1::ListJobsResponse> ListJobs(const v1::ListJobsRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::StatusOr<v1::Job> CancelJob(const v1::CancelJobRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::Status WatchJob(const v1::WatchJobRequest&,
-                        const std::function<bool(const v1::WatchJobResponse&)>& on) override {
-    ++watch_calls;
-    if (watch_scripts.empty()) return absl::InternalError("no watch script left");
-    WatchScript script = watch_scripts.front();
-    watch_scripts.pop_front();
-    for (const auto& m : script.messages) {
-      if (!on(m)) return absl::OkStatus();
-    }
-    return script.status;
-  }
-  absl::StatusOr<v1::CalibrationResult> GetJobResult(const v1::GetJobResultRequest&) override {
-    return absl::UnimplementedError("fake");
-  }
-  absl::StatusOr<HealthState> CheckHealth(const std::string&) override {
-    return HealthState::kServing;
-  }
-};
+std::shared_ptr<StrictMock<MockConnection>> NewMock() {
+  return std::make_shared<StrictMock<MockConnection>>();
+}
 
 std::vector<float> RandomPoints(std::size_t n, unsigned seed) {
   std::mt19937 rng(seed);
@@ -121,16 +34,18 @@ std::vector<float> RandomPoints(std::size_t n, unsigned seed) {
 }
 
 TEST(ClientUpload, HeaderFirstThenChunksThatReassembleToTheInput) {
-  auto fake = std::make_shared<FakeConnection>();
+  auto mock = NewMock();
+  std::vector<v1::UploadCaptureRequest> sent;
+  EXPECT_CALL(*mock, UploadCapture(_)).WillOnce(RecordUpload(&sent));
   ConnectionOptions options;
   options.chunk_bytes = 1000;  // not a multiple of 12: points straddle chunks
-  Client client(fake, options);
+  Client client(mock, options);
   const std::vector<float> xyz = RandomPoints(1234, 7);
   const std::vector<double> joints = {1, 2, 3, 4, 5, 6};
   absl::StatusOr<v1::Capture> capture = client.UploadCapture("s-1", 17, joints, xyz);
   ASSERT_TRUE(capture.ok()) << capture.status();
-  ASSERT_GE(fake->upload_messages.size(), 2u);
-  const v1::UploadCaptureRequest& first = fake->upload_messages.front();
+  ASSERT_GE(sent.size(), 2u);
+  const v1::UploadCaptureRequest& first = sent.front();
   ASSERT_TRUE(first.has_header());
   EXPECT_EQ(first.header().session_id(), "s-1");
   EXPECT_EQ(first.header().pose_id(), 17);
@@ -140,15 +55,15 @@ TEST(ClientUpload, HeaderFirstThenChunksThatReassembleToTheInput) {
   EXPECT_EQ(first.header().joints_deg(5), 6.0);
 
   std::string bytes;
-  for (std::size_t i = 1; i < fake->upload_messages.size(); ++i) {
-    const auto& m = fake->upload_messages[i];
+  for (std::size_t i = 1; i < sent.size(); ++i) {
+    const auto& m = sent[i];
     ASSERT_EQ(m.payload_case(), v1::UploadCaptureRequest::kChunk) << "message " << i;
     EXPECT_LE(m.chunk().size(), 1000u);
     EXPECT_GT(m.chunk().size(), 0u);
     bytes += m.chunk();
   }
   // 1234 points * 12 bytes = 14808 bytes = 14 full chunks + 808.
-  EXPECT_EQ(fake->upload_messages.size(), 1u + 15u);
+  EXPECT_EQ(sent.size(), 1u + 15u);
   ASSERT_EQ(bytes.size(), xyz.size() * sizeof(float));
   // Decode as little-endian float32 independently of the client's memcpy.
   for (std::size_t k = 0; k < xyz.size(); ++k) {
@@ -161,22 +76,20 @@ TEST(ClientUpload, HeaderFirstThenChunksThatReassembleToTheInput) {
 }
 
 TEST(ClientUpload, RejectsBufferThatIsNotWholePoints) {
-  auto fake = std::make_shared<FakeConnection>();
-  Client client(fake);
+  auto mock = NewMock();  // strict: any upload call fails the test
+  Client client(mock);
   const std::vector<float> xyz(10, 1.0f);
   absl::StatusOr<v1::Capture> capture = client.UploadCapture("s-1", 0, {}, xyz);
   EXPECT_EQ(capture.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(capture.status().message().find("multiple of 3"), std::string::npos);
-  EXPECT_TRUE(fake->upload_messages.empty()) << "nothing may be sent";
 }
 
 TEST(ClientUpload, MissingFileIsNotFoundBeforeAnythingIsSent) {
-  auto fake = std::make_shared<FakeConnection>();
-  Client client(fake);
+  auto mock = NewMock();  // strict: nothing may be sent
+  Client client(mock);
   absl::StatusOr<v1::Capture> capture =
       client.UploadCaptureFile("s-1", 0, {}, "/nonexistent/scan.ply");
   EXPECT_EQ(capture.status().code(), absl::StatusCode::kNotFound);
-  EXPECT_TRUE(fake->upload_messages.empty());
 }
 
 TEST(ClientOptions, ValidateNamesTheField) {
@@ -192,26 +105,82 @@ TEST(ClientOptions, ValidateNamesTheField) {
   EXPECT_EQ(MakeConnection("", {}).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// A request matcher: the page token and size the client asked with.
+template <typename Request>
+auto Page(const std::string& token) {
+  return AllOf(Property(&Request::page_token, token), Property(&Request::page_size, 1000));
+}
+
 TEST(ClientList, FollowsPageTokensToTheEnd) {
-  auto fake = std::make_shared<FakeConnection>();
-  fake->session_pages.resize(3);
+  auto mock = NewMock();
+  std::vector<v1::ListSessionsResponse> pages(3);
   for (int p = 0; p < 3; ++p) {
     for (int i = 0; i < 2; ++i) {
-      fake->session_pages[p].add_sessions()->set_session_id(absl::StrCat("s-", 2 * p + i));
+      pages[p].add_sessions()->set_session_id(absl::StrCat("s-", 2 * p + i));
     }
-    if (p < 2) fake->session_pages[p].set_next_page_token(absl::StrCat("t", p + 1));
+    if (p < 2) pages[p].set_next_page_token(absl::StrCat("t", p + 1));
   }
-  Client client(fake);
+  {
+    InSequence in_order;
+    EXPECT_CALL(*mock, ListSessions(Page<v1::ListSessionsRequest>(""))).WillOnce(Return(pages[0]));
+    EXPECT_CALL(*mock, ListSessions(Page<v1::ListSessionsRequest>("t1")))
+        .WillOnce(Return(pages[1]));
+    EXPECT_CALL(*mock, ListSessions(Page<v1::ListSessionsRequest>("t2")))
+        .WillOnce(Return(pages[2]));
+  }
+  Client client(mock);
   absl::StatusOr<std::vector<v1::Session>> all = client.ListSessions();
   ASSERT_TRUE(all.ok()) << all.status();
   ASSERT_EQ(all->size(), 6u);
-  EXPECT_EQ((*all)[5].session_id(), "s-5");
-  EXPECT_EQ(fake->session_page_tokens_seen, (std::vector<std::string>{"", "t1", "t2"}));
+  for (int i = 0; i < 6; ++i) EXPECT_EQ((*all)[i].session_id(), absl::StrCat("s-", i));
+}
+
+TEST(ClientList, CapturesKeepTheSessionFilterOnEveryPage) {
+  auto mock = NewMock();
+  v1::ListCapturesResponse first, last;
+  first.add_captures()->set_pose_id(0);
+  first.add_captures()->set_pose_id(1);
+  first.set_next_page_token("t1");
+  last.add_captures()->set_pose_id(2);
+  auto session = Property(&v1::ListCapturesRequest::session_id, "s-7");
+  {
+    InSequence in_order;
+    EXPECT_CALL(*mock, ListCaptures(AllOf(session, Page<v1::ListCapturesRequest>(""))))
+        .WillOnce(Return(first));
+    EXPECT_CALL(*mock, ListCaptures(AllOf(session, Page<v1::ListCapturesRequest>("t1"))))
+        .WillOnce(Return(last));
+  }
+  Client client(mock);
+  absl::StatusOr<std::vector<v1::Capture>> all = client.ListCaptures("s-7");
+  ASSERT_TRUE(all.ok()) << all.status();
+  ASSERT_EQ(all->size(), 3u);
+  EXPECT_EQ((*all)[2].pose_id(), 2);
+}
+
+TEST(ClientList, JobsErrorOfALaterPageIsReturned) {
+  auto mock = NewMock();
+  v1::ListJobsResponse first;
+  first.add_jobs()->set_job_id("j-1");
+  first.set_next_page_token("t1");
+  auto session = Property(&v1::ListJobsRequest::session_id, "s-3");
+  {
+    InSequence in_order;
+    EXPECT_CALL(*mock, ListJobs(AllOf(session, Page<v1::ListJobsRequest>(""))))
+        .WillOnce(Return(first));
+    EXPECT_CALL(*mock, ListJobs(AllOf(session, Page<v1::ListJobsRequest>("t1"))))
+        .WillOnce(Return(absl::UnavailableError("server went away")));
+  }
+  Client client(mock);
+  absl::StatusOr<std::vector<v1::Job>> all = client.ListJobs("s-3");
+  EXPECT_EQ(all.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(all.status().message(), "server went away");
 }
 
 TEST(ClientErrors, ServerStatusPassesThroughUnchanged) {
-  auto fake = std::make_shared<FakeConnection>();
-  Client client(fake);
+  auto mock = NewMock();
+  EXPECT_CALL(*mock, GetSession(Property(&v1::GetSessionRequest::session_id, "s-9")))
+      .WillOnce(Return(absl::NotFoundError("session s-9 not found")));
+  Client client(mock);
   absl::StatusOr<v1::Session> s = client.GetSession("s-9");
   EXPECT_EQ(s.status().code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(s.status().message(), "session s-9 not found");
@@ -234,11 +203,12 @@ v1::WatchJobResponse Done() {
 }
 
 TEST(ClientWait, ReconnectsAfterABrokenStreamAndReturnsTheFinalJob) {
-  auto fake = std::make_shared<FakeConnection>();
-  fake->watch_scripts.push_back({{Progress(1), Progress(2)}, absl::UnavailableError("restart")});
-  fake->watch_scripts.push_back({{}, absl::UnavailableError("connection refused")});
-  fake->watch_scripts.push_back({{Progress(3), Done()}, absl::OkStatus()});
-  Client client(fake);
+  auto mock = NewMock();
+  EXPECT_CALL(*mock, WatchJob(Property(&v1::WatchJobRequest::job_id, "j-1"), _, _))
+      .WillOnce(StreamThen({Progress(1), Progress(2)}, absl::UnavailableError("restart")))
+      .WillOnce(StreamThen({}, absl::UnavailableError("connection refused")))
+      .WillOnce(StreamThen({Progress(3), Done()}, absl::OkStatus()));
+  Client client(mock);
   std::vector<int> seen;
   WaitOptions wait;
   wait.retry_interval = absl::Milliseconds(1);
@@ -251,47 +221,82 @@ TEST(ClientWait, ReconnectsAfterABrokenStreamAndReturnsTheFinalJob) {
       wait);
   ASSERT_TRUE(job.ok()) << job.status();
   EXPECT_EQ(job->state(), v1::JOB_STATE_SUCCEEDED);
-  EXPECT_EQ(fake->watch_calls, 3);
   EXPECT_EQ(seen, (std::vector<int>{1, 2, 3, 0}));
 }
 
 TEST(ClientWait, DoesNotRetryAnApplicationError) {
-  auto fake = std::make_shared<FakeConnection>();
-  fake->watch_scripts.push_back({{}, absl::NotFoundError("job j-9 not found")});
-  Client client(fake);
+  auto mock = NewMock();
+  EXPECT_CALL(*mock, WatchJob(_, _, _))
+      .WillOnce(StreamThen({}, absl::NotFoundError("job j-9 not found")));
+  Client client(mock);
   absl::StatusOr<v1::Job> job = client.Wait("j-9");
   EXPECT_EQ(job.status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(fake->watch_calls, 1);
 }
 
 TEST(ClientWait, GivesUpAtTheTimeoutWithDeadlineExceeded) {
-  auto fake = std::make_shared<FakeConnection>();
-  for (int i = 0; i < 1000; ++i)
-    fake->watch_scripts.push_back({{}, absl::UnavailableError("down")});
-  Client client(fake);
+  auto mock = NewMock();
+  int calls = 0;
+  EXPECT_CALL(*mock, WatchJob(_, _, _))
+      .WillRepeatedly([&](const auto& request, auto deadline, const auto& on_message) {
+        ++calls;
+        return StreamThen({}, absl::UnavailableError("down"))(request, deadline, on_message);
+      });
+  Client client(mock);
   WaitOptions wait;
   wait.timeout = absl::Milliseconds(50);
   wait.retry_interval = absl::Milliseconds(10);
   absl::StatusOr<v1::Job> job = client.Wait("j-1", {}, wait);
   EXPECT_EQ(job.status().code(), absl::StatusCode::kDeadlineExceeded);
   EXPECT_NE(job.status().message().find("down"), std::string::npos);
-  EXPECT_GE(fake->watch_calls, 2);
+  EXPECT_GE(calls, 2);
+}
+
+// A stream that stays silent (a job that never finishes, a server that never answers)
+// must not outlive the wait: each stream gets the wait's deadline, and a stream ended by
+// it gives the wait's DEADLINE_EXCEEDED, not a retry.
+TEST(ClientWait, EachStreamEndsAtTheWaitsDeadline) {
+  auto mock = NewMock();
+  const absl::Time start = absl::Now();
+  absl::Time stream_deadline = absl::InfiniteFuture();
+  EXPECT_CALL(*mock, WatchJob(_, _, _))
+      .WillOnce([&](const v1::WatchJobRequest&, absl::Time deadline, const auto&) {
+        stream_deadline = deadline;
+        // What a real stream does at its deadline, without waiting for it.
+        return absl::DeadlineExceededError("Deadline Exceeded");
+      });
+  Client client(mock);
+  WaitOptions wait;
+  wait.timeout = absl::ZeroDuration();  // the deadline has passed when the stream returns
+  absl::StatusOr<v1::Job> job = client.Wait("j-1", {}, wait);
+  EXPECT_EQ(job.status().code(), absl::StatusCode::kDeadlineExceeded);
+  EXPECT_NE(job.status().message().find("job j-1 not done within"), std::string::npos)
+      << job.status();
+  EXPECT_GE(stream_deadline, start);
+  EXPECT_LE(stream_deadline, absl::Now()) << "the stream's deadline is not the wait's";
+
+  // Watch alone has no deadline.
+  EXPECT_CALL(*mock, WatchJob(_, absl::InfiniteFuture(), _))
+      .WillOnce(StreamThen({Done()}, absl::OkStatus()));
+  EXPECT_TRUE(client.Watch("j-1", {}).ok());
 }
 
 TEST(ClientWatch, StoppingEarlyIsCancelledAndDoesNotRetry) {
-  auto fake = std::make_shared<FakeConnection>();
-  fake->watch_scripts.push_back({{Progress(1), Progress(2), Done()}, absl::OkStatus()});
-  Client client(fake);
+  auto mock = NewMock();
+  EXPECT_CALL(*mock, WatchJob(_, _, _))
+      .WillOnce(StreamThen({Progress(1), Progress(2), Done()}, absl::OkStatus()));
+  Client client(mock);
   absl::StatusOr<v1::Job> job =
       client.Wait("j-1", [](const v1::JobProgress& p) { return p.iteration() < 2; });
   EXPECT_EQ(job.status().code(), absl::StatusCode::kCancelled);
-  EXPECT_EQ(fake->watch_calls, 1);
 }
 
 TEST(ClientNames, EnumNamesAreShortAndLowerCase) {
   EXPECT_EQ(CaptureStateName(v1::CAPTURE_STATE_REJECTED), "rejected");
   EXPECT_EQ(JobStateName(v1::JOB_STATE_SUCCEEDED), "succeeded");
   EXPECT_STREQ(HealthStateName(HealthState::kServing), "SERVING");
+  EXPECT_STREQ(HealthStateName(HealthState::kNotServing), "NOT_SERVING");
+  EXPECT_STREQ(HealthStateName(HealthState::kServiceUnknown), "SERVICE_UNKNOWN");
+  EXPECT_STREQ(HealthStateName(HealthState::kUnknown), "UNKNOWN");
 }
 
 }  // namespace

@@ -110,8 +110,10 @@ class Connection {
   virtual absl::StatusOr<v1::Job> CancelJob(const v1::CancelJobRequest& request) = 0;
   // Calls `on_message` for each streamed message until the stream ends (OK status after
   // the done message) or `on_message` returns false (the call is cancelled; OK status).
+  // The call ends with DEADLINE_EXCEEDED at `deadline` (absl::InfiniteFuture(): never),
+  // also when no message comes at all.
   virtual absl::Status WatchJob(
-      const v1::WatchJobRequest& request,
+      const v1::WatchJobRequest& request, absl::Time deadline,
       const std::function<bool(const v1::WatchJobResponse& message)>& on_message) = 0;
   virtual absl::StatusOr<v1::CalibrationResult> GetJobResult(
       const v1::GetJobResultRequest& request) = 0;
@@ -202,13 +204,16 @@ class Client {
   absl::StatusOr<v1::Job> CancelJob(const std::string& job_id);
   // Streams the job's progress to `on_progress` until it is done; returns the final job
   // (with its result or error). `on_progress` returning false stops watching early
-  // (CANCELLED; the job keeps running). One stream: a broken stream is an error (see
-  // Wait for the resilient version).
+  // (CANCELLED; the job keeps running). One stream, no deadline: a broken stream is an
+  // error (see Wait for the resilient, bounded version).
   absl::StatusOr<v1::Job> Watch(const std::string& job_id,
                                 const std::function<bool(const v1::JobProgress&)>& on_progress);
   // Like Watch, but survives server restarts: a broken stream is re-opened (every
-  // options.retry_interval) until the job is done or options.timeout passes. The final
-  // job's state may be FAILED or CANCELLED: check job.state() / job.error().
+  // options.retry_interval) until the job is done or options.timeout passes; the timeout
+  // also ends a stream that stays silent (e.g. a job that never finishes). The final job's
+  // state may be FAILED or CANCELLED: check job.state() / job.error(). DEADLINE_EXCEEDED
+  // ("job J not done within T ...", with the last transport error) after the timeout;
+  // application errors (NOT_FOUND, ...) at once, without retrying.
   absl::StatusOr<v1::Job> Wait(const std::string& job_id,
                                const std::function<bool(const v1::JobProgress&)>& on_progress = {},
                                const WaitOptions& options = {});
@@ -218,6 +223,11 @@ class Client {
   Connection& connection() const { return *connection_; }
 
  private:
+  // Watch with the stream ending at `deadline` (DEADLINE_EXCEEDED).
+  absl::StatusOr<v1::Job> WatchUntil(const std::string& job_id,
+                                     const std::function<bool(const v1::JobProgress&)>& on_progress,
+                                     absl::Time deadline);
+
   std::shared_ptr<Connection> connection_;
   ConnectionOptions options_;
 };
