@@ -37,9 +37,17 @@ if(TARGET calib::proto)
   add_executable(calibctl
     calibctl/main.cc
     calibctl/output.cc
+    calibctl/service_common.cc
+    calibctl/job_output.cc
+    calibctl/feature_proto.cc
     calibctl/estimate_cmd.cc
+    calibctl/health_cmd.cc
+    calibctl/robots_cmds.cc
+    calibctl/sessions_cmds.cc
+    calibctl/captures_cmds.cc
     calibctl/dataset_reader.cc
-    calibctl/service_cmds.cc
+    calibctl/upload_cmd.cc
+    calibctl/jobs_cmds.cc
     calibctl/simulate_cmds.cc)
   target_link_libraries(calibctl PRIVATE
     calib::client calib::feature calib::cloud calib::sim calib::kinematics

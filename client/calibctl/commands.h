@@ -1,6 +1,7 @@
-// calibctl's command groups. Each Add*Commands registers subcommands on the app; a
-// subcommand's callback stores the action to run in `ctx.action`, which main() runs after
-// parsing, so a usage error never half-runs a command.
+// calibctl's command groups. Each Add*Command(s) registers its subcommands (with their own
+// options struct) on the app; a subcommand's callback stores the action to run in
+// `ctx.action`, which main() runs after parsing, so a usage error never half-runs a
+// command. One file per group: <group>_cmd(s).cc.
 #ifndef CALIB_CLIENT_CALIBCTL_COMMANDS_H_
 #define CALIB_CLIENT_CALIBCTL_COMMANDS_H_
 
@@ -29,8 +30,16 @@ struct Context {
 int Fail(const absl::Status& status);
 int UsageError(const std::string& message);
 
-void AddEstimateCommand(CLI::App& app, Context& ctx);
-void AddServiceCommands(CLI::App& app, Context& ctx);   // robots, sessions, captures, ...
+// Offline.
+void AddEstimateCommand(CLI::App& app, Context& ctx);  // estimate FILE
+// Against calibd.
+void AddHealthCommand(CLI::App& app, Context& ctx);     // health
+void AddRobotsCommands(CLI::App& app, Context& ctx);    // robots [get | register]
+void AddSessionsCommands(CLI::App& app, Context& ctx);  // sessions create|list|get|delete
+void AddCapturesCommands(CLI::App& app, Context& ctx);  // captures upload|add-point|list|...
+void AddUploadCommand(CLI::App& app, Context& ctx);     // upload DIR
+void AddJobCommands(CLI::App& app, Context& ctx);       // calibrate, jobs ..., result
+// Simulation (demo also talks to calibd).
 void AddSimulateCommands(CLI::App& app, Context& ctx);  // simulate, demo
 
 }  // namespace calibctl

@@ -7,7 +7,7 @@
 #include "calib/cloud/scan_io.h"
 #include "calib/feature/apex.h"
 #include "commands.h"
-#include "nlohmann/json.hpp"
+#include "feature_proto.h"
 #include "output.h"
 
 namespace calibctl {
@@ -21,10 +21,6 @@ struct EstimateArgs {
   std::uint64_t seed = 1;
   std::string format;  // "" = from the extension
 };
-
-nlohmann::json Vec(const Eigen::Vector3d& v) {
-  return nlohmann::json::array({v.x(), v.y(), v.z()});
-}
 
 int RunEstimate(const EstimateArgs& args) {
   calib::cloud::ScanFormat format = calib::cloud::ScanFormat::kUnknown;
@@ -55,34 +51,7 @@ int RunEstimate(const EstimateArgs& args) {
   const calib::feature::ApexResult& r = *result;
 
   if (args.json) {
-    nlohmann::json j;
-    j["file"] = args.file;
-    j["format"] = calib::cloud::ScanFormatName(report.format);
-    j["points_in"] = report.points_in;
-    j["non_finite_dropped"] = report.non_finite_dropped;
-    j["apex_mm"] = Vec(r.apex_mm);
-    j["face_normals"] = nlohmann::json::array();
-    j["faces"] = nlohmann::json::array();
-    for (const auto& face : r.faces) {
-      j["face_normals"].push_back(Vec(face.normal));
-      j["faces"].push_back({{"normal", Vec(face.normal)},
-                            {"centroid_mm", Vec(face.centroid_mm)},
-                            {"point_count", face.num_points},
-                            {"rms_residual_mm", face.rms_residual_mm}});
-    }
-    j["rotation"] = nlohmann::json::array();
-    for (int row = 0; row < 3; ++row) {
-      j["rotation"].push_back({r.rotation(row, 0), r.rotation(row, 1), r.rotation(row, 2)});
-    }
-    j["face_angles_deg"] = r.face_angles_deg;
-    j["orthogonality_error_deg"] = r.orthogonality_error_deg;
-    j["condition_number"] = r.condition_number;
-    j["strategy"] = std::string(calib::feature::ApexStrategyName(r.strategy));
-    j["seed"] = r.seed;
-    j["points_used"] = r.points_used;
-    j["refine_iterations"] = r.refine_iterations;
-    j["estimate_ms"] = ms;
-    std::cout << j.dump(2) << "\n";
+    PrintJson(ProtoJson(FeatureResultFromApex(r, ms)));
     return kExitOk;
   }
 
@@ -116,7 +85,8 @@ void AddEstimateCommand(CLI::App& app, Context& ctx) {
   CLI::App* cmd = app.add_subcommand(
       "estimate", "estimate the jig apex of a scan file, offline (no server needed)");
   cmd->add_option("FILE", args->file, "scan file: .ply, .pcd, .xyz/.txt")->required();
-  cmd->add_flag("--json", args->json, "print JSON (apex_mm, face_normals, quality figures)");
+  cmd->add_flag("--json", args->json,
+                "print the calib.v1.FeatureResult as JSON (apex_mm, face_normals, figures)");
   cmd->add_option("--strategy", args->strategy, "refined | paper")->capture_default_str();
   cmd->add_option("--leg-length-mm", args->leg_length_mm, "jig edge length, mm")
       ->capture_default_str();

@@ -37,7 +37,12 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", ctx.quiet, "no progress output on stderr");
 
   calibctl::AddEstimateCommand(app, ctx);
-  calibctl::AddServiceCommands(app, ctx);
+  calibctl::AddHealthCommand(app, ctx);
+  calibctl::AddRobotsCommands(app, ctx);
+  calibctl::AddSessionsCommands(app, ctx);
+  calibctl::AddCapturesCommands(app, ctx);
+  calibctl::AddUploadCommand(app, ctx);
+  calibctl::AddJobCommands(app, ctx);
   calibctl::AddSimulateCommands(app, ctx);
 
   try {

@@ -1,5 +1,7 @@
 #include "output.h"
 
+#include <google/protobuf/message.h>
+#include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -104,6 +106,18 @@ std::string Fixed(double value, int digits) {
   std::snprintf(buf, sizeof(buf), "%.*f", digits, value);
   return buf;
 }
+
+nlohmann::json ProtoJson(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  std::string text;
+  // MessageToJsonString fails only for messages with unresolvable Any fields (none here).
+  (void)google::protobuf::util::MessageToJsonString(message, &text, options);
+  return nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+}
+
+void PrintJson(const nlohmann::json& json) { std::cout << json.dump(2) << "\n"; }
 
 std::string JsonToYaml(const nlohmann::json& json) {
   YAML::Emitter out;

@@ -1,4 +1,5 @@
-// Output helpers of calibctl: aligned text tables, JSON -> YAML, a progress bar on stderr.
+// Output helpers of calibctl: aligned text tables, protobuf messages as JSON, JSON -> YAML,
+// a progress bar on stderr.
 #ifndef CALIB_CLIENT_CALIBCTL_OUTPUT_H_
 #define CALIB_CLIENT_CALIBCTL_OUTPUT_H_
 
@@ -8,6 +9,10 @@
 #include <vector>
 
 #include "nlohmann/json.hpp"
+
+namespace google::protobuf {
+class Message;
+}  // namespace google::protobuf
 
 namespace calibctl {
 
@@ -27,6 +32,15 @@ class Table {
 
 // printf-style "%.*f".
 std::string Fixed(double value, int digits);
+
+// `message` in protobuf's JSON mapping (google::protobuf::util::MessageToJsonString): the
+// proto field names (snake_case), every scalar field even when it has its default value,
+// enums by name, 64-bit integers as strings. This is the one JSON schema of every calib.v1
+// message calibctl prints.
+nlohmann::json ProtoJson(const google::protobuf::Message& message);
+
+// Prints `json` on stdout, indented by 2, with a newline.
+void PrintJson(const nlohmann::json& json);
 
 // Emits `json` as block-style YAML.
 std::string JsonToYaml(const nlohmann::json& json);

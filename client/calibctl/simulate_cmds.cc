@@ -10,8 +10,10 @@
 #include "calib/sim/dataset.h"
 #include "commands.h"
 #include "dataset_reader.h"
+#include "job_output.h"
 #include "output.h"
-#include "service_cmds.h"
+#include "service_common.h"
+#include "upload.h"
 
 namespace calibctl {
 namespace {

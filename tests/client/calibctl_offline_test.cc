@@ -2,7 +2,9 @@
 // codes. The apex truth comes from the simulator, not from the estimator.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <string>
 
 #include "calib/cloud/scan_io.h"
 #include "calib/sim/scanner.h"
@@ -37,24 +39,27 @@ Scene WriteJigScan(const std::string& dir, std::uint64_t seed) {
   return scene;
 }
 
+Eigen::Vector3d Vec3(const nlohmann::json& v) {
+  return Eigen::Vector3d(v["x"].get<double>(), v["y"].get<double>(), v["z"].get<double>());
+}
+
 TEST(CalibctlEstimate, JsonApexMatchesSimulatorTruth) {
   TempDir dir;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const Scene scene = WriteJigScan(dir.path(), seed);
     const RunResult r = RunProcess(kCalibctl, {"estimate", scene.path, "--json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
+    // The calib.v1.FeatureResult message in protobuf's JSON mapping (the schema of a
+    // capture's `feature`): Vec3 as {x, y, z}, int64 as strings.
     const nlohmann::json j = nlohmann::json::parse(r.out);
     ASSERT_TRUE(j.contains("apex_mm")) << r.out;
-    const Eigen::Vector3d apex(j["apex_mm"][0].get<double>(), j["apex_mm"][1].get<double>(),
-                               j["apex_mm"][2].get<double>());
+    const Eigen::Vector3d apex = Vec3(j["apex_mm"]);
     // 30k points at 0.02 mm noise: the least-squares floor is ~0.5 um; 10 um is generous
     // and still far below a wrong-corner or wrong-face error (millimetres).
     EXPECT_LT((apex - scene.pose.apex_mm).norm(), 0.01) << "seed " << seed;
     ASSERT_EQ(j["face_normals"].size(), 3u);
     for (int f = 0; f < 3; ++f) {
-      const Eigen::Vector3d n(j["face_normals"][f][0].get<double>(),
-                              j["face_normals"][f][1].get<double>(),
-                              j["face_normals"][f][2].get<double>());
+      const Eigen::Vector3d n = Vec3(j["face_normals"][f]);
       EXPECT_NEAR(n.norm(), 1.0, 1e-9);
       // Each estimated normal is one of the true outward normals (faces are symmetric).
       double best = 0;
@@ -63,7 +68,20 @@ TEST(CalibctlEstimate, JsonApexMatchesSimulatorTruth) {
       EXPECT_GT(j["faces"][f]["point_count"].get<int>(), 1000);
     }
     EXPECT_LT(j["orthogonality_error_deg"].get<double>(), 0.2);
-    EXPECT_GT(j["points_in"].get<int>(), 10000);
+    EXPECT_GT(std::stoll(j["points_in"].get<std::string>()), 10000);
+    // The three axes: a proper rotation whose columns are minus the face normals.
+    const Eigen::Vector3d x = Vec3(j["axis_x"]), y = Vec3(j["axis_y"]), z = Vec3(j["axis_z"]);
+    EXPECT_NEAR(x.cross(y).dot(z), 1.0, 1e-9);
+    EXPECT_NEAR((x + Vec3(j["face_normals"][0])).norm(), 0.0, 0.01);
+    // The overall RMS pools the faces' RMS by their point counts.
+    double sum_sq = 0, n = 0;
+    for (int f = 0; f < 3; ++f) {
+      const double count = j["faces"][f]["point_count"].get<double>();
+      sum_sq += count * std::pow(j["faces"][f]["rms_residual_mm"].get<double>(), 2);
+      n += count;
+    }
+    EXPECT_NEAR(j["rms_residual_mm"].get<double>(), std::sqrt(sum_sq / n), 1e-12);
+    EXPECT_GT(j["estimate_ms"].get<double>(), 0.0);
   }
 }
 

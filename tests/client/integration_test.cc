@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -31,6 +32,11 @@ using testing::TempDir;
 const std::string kCalibd = CALIBD_PATH;
 const std::string kCalibctl = CALIBCTL_PATH;
 const std::string kCellController = CELL_CONTROLLER_PATH;
+
+// How long one calibration job of these tests (at most 48 poses) may take, queueing
+// included; they take seconds. Every wait below is bounded so that a job that never ends
+// fails its test with the job's state instead of hanging it.
+constexpr absl::Duration kJobTimeout = absl::Seconds(90);
 
 absl::StatusOr<sim::VirtualCell> MakeCell(int poses, bool render, std::uint64_t seed) {
   sim::CellOptions options;
@@ -96,16 +102,21 @@ class IntegrationTest : public ::testing::Test {
     }
   }
 
-  // Polls GetJob until done (the job must never stay running).
-  absl::StatusOr<v1::Job> PollUntilDone(const std::string& job_id, absl::Duration timeout) {
-    const absl::Time deadline = absl::Now() + timeout;
-    while (absl::Now() < deadline) {
-      absl::StatusOr<v1::Job> job = client_->GetJob(job_id);
-      if (!job.ok()) return job.status();
-      if (job->done()) return job;
-      absl::SleepFor(absl::Milliseconds(50));
-    }
-    return absl::DeadlineExceededError(absl::StrCat("job ", job_id, " not done"));
+  // Waits (on the job's watch stream, reconnecting) until the job is done, for at most
+  // `timeout`. DEADLINE_EXCEEDED with the job's last state, attempt and progress when it is
+  // not: a job that never finishes fails the test after `timeout`, it does not hang it.
+  absl::StatusOr<v1::Job> WaitDone(const std::string& job_id, absl::Duration timeout) {
+    client::WaitOptions wait;
+    wait.timeout = timeout;
+    wait.retry_interval = absl::Milliseconds(100);
+    absl::StatusOr<v1::Job> done = client_->Wait(job_id, {}, wait);
+    if (done.ok() || done.status().code() != absl::StatusCode::kDeadlineExceeded) return done;
+    absl::StatusOr<v1::Job> now = client_->GetJob(job_id);
+    return absl::DeadlineExceededError(absl::StrCat(
+        done.status().message(), "; now: ",
+        now.ok() ? absl::StrCat(v1::JobState_Name(now->state()), ", attempt ", now->attempt(),
+                                ", stage '", now->progress().stage(), "'")
+                 : now.status().ToString()));
   }
 
   TempDir root_;
@@ -148,10 +159,15 @@ TEST_F(IntegrationTest, WholeWorkflowThroughTheLibrary) {
   ASSERT_TRUE(job.ok()) << job.status();
   EXPECT_FALSE(job->job_id().empty());
   int updates = 0;
-  absl::StatusOr<v1::Job> done = client_->Wait(job->job_id(), [&](const v1::JobProgress&) {
-    ++updates;
-    return true;
-  });
+  client::WaitOptions wait;
+  wait.timeout = kJobTimeout;
+  absl::StatusOr<v1::Job> done = client_->Wait(
+      job->job_id(),
+      [&](const v1::JobProgress&) {
+        ++updates;
+        return true;
+      },
+      wait);
   ASSERT_TRUE(done.ok()) << done.status();
   ASSERT_EQ(done->state(), v1::JOB_STATE_SUCCEEDED) << done->error().message();
   EXPECT_GE(updates, 1);
@@ -212,8 +228,10 @@ TEST_F(IntegrationTest, WholeWorkflowThroughCalibctl) {
   RunResult json = Calibctl({"result", job_id, "--json"});
   ASSERT_EQ(json.exit_code, 0) << json.err;
   const nlohmann::json result = nlohmann::json::parse(json.out);
-  EXPECT_TRUE(result["result_json"].is_object()) << "library JSON embedded as an object";
+  EXPECT_FALSE(result.contains("result_json")) << "the CalibrationResult message is the result";
   EXPECT_TRUE(result["stats"]["test_after"]["rms_mm"].is_number());
+  EXPECT_TRUE(result["parameters"].is_array());
+  EXPECT_FALSE(job["result"].contains("result_json"));
 
   const std::string model = root_.path() + "/calibrated.yaml";
   RunResult yaml = Calibctl({"result", job_id, "--yaml", "--model-out", model});
@@ -377,7 +395,7 @@ TEST_F(IntegrationTest, ErrorPathsNeverStoreHalfACapture) {
   ASSERT_TRUE(job.ok()) << job.status();
   absl::StatusOr<v1::Job> cancelled = client_->CancelJob(job->job_id());
   ASSERT_TRUE(cancelled.ok()) << cancelled.status();
-  absl::StatusOr<v1::Job> final_job = PollUntilDone(job->job_id(), absl::Seconds(60));
+  absl::StatusOr<v1::Job> final_job = WaitDone(job->job_id(), kJobTimeout);
   ASSERT_TRUE(final_job.ok()) << final_job.status();
   EXPECT_TRUE(final_job->state() == v1::JOB_STATE_CANCELLED ||
               final_job->state() == v1::JOB_STATE_SUCCEEDED)
@@ -407,7 +425,7 @@ TEST_F(IntegrationTest, CapturesSurviveARestartBetweenUploadAndCalibration) {
     stored[c->pose_id()] = *c;
   }
   absl::StatusOr<int> code = server_.Stop();
-  ASSERT_TRUE(code.ok());
+  ASSERT_TRUE(code.ok()) << code.status();
   EXPECT_EQ(*code, 0) << "calibd exit code after SIGTERM";
   StartServer();
 
@@ -426,7 +444,7 @@ TEST_F(IntegrationTest, CapturesSurviveARestartBetweenUploadAndCalibration) {
   }
   absl::StatusOr<v1::Job> job = client_->SubmitCalibration(session);
   ASSERT_TRUE(job.ok()) << job.status();
-  absl::StatusOr<v1::Job> done = client_->Wait(job->job_id());
+  absl::StatusOr<v1::Job> done = WaitDone(job->job_id(), kJobTimeout);
   ASSERT_TRUE(done.ok()) << done.status();
   EXPECT_EQ(done->state(), v1::JOB_STATE_SUCCEEDED) << done->error().message();
 }
@@ -448,10 +466,15 @@ TEST_F(IntegrationTest, KillNineDuringAJobNeverLeavesItRunning) {
     ids.push_back(job->job_id());
   }
   // The last job cannot have finished yet (two workers, four jobs just submitted): the
-  // kill hits unfinished work.
-  absl::StatusOr<v1::Job> last = client_->GetJob(ids.back());
-  ASSERT_TRUE(last.ok()) << last.status();
-  EXPECT_FALSE(last->done()) << "all jobs done before the kill: the test proves nothing";
+  // kill hits unfinished work. What each job was just before the kill:
+  std::map<std::string, v1::Job> before;
+  for (const std::string& id : ids) {
+    absl::StatusOr<v1::Job> job = client_->GetJob(id);
+    ASSERT_TRUE(job.ok()) << job.status();
+    before[id] = *job;
+  }
+  EXPECT_FALSE(before[ids.back()].done())
+      << "all jobs done before the kill: the test proves nothing";
   server_.Kill9();
   StartServer();
   // Whether a RUNNING job was interrupted (not only QUEUED ones) depends on timing; the log
@@ -461,8 +484,19 @@ TEST_F(IntegrationTest, KillNineDuringAJobNeverLeavesItRunning) {
   RecordProperty("interrupted_running_job", interrupted_running ? "yes" : "no");
   std::cerr << "kill -9 interrupted a running job: " << (interrupted_running ? "yes" : "no")
             << "\n";
+  // Fail fast: the server recovers before it listens, so a job that was RUNNING at the kill
+  // is now QUEUED, re-run (a higher attempt), done or FAILED; never RUNNING in the attempt
+  // the kill ended.
   for (const std::string& id : ids) {
-    absl::StatusOr<v1::Job> job = PollUntilDone(id, absl::Seconds(90));
+    if (before[id].state() != v1::JOB_STATE_RUNNING) continue;
+    absl::StatusOr<v1::Job> job = client_->GetJob(id);
+    ASSERT_TRUE(job.ok()) << id << ": " << job.status();
+    ASSERT_FALSE(job->state() == v1::JOB_STATE_RUNNING && job->attempt() <= before[id].attempt())
+        << id << " is still RUNNING in attempt " << job->attempt()
+        << " after the restart: recovery did not re-queue or fail it";
+  }
+  for (const std::string& id : ids) {
+    absl::StatusOr<v1::Job> job = WaitDone(id, kJobTimeout);
     ASSERT_TRUE(job.ok()) << id << ": " << job.status();
     EXPECT_TRUE(job->state() == v1::JOB_STATE_SUCCEEDED || job->state() == v1::JOB_STATE_FAILED)
         << id << " " << v1::JobState_Name(job->state());

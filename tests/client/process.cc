@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -30,14 +32,45 @@ std::vector<char*> Argv(std::vector<std::string>& args) {
   return argv;
 }
 
+int ExitCode(int status) {
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return -WTERMSIG(status);
+  return -1;
+}
+
 int WaitExit(pid_t pid) {
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) return -1;
   }
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return -WTERMSIG(status);
-  return -1;
+  return ExitCode(status);
+}
+
+// Waits up to `timeout` for child `pid` to exit: its exit code (as ExitCode), or nullopt
+// when it is still running. Notified by the kernel (poll on a pidfd), no sleeping loop;
+// kernels without pidfd_open fall back to polling waitpid every 5 ms.
+std::optional<int> WaitExitFor(pid_t pid, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  const int pidfd = static_cast<int>(syscall(SYS_pidfd_open, pid, 0));
+  int status = 0;
+  while (true) {
+    const pid_t w = waitpid(pid, &status, WNOHANG);
+    if (w == pid || (w < 0 && errno != EINTR)) break;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      if (pidfd >= 0) close(pidfd);
+      return std::nullopt;
+    }
+    if (pidfd >= 0) {
+      pollfd p{pidfd, POLLIN, 0};
+      (void)poll(&p, 1, static_cast<int>(left.count()));  // readable when the child exits
+    } else {
+      std::this_thread::sleep_for(std::min(left, std::chrono::milliseconds(5)));
+    }
+  }
+  if (pidfd >= 0) close(pidfd);
+  return ExitCode(status);
 }
 
 std::string Slurp(const std::string& path) {
@@ -121,12 +154,17 @@ absl::Status CalibdProcess::Start(const std::string& binary, const std::string& 
                                           "'; log:\n", Slurp(log_path_)));
 }
 
-absl::StatusOr<int> CalibdProcess::Stop() {
+absl::StatusOr<int> CalibdProcess::Stop(std::chrono::seconds timeout) {
   if (pid_ <= 0) return absl::FailedPreconditionError("calibd not running");
   kill(pid_, SIGTERM);
-  const int code = WaitExit(pid_);
+  const std::optional<int> code = WaitExitFor(pid_, timeout);
+  if (!code.has_value()) {
+    Kill9();
+    return absl::DeadlineExceededError(
+        absl::StrCat("calibd did not exit within ", timeout.count(), " s of SIGTERM (killed)"));
+  }
   pid_ = -1;
-  return code;
+  return *code;
 }
 
 void CalibdProcess::Kill9() {
@@ -167,20 +205,13 @@ RunResult RunProcess(const std::string& binary, const std::vector<std::string>& 
     result.err = absl::StrCat("cannot start ", binary, ": ", std::strerror(rc));
     return result;
   }
-  const auto deadline = std::chrono::steady_clock::now() +
-                        std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
-  int status = 0;
-  while (true) {
-    const pid_t w = waitpid(pid, &status, WNOHANG);
-    if (w == pid) break;
-    if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::optional<int> code =
+      WaitExitFor(pid, std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3)));
+  if (!code.has_value()) {
+    kill(pid, SIGKILL);
+    code = WaitExit(pid);
   }
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+  result.exit_code = *code;
   result.out = Slurp(out_path);
   result.err = Slurp(err_path);
   return result;

@@ -4,6 +4,7 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <map>
 #include <string>
 #include <vector>
@@ -39,8 +40,9 @@ class CalibdProcess {
   // and waits (up to 30 s) for the listening line.
   absl::Status Start(const std::string& binary, const std::string& data_dir,
                      const std::vector<std::string>& extra_args = {});
-  // SIGTERM and wait; returns the exit code (or -signal).
-  absl::StatusOr<int> Stop();
+  // SIGTERM and wait up to `timeout`; returns the exit code (or -signal).
+  // DEADLINE_EXCEEDED (after a SIGKILL) when calibd does not exit in time.
+  absl::StatusOr<int> Stop(std::chrono::seconds timeout = std::chrono::seconds(60));
   // SIGKILL and wait.
   void Kill9();
   bool running() const { return pid_ > 0; }
@@ -62,7 +64,7 @@ struct RunResult {
 };
 
 // Runs `binary args...` to completion with extra environment variables; captures stdout
-// and stderr. Kills it after `timeout_s`.
+// and stderr. Kills it (SIGKILL: exit_code -9) after `timeout_s`.
 RunResult RunProcess(const std::string& binary, const std::vector<std::string>& args,
                      const std::map<std::string, std::string>& env = {}, double timeout_s = 120);
 

@@ -1,0 +1,158 @@
+// calibctl upload DIR: a whole dataset directory (poses.csv + scans, or points.csv) into a
+// new or existing session, with parallel uploads and a summary of the rejected scans.
+#include <algorithm>
+#include <atomic>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/time.h"
+#include "dataset_reader.h"
+#include "nlohmann/json.hpp"
+#include "service_common.h"
+#include "upload.h"
+
+namespace calibctl {
+
+absl::StatusOr<UploadSummary> UploadDataset(Client& client, const std::string& session_id,
+                                            const Dataset& dataset, int parallel, bool progress) {
+  UploadSummary summary;
+  summary.total = dataset.poses.size();
+  ProgressBar bar(dataset.poses.size(), progress);
+  std::mutex mu;
+  std::atomic<std::size_t> next{0};
+  std::size_t done = 0;
+  absl::Status first_error = absl::OkStatus();
+  auto worker = [&] {
+    while (true) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= dataset.poses.size()) return;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!first_error.ok()) return;
+      }
+      const DatasetPose& pose = dataset.poses[i];
+      absl::StatusOr<v1::Capture> capture =
+          pose.has_apex
+              ? client.AddMeasuredCapture(session_id, pose.pose_id, pose.joints_deg,
+                                          pose.apex_mm[0], pose.apex_mm[1], pose.apex_mm[2])
+              : client.UploadCaptureFile(session_id, pose.pose_id, pose.joints_deg, pose.scan_path);
+      std::lock_guard<std::mutex> lock(mu);
+      ++done;
+      if (!capture.ok()) {
+        if (first_error.ok()) {
+          first_error = absl::Status(capture.status().code(),
+                                     absl::StrCat("pose ", pose.pose_id, " (",
+                                                  pose.has_apex ? "points.csv" : pose.scan_path,
+                                                  "): ", capture.status().message()));
+        }
+        return;
+      }
+      summary.point_count += static_cast<std::size_t>(capture->point_count());
+      if (capture->state() == v1::CAPTURE_STATE_ACCEPTED) {
+        ++summary.accepted;
+      } else {
+        summary.rejected.push_back(*capture);
+      }
+      bar.Update(done, absl::StrCat("pose ", pose.pose_id, " ",
+                                    calib::client::CaptureStateName(capture->state())));
+    }
+  };
+  const auto t0 = absl::Now();
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::max(1, parallel); ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  bar.Finish();
+  summary.seconds = absl::ToDoubleSeconds(absl::Now() - t0);
+  if (!first_error.ok()) return first_error;
+  std::sort(summary.rejected.begin(), summary.rejected.end(),
+            [](const auto& a, const auto& b) { return a.pose_id() < b.pose_id(); });
+  return summary;
+}
+
+void PrintUploadSummary(const std::string& session_id, const UploadSummary& s, std::ostream& out) {
+  out << absl::StrFormat(
+      "session %s: %d captures uploaded in %.1f s (%d points): %d accepted, %d rejected\n",
+      session_id, s.total, s.seconds, s.point_count, s.accepted, s.rejected.size());
+  if (!s.rejected.empty()) {
+    out << "rejected scans:\n";
+    Table t({"pose", "points", "reason"});
+    for (const auto& c : s.rejected) {
+      t.AddRow(
+          {std::to_string(c.pose_id()), std::to_string(c.point_count()), c.rejection_reason()});
+    }
+    t.Print(out);
+  }
+}
+
+namespace {
+
+struct UploadOptions {
+  std::string file;  // the dataset directory
+  std::string session;
+  std::string robot = "rb5-850";
+  std::string name;
+  double leg_length_mm = 0;
+  int parallel = 2;
+  bool use_points = false;
+  bool json = false;
+};
+
+}  // namespace
+
+void AddUploadCommand(CLI::App& app, Context& ctx) {
+  auto a = std::make_shared<UploadOptions>();
+  CLI::App* up = app.add_subcommand(
+      "upload", "upload a whole dataset directory (poses.csv + scans, or points.csv)");
+  up->add_option("DIR", a->file, "dataset directory")->required();
+  up->add_option("-s,--session", a->session, "session id (default: create one)");
+  up->add_option("--robot", a->robot, "robot model of a new session")->capture_default_str();
+  up->add_option("--name", a->name, "display name of a new session");
+  up->add_option("--leg-length-mm", a->leg_length_mm, "jig edge length of a new session");
+  up->add_option("-j,--parallel", a->parallel, "concurrent uploads")
+      ->check(CLI::Range(1, 16))
+      ->capture_default_str();
+  up->add_flag("--use-points", a->use_points,
+               "send points.csv's measured apexes even where a scan exists");
+  up->add_flag("--json", a->json, "print the summary as JSON");
+  BindConnected(up, ctx, [a, &ctx](Client& c) {
+    absl::StatusOr<Dataset> dataset = ReadDataset(a->file, a->use_points);
+    if (!dataset.ok()) return Fail(dataset.status());
+    std::string session_id = a->session;
+    if (session_id.empty()) {
+      absl::StatusOr<v1::Session> s =
+          c.CreateSession(dataset->robot_model.empty() ? a->robot : dataset->robot_model,
+                          a->name.empty() ? a->file : a->name,
+                          a->leg_length_mm > 0 ? a->leg_length_mm : dataset->jig_leg_length_mm);
+      if (!s.ok()) return Fail(s.status());
+      session_id = s->session_id();
+      if (!ctx.quiet) std::cerr << "created session " << session_id << "\n";
+    }
+    absl::StatusOr<UploadSummary> summary =
+        UploadDataset(c, session_id, *dataset, a->parallel, !ctx.quiet);
+    if (!summary.ok()) return Fail(summary.status());
+    if (a->json) {
+      nlohmann::json j;
+      j["session_id"] = session_id;
+      j["uploaded"] = summary->total;
+      j["accepted"] = summary->accepted;
+      j["seconds"] = summary->seconds;
+      j["rejected"] = nlohmann::json::array();
+      for (const auto& r : summary->rejected) {
+        j["rejected"].push_back({{"pose_id", r.pose_id()}, {"reason", r.rejection_reason()}});
+      }
+      PrintJson(j);
+    } else {
+      PrintUploadSummary(session_id, *summary, std::cerr);
+      std::cout << session_id << "\n";
+    }
+    return kExitOk;
+  });
+}
+
+}  // namespace calibctl
