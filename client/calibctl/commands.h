@@ -30,6 +30,12 @@ struct Context {
 int Fail(const absl::Status& status);
 int UsageError(const std::string& message);
 
+// Makes `body` (int()) the action of `cmd`: main() runs it when `cmd` was chosen.
+template <typename Body>
+void BindAction(CLI::App* cmd, Context& ctx, Body body) {
+  cmd->callback([&ctx, body] { ctx.action = body; });
+}
+
 // Offline.
 void AddEstimateCommand(CLI::App& app, Context& ctx);  // estimate FILE
 // Against calibd.

@@ -92,7 +92,7 @@ void AddEstimateCommand(CLI::App& app, Context& ctx) {
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "seed of the estimator's sampling")->capture_default_str();
   cmd->add_option("--format", args->format, "ply | pcd | xyz (default: from the extension)");
-  cmd->callback([&ctx, args] { ctx.action = [args] { return RunEstimate(*args); }; });
+  BindAction(cmd, ctx, [args] { return RunEstimate(*args); });
 }
 
 }  // namespace calibctl

@@ -28,12 +28,10 @@ absl::StatusOr<Client> ConnectClient(const Context& ctx);
 // main() connects (exit 1 with the error when that fails) and returns body's exit code.
 template <typename Body>
 void BindConnected(CLI::App* cmd, Context& ctx, Body body) {
-  cmd->callback([&ctx, body] {
-    ctx.action = [&ctx, body]() -> int {
-      absl::StatusOr<Client> client = ConnectClient(ctx);
-      if (!client.ok()) return Fail(client.status());
-      return body(*client);
-    };
+  BindAction(cmd, ctx, [&ctx, body]() -> int {
+    absl::StatusOr<Client> client = ConnectClient(ctx);
+    if (!client.ok()) return Fail(client.status());
+    return body(*client);
   });
 }
 

@@ -145,7 +145,7 @@ void AddSimulateCommands(CLI::App& app, Context& ctx) {
       "simulate", "write the dataset of a virtual RB5-850 cell (rendered scans + truth)");
   sim->add_option("OUTDIR", a->out_dir, "output directory")->required();
   AddSimOptions(sim, *a);
-  sim->callback([&ctx, a] { ctx.action = [&ctx, a] { return RunSimulate(*a, ctx); }; });
+  BindAction(sim, ctx, [&ctx, a] { return RunSimulate(*a, ctx); });
 
   CLI::App* demo = app.add_subcommand(
       "demo", "simulate a cell, upload it to calibd, calibrate and print the result");
@@ -155,7 +155,7 @@ void AddSimulateCommands(CLI::App& app, Context& ctx) {
   demo->add_option("-j,--parallel", a->parallel, "concurrent uploads")->capture_default_str();
   demo->add_flag("--json", a->json, "print the finished job as JSON");
   AddSimOptions(demo, *a);
-  demo->callback([&ctx, a] { ctx.action = [&ctx, a] { return RunDemo(*a, ctx); }; });
+  BindAction(demo, ctx, [&ctx, a] { return RunDemo(*a, ctx); });
 }
 
 }  // namespace calibctl

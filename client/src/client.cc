@@ -32,6 +32,26 @@ std::string Lower(const std::string& enum_name, std::string_view prefix) {
   return absl::AsciiStrToLower(s);
 }
 
+// A request of type R for the session (R::set_session_id) or job (R::set_job_id) given.
+template <typename R>
+R ForSession(const std::string& session_id) {
+  R request;
+  request.set_session_id(session_id);
+  return request;
+}
+template <typename R>
+R ForPose(const std::string& session_id, int pose_id) {
+  R request = ForSession<R>(session_id);
+  request.set_pose_id(pose_id);
+  return request;
+}
+template <typename R>
+R ForJob(const std::string& job_id) {
+  R request;
+  request.set_job_id(job_id);
+  return request;
+}
+
 // Every item of a paged List RPC: calls `list` with `request` (its filter fields set by the
 // caller) page after page, following next_page_token until it is empty. The first error
 // of any page is returned as is.
@@ -137,9 +157,7 @@ absl::StatusOr<v1::Session> Client::CreateSession(const std::string& robot_model
 }
 
 absl::StatusOr<v1::Session> Client::GetSession(const std::string& session_id) {
-  v1::GetSessionRequest request;
-  request.set_session_id(session_id);
-  return connection_->GetSession(request);
+  return connection_->GetSession(ForSession<v1::GetSessionRequest>(session_id));
 }
 
 absl::StatusOr<std::vector<v1::Session>> Client::ListSessions() {
@@ -148,9 +166,7 @@ absl::StatusOr<std::vector<v1::Session>> Client::ListSessions() {
 }
 
 absl::Status Client::DeleteSession(const std::string& session_id) {
-  v1::DeleteSessionRequest request;
-  request.set_session_id(session_id);
-  return connection_->DeleteSession(request);
+  return connection_->DeleteSession(ForSession<v1::DeleteSessionRequest>(session_id));
 }
 
 // --- Captures -----------------------------------------------------------------------
@@ -204,9 +220,7 @@ absl::StatusOr<v1::Capture> Client::UploadCaptureFile(const std::string& session
 absl::StatusOr<v1::Capture> Client::AddMeasuredCapture(const std::string& session_id, int pose_id,
                                                        absl::Span<const double> joints_deg,
                                                        double x_mm, double y_mm, double z_mm) {
-  v1::AddMeasuredCaptureRequest request;
-  request.set_session_id(session_id);
-  request.set_pose_id(pose_id);
+  auto request = ForPose<v1::AddMeasuredCaptureRequest>(session_id, pose_id);
   request.mutable_joints_deg()->Add(joints_deg.begin(), joints_deg.end());
   request.mutable_apex_mm()->set_x(x_mm);
   request.mutable_apex_mm()->set_y(y_mm);
@@ -215,32 +229,22 @@ absl::StatusOr<v1::Capture> Client::AddMeasuredCapture(const std::string& sessio
 }
 
 absl::StatusOr<v1::Capture> Client::GetCapture(const std::string& session_id, int pose_id) {
-  v1::GetCaptureRequest request;
-  request.set_session_id(session_id);
-  request.set_pose_id(pose_id);
-  return connection_->GetCapture(request);
+  return connection_->GetCapture(ForPose<v1::GetCaptureRequest>(session_id, pose_id));
 }
 
 absl::StatusOr<std::vector<v1::Capture>> Client::ListCaptures(const std::string& session_id) {
-  v1::ListCapturesRequest request;
-  request.set_session_id(session_id);
   return ListAllPages(*connection_, &Connection::ListCaptures, &v1::ListCapturesResponse::captures,
-                      std::move(request));
+                      ForSession<v1::ListCapturesRequest>(session_id));
 }
 
 absl::Status Client::DeleteCapture(const std::string& session_id, int pose_id) {
-  v1::DeleteCaptureRequest request;
-  request.set_session_id(session_id);
-  request.set_pose_id(pose_id);
-  return connection_->DeleteCapture(request);
+  return connection_->DeleteCapture(ForPose<v1::DeleteCaptureRequest>(session_id, pose_id));
 }
 
 // --- Jobs ---------------------------------------------------------------------------
 
 absl::StatusOr<v1::Job> Client::SubmitCalibration(const std::string& session_id) {
-  v1::SubmitCalibrationRequest request;
-  request.set_session_id(session_id);
-  return SubmitCalibration(request);
+  return SubmitCalibration(ForSession<v1::SubmitCalibrationRequest>(session_id));
 }
 
 absl::StatusOr<v1::Job> Client::SubmitCalibration(const v1::SubmitCalibrationRequest& request) {
@@ -248,22 +252,16 @@ absl::StatusOr<v1::Job> Client::SubmitCalibration(const v1::SubmitCalibrationReq
 }
 
 absl::StatusOr<v1::Job> Client::GetJob(const std::string& job_id) {
-  v1::GetJobRequest request;
-  request.set_job_id(job_id);
-  return connection_->GetJob(request);
+  return connection_->GetJob(ForJob<v1::GetJobRequest>(job_id));
 }
 
 absl::StatusOr<std::vector<v1::Job>> Client::ListJobs(const std::string& session_id) {
-  v1::ListJobsRequest request;
-  request.set_session_id(session_id);
   return ListAllPages(*connection_, &Connection::ListJobs, &v1::ListJobsResponse::jobs,
-                      std::move(request));
+                      ForSession<v1::ListJobsRequest>(session_id));
 }
 
 absl::StatusOr<v1::Job> Client::CancelJob(const std::string& job_id) {
-  v1::CancelJobRequest request;
-  request.set_job_id(job_id);
-  return connection_->CancelJob(request);
+  return connection_->CancelJob(ForJob<v1::CancelJobRequest>(job_id));
 }
 
 absl::StatusOr<v1::Job> Client::Watch(
@@ -274,8 +272,7 @@ absl::StatusOr<v1::Job> Client::Watch(
 absl::StatusOr<v1::Job> Client::WatchUntil(
     const std::string& job_id, const std::function<bool(const v1::JobProgress&)>& on_progress,
     absl::Time deadline) {
-  v1::WatchJobRequest request;
-  request.set_job_id(job_id);
+  const auto request = ForJob<v1::WatchJobRequest>(job_id);
   bool have_final = false;
   bool stopped = false;
   v1::Job final_job;
@@ -348,9 +345,7 @@ absl::StatusOr<v1::Job> Client::Wait(const std::string& job_id,
 }
 
 absl::StatusOr<v1::CalibrationResult> Client::GetResult(const std::string& job_id) {
-  v1::GetJobResultRequest request;
-  request.set_job_id(job_id);
-  return connection_->GetJobResult(request);
+  return connection_->GetJobResult(ForJob<v1::GetJobResultRequest>(job_id));
 }
 
 }  // namespace calib::client
