@@ -30,16 +30,24 @@ if(TARGET calib::proto)
     PUBLIC $<BUILD_INTERFACE:${CALIB_PROTO_GEN_DIR}>)
   target_link_libraries(calib_client
     PUBLIC absl::status absl::statusor absl::time absl::span protobuf::libprotobuf
-    PRIVATE calib::proto calib::cloud absl::strings absl::str_format)
+    PRIVATE calib::proto calib::base calib::base_grpc calib::cloud absl::strings absl::str_format)
   calib_set_warnings(calib_client)
 
   # calibctl
   add_executable(calibctl
     calibctl/main.cc
     calibctl/output.cc
+    calibctl/service_common.cc
+    calibctl/job_output.cc
+    calibctl/feature_proto.cc
     calibctl/estimate_cmd.cc
+    calibctl/health_cmd.cc
+    calibctl/robots_cmds.cc
+    calibctl/sessions_cmds.cc
+    calibctl/captures_cmds.cc
     calibctl/dataset_reader.cc
-    calibctl/service_cmds.cc
+    calibctl/upload_cmd.cc
+    calibctl/jobs_cmds.cc
     calibctl/simulate_cmds.cc)
   target_link_libraries(calibctl PRIVATE
     calib::client calib::feature calib::cloud calib::sim calib::kinematics
