@@ -27,6 +27,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -73,16 +74,29 @@ absl::StatusOr<PointCloud> CloudFromPackedXyz(const float* xyz, std::size_t coun
                                               const ValidationOptions& options,
                                               CloudReport* report = nullptr);
 
-// Reads and validates a scan file; the format comes from the extension unless given.
-// Errors: NotFound (no such file), InvalidArgument (unknown format, malformed file, or
-// validation failure), each message naming the file.
+// Reads a whole scan file into memory and parses it with ParseScanBytes; the format comes
+// from the extension (ScanFormatFromPath) unless given. Errors: NotFound (no such file),
+// InvalidArgument (unknown format, a directory, unreadable, malformed file, or validation
+// failure), each message starting with the path.
 absl::StatusOr<PointCloud> ReadScan(const std::string& path, const ValidationOptions& options = {},
                                     CloudReport* report = nullptr,
                                     ScanFormat format = ScanFormat::kUnknown);
 
-// Parses scan bytes already in memory (same formats and errors as ReadScan). With
-// ScanFormat::kUnknown the format is sniffed: "ply" first line -> PLY, a "# .PCD",
-// VERSION or FIELDS first line -> PCD, anything else -> XYZ.
+// Parses a whole scan already in memory: the same formats, validation and errors as
+// ReadScan, messages without the file name. With ScanFormat::kUnknown the format is
+// sniffed from the bytes: a first line "ply" -> PLY; a first non-blank text "# .PCD",
+// "VERSION" or "FIELDS" -> PCD; anything else -> XYZ. To take the format from a file name
+// instead, pass ScanFormatFromPath(name). `bytes` is only read during the call and may
+// hold any bytes at all (this is the entry point for fuzzing the readers): malformed input
+// is an InvalidArgument error, never a crash, an out-of-bounds read, or an allocation
+// beyond what the input and options.max_points allow. `report`, when given, is filled
+// once the bytes have parsed (also when validation then fails) and left as it was on a
+// parse error.
+absl::StatusOr<PointCloud> ParseScanBytes(std::string_view bytes, ScanFormat format,
+                                          const ValidationOptions& options = {},
+                                          CloudReport* report = nullptr);
+
+// ParseScanBytes for bytes held in a std::string.
 absl::StatusOr<PointCloud> ParseScan(const std::string& bytes, ScanFormat format,
                                      const ValidationOptions& options = {},
                                      CloudReport* report = nullptr);
