@@ -1,4 +1,7 @@
-calib_add_test(NAME cloud_scan_io_test SOURCES scan_io_test.cc LIBS calib::cloud)
+calib_add_test(NAME cloud_scan_io_test
+               SOURCES scan_io_test.cc ply_reader_test.cc pcd_reader_test.cc xyz_reader_test.cc
+                       scan_writer_test.cc validation_test.cc
+               LIBS calib::cloud)
 
 # PCD files written by PCL itself are the independent reference for our PCD reader. PCL's
 # CMake package drags in VTK (whose config fails on Debian 12 without MPI), so the two

@@ -5,16 +5,15 @@
 #include <pcl/point_types.h>
 
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "calib/cloud/scan_io.h"
+#include "cloud_test_util.h"
 
-namespace calib::cloud {
+namespace calib::cloud::test {
 namespace {
-
-namespace fs = std::filesystem;
 
 template <typename PointT>
 pcl::PointCloud<PointT> MakeCloud(std::size_t n, std::uint64_t seed, bool with_nan) {
@@ -33,9 +32,8 @@ pcl::PointCloud<PointT> MakeCloud(std::size_t n, std::uint64_t seed, bool with_n
 }
 
 template <typename PointT>
-void CheckAllEncodings(const pcl::PointCloud<PointT>& c, const std::string& stem) {
-  const fs::path dir = fs::temp_directory_path() / ("calib_pcd_pcl_" + stem);
-  fs::create_directories(dir);
+void CheckAllEncodings(const pcl::PointCloud<PointT>& c) {
+  const TempDir dir;
   std::vector<Eigen::Vector3f> finite;
   for (const auto& p : c.points) {
     if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
@@ -43,7 +41,7 @@ void CheckAllEncodings(const pcl::PointCloud<PointT>& c, const std::string& stem
     }
   }
   for (int mode = 0; mode < 3; ++mode) {
-    const std::string path = (dir / ("s" + std::to_string(mode) + ".pcd")).string();
+    const std::string path = dir.File("s" + std::to_string(mode) + ".pcd");
     int rc = 0;
     if (mode == 0) rc = pcl::io::savePCDFileASCII(path, c);
     if (mode == 1) rc = pcl::io::savePCDFileBinary(path, c);
@@ -66,15 +64,14 @@ void CheckAllEncodings(const pcl::PointCloud<PointT>& c, const std::string& stem
       }
     }
   }
-  fs::remove_all(dir);
 }
 
 TEST(PcdPclTest, PointXyzAllEncodings) {
-  CheckAllEncodings(MakeCloud<pcl::PointXYZ>(20000, 1, false), "xyz");
+  CheckAllEncodings(MakeCloud<pcl::PointXYZ>(20000, 1, false));
 }
 
 TEST(PcdPclTest, PointXyzrgbNormalWithNanAllEncodings) {
-  CheckAllEncodings(MakeCloud<pcl::PointXYZRGBNormal>(5000, 2, true), "xyzrgbn");
+  CheckAllEncodings(MakeCloud<pcl::PointXYZRGBNormal>(5000, 2, true));
 }
 
 TEST(PcdPclTest, OrganizedCloudWithNan) {
@@ -82,8 +79,8 @@ TEST(PcdPclTest, OrganizedCloudWithNan) {
   c.width = 640;
   c.height = 3;
   c.is_dense = false;
-  CheckAllEncodings(c, "organized");
+  CheckAllEncodings(c);
 }
 
 }  // namespace
-}  // namespace calib::cloud
+}  // namespace calib::cloud::test

@@ -1,26 +1,17 @@
 // See binary_scalar.h.
 #include "binary_scalar.h"
 
+#include <iterator>
+
 #include "point_buffer.h"
 
 namespace calib::cloud::internal {
 
 std::size_t ScalarSize(Scalar s) {
-  switch (s) {
-    case Scalar::kInt8:
-    case Scalar::kUint8:
-      return 1;
-    case Scalar::kInt16:
-    case Scalar::kUint16:
-      return 2;
-    case Scalar::kInt32:
-    case Scalar::kUint32:
-    case Scalar::kFloat32:
-      return 4;
-    case Scalar::kFloat64:
-      return 8;
-  }
-  return 1;
+  // In the order of the enum.
+  static constexpr std::size_t kSizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
+  static_assert(static_cast<std::size_t>(Scalar::kFloat64) + 1 == std::size(kSizes));
+  return kSizes[static_cast<std::size_t>(s)];
 }
 
 bool IsFloatScalar(Scalar s) { return s == Scalar::kFloat32 || s == Scalar::kFloat64; }

@@ -18,6 +18,30 @@
 namespace calib::cloud {
 namespace {
 
+struct FormatName {
+  ScanFormat format;
+  const char* name;
+};
+// Names (ScanFormatName gives the first of a format) and file extensions.
+constexpr FormatName kFormatNames[] = {{ScanFormat::kPly, "ply"},
+                                       {ScanFormat::kPcd, "pcd"},
+                                       {ScanFormat::kXyz, "xyz"},
+                                       {ScanFormat::kXyz, "txt"}};
+constexpr FormatName kFormatExtensions[] = {{ScanFormat::kPly, "ply"},
+                                            {ScanFormat::kPcd, "pcd"},
+                                            {ScanFormat::kXyz, "xyz"},
+                                            {ScanFormat::kXyz, "txt"},
+                                            {ScanFormat::kXyz, "asc"}};
+
+// The format `lower_name` has in `table`, kUnknown when it is not there.
+template <std::size_t N>
+ScanFormat FormatIn(const FormatName (&table)[N], const std::string& lower_name) {
+  for (const FormatName& n : table) {
+    if (lower_name == n.name) return n.format;
+  }
+  return ScanFormat::kUnknown;
+}
+
 ScanFormat SniffFormat(std::string_view bytes) {
   if (bytes.starts_with("ply\n") || bytes.starts_with("ply\r\n")) return ScanFormat::kPly;
   // PCD files start with a '# .PCD' comment or the VERSION line.
@@ -48,33 +72,20 @@ absl::Status ParseFormat(std::string_view bytes, ScanFormat format,
 }  // namespace
 
 const char* ScanFormatName(ScanFormat format) {
-  switch (format) {
-    case ScanFormat::kPly:
-      return "ply";
-    case ScanFormat::kPcd:
-      return "pcd";
-    case ScanFormat::kXyz:
-      return "xyz";
-    case ScanFormat::kUnknown:
-      break;
+  for (const FormatName& n : kFormatNames) {
+    if (n.format == format) return n.name;
   }
   return "unknown";
 }
 
 ScanFormat ScanFormatFromName(const std::string& name) {
-  const std::string n = absl::AsciiStrToLower(name);
-  if (n == "ply") return ScanFormat::kPly;
-  if (n == "pcd") return ScanFormat::kPcd;
-  if (n == "xyz" || n == "txt") return ScanFormat::kXyz;
-  return ScanFormat::kUnknown;
+  return FormatIn(kFormatNames, absl::AsciiStrToLower(name));
 }
 
 ScanFormat ScanFormatFromPath(const std::string& path) {
-  const std::string ext = absl::AsciiStrToLower(std::filesystem::path(path).extension().string());
-  if (ext == ".ply") return ScanFormat::kPly;
-  if (ext == ".pcd") return ScanFormat::kPcd;
-  if (ext == ".xyz" || ext == ".txt" || ext == ".asc") return ScanFormat::kXyz;
-  return ScanFormat::kUnknown;
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext.empty()) return ScanFormat::kUnknown;
+  return FormatIn(kFormatExtensions, absl::AsciiStrToLower(ext.substr(1)));  // without '.'
 }
 
 absl::StatusOr<PointCloud> ParseScanBytes(std::string_view bytes, ScanFormat format,

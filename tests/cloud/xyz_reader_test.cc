@@ -1,0 +1,49 @@
+// Tests of the XYZ text reader: tolerant syntax, bad lines named, max_points.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "calib/cloud/scan_io.h"
+#include "cloud_test_util.h"
+
+namespace calib::cloud::test {
+namespace {
+
+TEST(XyzTest, RoundTripAndTolerantSyntax) {
+  TempDir dir;
+  PointCloud c = RandomCloud(3000, 7);
+  const std::string path = dir.File("s.xyz");
+  ASSERT_TRUE(WriteXyz(path, c).ok());
+  CloudReport r;
+  auto back = ReadScan(path, {}, &r);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(r.format, ScanFormat::kXyz);
+  ExpectSameCloud(*back, c);
+
+  std::string s = "# x y z r g b\n\n";
+  for (int i = 0; i < 100; ++i) {
+    s += std::to_string(i) + "," + std::to_string(i + 1) + ";\t" + std::to_string(i + 2) +
+         " 255 0 0   # trailing comment\r\n";
+  }
+  s += "nan 0 0\n";
+  auto t = ParseScan(s, ScanFormat::kXyz, {}, &r);
+  ASSERT_TRUE(t.ok()) << t.status();
+  EXPECT_EQ(r.points_in, 101u);
+  EXPECT_EQ(r.non_finite_dropped, 1u);
+  EXPECT_EQ(t->points[42], Eigen::Vector3f(42, 43, 44));
+}
+
+TEST(XyzTest, BadLinesNameTheLine) {
+  auto r = ParseScan("1 2 3\n4 5 6\nx y z\n", ScanFormat::kXyz, Few());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("line 3"), std::string::npos) << r.status();
+  r = ParseScan("1 2 3\n4 5\n", ScanFormat::kXyz, Few());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("line 2 has 2"), std::string::npos) << r.status();
+  r = ParseScan("# nothing\n\n", ScanFormat::kXyz, Few());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("empty"), std::string::npos) << r.status();
+}
+
+}  // namespace
+}  // namespace calib::cloud::test
