@@ -88,6 +88,172 @@ TEST(PcdTest, MalformedHeadersGiveReasons) {
       ScanFormat::kPcd);
 }
 
+// A PCD of float x, y, z declaring `declared` points (POINTS; WIDTH agrees) and holding
+// `rows` of them, point i being (i, -i, 2i) + (0.5, 0.25, 0): DATA ascii or binary.
+std::string XyzPcd(bool binary, std::size_t declared, std::size_t rows) {
+  std::string s = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH " +
+                  std::to_string(declared) + "\nHEIGHT 1\nPOINTS " + std::to_string(declared) +
+                  "\nDATA " + (binary ? "binary" : "ascii") + "\n";
+  for (std::size_t i = 0; i < rows; ++i) {
+    const float v[3] = {static_cast<float>(i) + 0.5f, -static_cast<float>(i) + 0.25f,
+                        2.0f * static_cast<float>(i)};
+    for (int a = 0; a < 3; ++a) {
+      if (binary) {
+        Put<float>(&s, v[a], false);
+      } else {
+        s += std::to_string(v[a]) + (a == 2 ? "\n" : " ");  // exact: 6 decimals suffice
+      }
+    }
+  }
+  return s;
+}
+
+Eigen::Vector3f XyzPcdPoint(std::size_t i) {
+  const float f = static_cast<float>(i);
+  return Eigen::Vector3f(f + 0.5f, -f + 0.25f, 2.0f * f);
+}
+
+TEST(PcdTest, DeclaredPointsAgainstRowsPresent) {
+  constexpr std::size_t kN = 150;
+  for (bool binary : {true, false}) {
+    SCOPED_TRACE(binary ? "binary" : "ascii");
+    auto fewer = ParseScan(XyzPcd(binary, kN, kN - 1), ScanFormat::kPcd, Few());
+    ASSERT_FALSE(fewer.ok());
+    EXPECT_NE(fewer.status().message().find("truncated"), std::string::npos) << fewer.status();
+    auto exact = ParseScan(XyzPcd(binary, kN, kN), ScanFormat::kPcd, Few());
+    ASSERT_TRUE(exact.ok()) << exact.status();
+    ASSERT_EQ(exact->size(), kN);
+    EXPECT_EQ(exact->points[0], XyzPcdPoint(0));
+    EXPECT_EQ(exact->points[kN - 1], XyzPcdPoint(kN - 1));
+    auto more = ParseScan(XyzPcd(binary, kN, kN + 1), ScanFormat::kPcd, Few());
+    ASSERT_TRUE(more.ok()) << more.status();
+    ASSERT_EQ(more->size(), kN);
+    EXPECT_EQ(more->points[kN - 1], XyzPcdPoint(kN - 1));
+  }
+  std::string short_by_one = XyzPcd(true, kN, kN);
+  short_by_one.pop_back();
+  auto r = ParseScan(short_by_one, ScanFormat::kPcd, Few());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("truncated"), std::string::npos) << r.status();
+}
+
+TEST(PcdTest, DeclaredPointsAtMaxPoints) {
+  ValidationOptions o = Few();
+  o.max_points = 150;
+  for (bool binary : {true, false}) {
+    SCOPED_TRACE(binary ? "binary" : "ascii");
+    auto at = ParseScan(XyzPcd(binary, 150, 150), ScanFormat::kPcd, o);
+    ASSERT_TRUE(at.ok()) << at.status();
+    EXPECT_EQ(at->size(), 150u);
+    // Rejected from the header, although a NaN row would leave 150 finite points.
+    std::string over = XyzPcd(binary, 151, 150);
+    over += binary ? std::string(12, '\xff') : std::string("nan nan nan\n");
+    auto r = ParseScan(over, ScanFormat::kPcd, o);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("declares 151 points"), std::string::npos) << r.status();
+  }
+}
+
+TEST(PcdTest, FieldCountUpToOneMillion) {
+  // One point: x y z and a padding field of COUNT values of one byte each.
+  auto with_count = [](const std::string& count, std::size_t pad_bytes) {
+    std::string s = "VERSION .7\nFIELDS x y z pad\nSIZE 4 4 4 1\nTYPE F F F U\nCOUNT 1 1 1 " +
+                    count + "\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n";
+    for (float v : {1.5f, -2.0f, 3.25f}) Put<float>(&s, v, false);
+    s.append(pad_bytes, '\x01');
+    return s;
+  };
+  auto at = ParseScan(with_count("1000000", 1'000'000), ScanFormat::kPcd, Few());
+  ASSERT_TRUE(at.ok()) << at.status();
+  EXPECT_EQ(at->points[0], Eigen::Vector3f(1.5f, -2.0f, 3.25f));
+  ExpectAllRejected({{with_count("1000001", 1'000'001), "bad SIZE/TYPE/COUNT for field 'pad'"},
+                     {with_count("0", 0), "bad SIZE/TYPE/COUNT for field 'pad'"}},
+                    ScanFormat::kPcd);
+}
+
+// DATA binary_compressed of float x, y, z for the given raw (column-major) bytes, with
+// the LZF stream and the two size words given explicitly.
+std::string CompressedPcd(std::size_t points, const std::string& lzf, std::uint32_t compressed,
+                          std::uint32_t uncompressed) {
+  std::string s = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH " +
+                  std::to_string(points) + "\nHEIGHT 1\nDATA binary_compressed\n";
+  Put<std::uint32_t>(&s, compressed, false);
+  Put<std::uint32_t>(&s, uncompressed, false);
+  return s + lzf;
+}
+
+// An LZF stream of literal runs only (at most 32 bytes each, control byte length - 1).
+std::string LiteralLzf(const std::string& raw) {
+  std::string lzf;
+  for (std::size_t p = 0; p < raw.size(); p += 32) {
+    const std::size_t len = std::min<std::size_t>(32, raw.size() - p);
+    lzf.push_back(static_cast<char>(len - 1));
+    lzf += raw.substr(p, len);
+  }
+  return lzf;
+}
+
+TEST(PcdTest, CompressedSizeWordsAtTheirBoundaries) {
+  constexpr std::size_t kN = 110;
+  std::string raw;  // all x, then all y, then all z
+  for (int a = 0; a < 3; ++a) {
+    for (std::size_t i = 0; i < kN; ++i) Put<float>(&raw, static_cast<float>(a * 500 + i), false);
+  }
+  const std::string lzf = LiteralLzf(raw);
+  const auto c = static_cast<std::uint32_t>(lzf.size());
+  const auto u = static_cast<std::uint32_t>(raw.size());
+  auto exact = ParseScan(CompressedPcd(kN, lzf, c, u), ScanFormat::kPcd, Few());
+  ASSERT_TRUE(exact.ok()) << exact.status();
+  ASSERT_EQ(exact->size(), kN);
+  EXPECT_EQ(exact->points[kN - 1], Eigen::Vector3f(kN - 1, 500 + kN - 1, 1000 + kN - 1));
+  // Bytes after the declared compressed block are not read.
+  auto trailing = ParseScan(CompressedPcd(kN, lzf + "zz", c, u), ScanFormat::kPcd, Few());
+  ASSERT_TRUE(trailing.ok()) << trailing.status();
+  EXPECT_EQ(trailing->size(), kN);
+  ExpectAllRejected({{CompressedPcd(kN, lzf, c + 1, u), "truncated"},
+                     {CompressedPcd(kN, lzf, c, u - 1), "uncompressed size"},
+                     {CompressedPcd(kN, lzf, c, u + 1), "uncompressed size"},
+                     {CompressedPcd(kN, lzf.substr(0, 7), 8, u), "truncated"}},
+                    ScanFormat::kPcd);
+}
+
+TEST(PcdTest, LzfBackReferencesAtTheirBoundaries) {
+  // One point (1, 2, 1): the bytes of x and y as a literal run, then z as a back
+  // reference of length 4 to distance 8, the very start of the output.
+  std::string xy;
+  Put<float>(&xy, 1.0f, false);
+  Put<float>(&xy, 2.0f, false);
+  auto stream = [&](unsigned char ctrl, unsigned char offset) {
+    std::string lzf(1, '\x07');  // literal run of 8 bytes
+    lzf += xy;
+    lzf.push_back(static_cast<char>(ctrl));
+    lzf.push_back(static_cast<char>(offset));
+    return CompressedPcd(1, lzf, static_cast<std::uint32_t>(lzf.size()), 12);
+  };
+  // Length 4 = (ctrl >> 5) + 2; distance = offset + 1.
+  auto to_start = ParseScan(stream(2 << 5, 7), ScanFormat::kPcd, Few());
+  ASSERT_TRUE(to_start.ok()) << to_start.status();
+  EXPECT_EQ(to_start->points[0], Eigen::Vector3f(1, 2, 1));
+  auto to_y = ParseScan(stream(2 << 5, 3), ScanFormat::kPcd, Few());
+  ASSERT_TRUE(to_y.ok()) << to_y.status();
+  EXPECT_EQ(to_y->points[0], Eigen::Vector3f(1, 2, 2));
+  ExpectAllRejected({{stream(2 << 5, 8), "corrupt LZF"},   // one byte before the output
+                     {stream(3 << 5, 7), "corrupt LZF"},   // one byte past its end
+                     {stream(1 << 5, 7), "corrupt LZF"}},  // one byte short of filling it
+                    ScanFormat::kPcd);
+  // A long back reference (ctrl >> 5 == 7: one extension byte adds to the length),
+  // overlapping what it writes: one zero byte, then 11 copies of it.
+  auto long_ref = [](unsigned char extension) {
+    const std::string lzf{'\x00', '\x00', static_cast<char>(0xE0), static_cast<char>(extension),
+                          '\x00'};
+    return CompressedPcd(1, lzf, static_cast<std::uint32_t>(lzf.size()), 12);
+  };
+  auto zeros = ParseScan(long_ref(2), ScanFormat::kPcd, Few());
+  ASSERT_TRUE(zeros.ok()) << zeros.status();
+  EXPECT_EQ(zeros->points[0], Eigen::Vector3f(0, 0, 0));
+  ExpectAllRejected({{long_ref(3), "corrupt LZF"}, {long_ref(1), "corrupt LZF"}}, ScanFormat::kPcd);
+}
+
 TEST(PcdTest, CompressedWithLiteralOnlyLzfAndCorruption) {
   // An LZF stream of literal runs only (valid LZF, written here independently of the
   // decoder): 32-byte runs with control byte 31.

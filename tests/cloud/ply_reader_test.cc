@@ -121,6 +121,114 @@ TEST(PlyTest, MalformedHeadersGiveReasons) {
       ScanFormat::kPly);
 }
 
+// A PLY declaring `declared` vertices of float x, y, z and holding `rows` of them, point
+// i being (i, -i, 2i) + (0.5, 0.25, 0): binary little-endian or ascii.
+std::string XyzPly(bool binary, std::size_t declared, std::size_t rows) {
+  std::string s = "ply\nformat ";
+  s += binary ? "binary_little_endian" : "ascii";
+  s += " 1.0\nelement vertex " + std::to_string(declared) +
+       "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  for (std::size_t i = 0; i < rows; ++i) {
+    const float v[3] = {static_cast<float>(i) + 0.5f, -static_cast<float>(i) + 0.25f,
+                        2.0f * static_cast<float>(i)};
+    for (int a = 0; a < 3; ++a) {
+      if (binary) {
+        Put<float>(&s, v[a], false);
+      } else {
+        s += std::to_string(v[a]) + (a == 2 ? "\n" : " ");  // exact: 6 decimals suffice
+      }
+    }
+  }
+  return s;
+}
+
+Eigen::Vector3f XyzPlyPoint(std::size_t i) {
+  const float f = static_cast<float>(i);
+  return Eigen::Vector3f(f + 0.5f, -f + 0.25f, 2.0f * f);
+}
+
+TEST(PlyTest, DeclaredVertexCountAgainstRowsPresent) {
+  constexpr std::size_t kN = 150;
+  for (bool binary : {true, false}) {
+    SCOPED_TRACE(binary ? "binary" : "ascii");
+    auto fewer = ParseScan(XyzPly(binary, kN, kN - 1), ScanFormat::kPly, Few());
+    ASSERT_FALSE(fewer.ok());
+    EXPECT_NE(fewer.status().message().find("truncated"), std::string::npos) << fewer.status();
+    auto exact = ParseScan(XyzPly(binary, kN, kN), ScanFormat::kPly, Few());
+    ASSERT_TRUE(exact.ok()) << exact.status();
+    ASSERT_EQ(exact->size(), kN);
+    EXPECT_EQ(exact->points[0], XyzPlyPoint(0));
+    EXPECT_EQ(exact->points[kN - 1], XyzPlyPoint(kN - 1));
+    // The vertex element ends after kN rows; what follows it is not read.
+    auto more = ParseScan(XyzPly(binary, kN, kN + 1), ScanFormat::kPly, Few());
+    ASSERT_TRUE(more.ok()) << more.status();
+    ASSERT_EQ(more->size(), kN);
+    EXPECT_EQ(more->points[kN - 1], XyzPlyPoint(kN - 1));
+  }
+  // Binary: one byte short of kN rows.
+  std::string short_by_one = XyzPly(true, kN, kN);
+  short_by_one.pop_back();
+  auto r = ParseScan(short_by_one, ScanFormat::kPly, Few());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("truncated"), std::string::npos) << r.status();
+}
+
+// Vertex rows with a list (walked row by row): x, y, z floats and `tags` as uchar count
+// and uchar items, two items per row except the last, which has `last_count` as its
+// count and `last_items` items, the end of the file.
+std::string PlyWithVertexLists(std::size_t declared, std::size_t rows, int last_count,
+                               int last_items) {
+  std::string s = "ply\nformat binary_big_endian 1.0\nelement vertex " + std::to_string(declared) +
+                  "\nproperty float x\nproperty float y\nproperty float z\n"
+                  "property list uchar uchar tags\nend_header\n";
+  for (std::size_t i = 0; i < rows; ++i) {
+    const bool last = i + 1 == rows;
+    for (int a = 0; a < 3; ++a) Put<float>(&s, static_cast<float>(3 * i + a), true);
+    Put<std::uint8_t>(&s, static_cast<std::uint8_t>(last ? last_count : 2), true);
+    s.append(static_cast<std::size_t>(last ? last_items : 2), '\x07');
+  }
+  return s;
+}
+
+TEST(PlyTest, VertexRowsWithListsAgainstBytesPresent) {
+  constexpr std::size_t kN = 120;
+  auto fewer = ParseScan(PlyWithVertexLists(kN, kN - 1, 2, 2), ScanFormat::kPly, Few());
+  ASSERT_FALSE(fewer.ok());
+  EXPECT_NE(fewer.status().message().find("truncated"), std::string::npos) << fewer.status();
+  auto exact = ParseScan(PlyWithVertexLists(kN, kN, 2, 2), ScanFormat::kPly, Few());
+  ASSERT_TRUE(exact.ok()) << exact.status();
+  ASSERT_EQ(exact->size(), kN);
+  EXPECT_EQ(exact->points[kN - 1], Eigen::Vector3f(3 * kN - 3, 3 * kN - 2, 3 * kN - 1));
+  auto more = ParseScan(PlyWithVertexLists(kN, kN + 1, 2, 2), ScanFormat::kPly, Few());
+  ASSERT_TRUE(more.ok()) << more.status();
+  EXPECT_EQ(more->size(), kN);
+  // The last list exactly reaching the end of the file, and one item past it.
+  auto fits = ParseScan(PlyWithVertexLists(kN, kN, 5, 5), ScanFormat::kPly, Few());
+  ASSERT_TRUE(fits.ok()) << fits.status();
+  EXPECT_EQ(fits->size(), kN);
+  auto past = ParseScan(PlyWithVertexLists(kN, kN, 6, 5), ScanFormat::kPly, Few());
+  ASSERT_FALSE(past.ok());
+  EXPECT_NE(past.status().message().find("does not fit"), std::string::npos) << past.status();
+}
+
+TEST(PlyTest, DeclaredCountAtMaxPoints) {
+  ValidationOptions o = Few();
+  o.max_points = 150;
+  for (bool binary : {true, false}) {
+    SCOPED_TRACE(binary ? "binary" : "ascii");
+    auto at = ParseScan(XyzPly(binary, 150, 150), ScanFormat::kPly, o);
+    ASSERT_TRUE(at.ok()) << at.status();
+    EXPECT_EQ(at->size(), 150u);
+    // One more declared is rejected from the header, even though one NaN row would leave
+    // only 150 finite points after validation.
+    std::string over = XyzPly(binary, 151, 150);
+    over += binary ? std::string(12, '\xff') : std::string("nan nan nan\n");
+    auto r = ParseScan(over, ScanFormat::kPly, o);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("declares 151 points"), std::string::npos) << r.status();
+  }
+}
+
 TEST(PlyTest, HugeDeclaredCountIsRejectedBeforeAllocating) {
   const std::string s =
       "ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551615\n"

@@ -78,5 +78,48 @@ TEST(CloudFromPackedXyzTest, CopiesAndValidates) {
   EXPECT_FALSE(CloudFromPackedXyz(buf.data(), 50, {}).ok());  // below min_points
 }
 
+TEST(ValidateCloudTest, LimitsAreInclusive) {
+  ValidationOptions o;
+  o.min_points = 100;
+  o.max_points = 120;
+  o.max_abs_coordinate_mm = 1000;  // RandomCloud stays within [-500, 900)
+  auto check = [&](PointCloud c) { return ValidateCloud(c, o); };
+  EXPECT_TRUE(check(RandomCloud(100, 1)).ok());
+  EXPECT_TRUE(check(RandomCloud(120, 2)).ok());
+  absl::Status s = check(RandomCloud(99, 3));
+  EXPECT_NE(s.message().find("99 finite points"), std::string::npos) << s;
+  s = check(RandomCloud(121, 4));
+  EXPECT_NE(s.message().find("121 points, more than the 120 allowed"), std::string::npos) << s;
+  // 100 points of which one is NaN: 99 finite.
+  PointCloud nan = RandomCloud(100, 5);
+  nan.points[40].z() = std::numeric_limits<float>::quiet_NaN();
+  s = check(nan);
+  EXPECT_NE(s.message().find("99 finite points (1 NaN/Inf dropped)"), std::string::npos) << s;
+  // 121 points of which one is Inf: 120 finite, accepted.
+  PointCloud inf = RandomCloud(121, 6);
+  inf.points[0].x() = std::numeric_limits<float>::infinity();
+  EXPECT_TRUE(check(inf).ok());
+  // |coordinate| exactly at the limit is accepted; the next float above it is not.
+  PointCloud edge = RandomCloud(110, 7);
+  edge.points[5].x() = 1000.0f;
+  edge.points[6].y() = -1000.0f;
+  EXPECT_TRUE(check(edge).ok());
+  edge.points[8].z() = std::nextafter(1000.0f, 2000.0f);
+  s = check(edge);
+  EXPECT_NE(s.message().find("point 8 has |coordinate|"), std::string::npos) << s;
+}
+
+TEST(CloudFromPackedXyzTest, CountIsCheckedBeforeCopying) {
+  ValidationOptions o = Few();
+  o.max_points = 150;
+  std::vector<float> buf(3 * 151, 1.0f);
+  EXPECT_TRUE(CloudFromPackedXyz(buf.data(), 150, o).ok());
+  // 151 points are rejected even though one of them is NaN (150 would remain).
+  buf[0] = std::numeric_limits<float>::quiet_NaN();
+  auto r = CloudFromPackedXyz(buf.data(), 151, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("151 points"), std::string::npos) << r.status();
+}
+
 }  // namespace
 }  // namespace calib::cloud::test

@@ -45,5 +45,21 @@ TEST(XyzTest, BadLinesNameTheLine) {
   EXPECT_NE(r.status().message().find("empty"), std::string::npos) << r.status();
 }
 
+TEST(XyzTest, MaxPointsCountsPointLinesOnly) {
+  ValidationOptions o = Few();
+  o.max_points = 150;
+  std::string s = "# header\n";
+  for (int i = 0; i < 150; ++i) s += std::to_string(i) + " 1 2\n# comment\n\n";
+  auto at = ParseScan(s, ScanFormat::kXyz, o);
+  ASSERT_TRUE(at.ok()) << at.status();
+  EXPECT_EQ(at->size(), 150u);
+  EXPECT_EQ(at->points[149], Eigen::Vector3f(149, 1, 2));
+  // A NaN line is a point too: the limit is on the lines read, before validation.
+  auto over = ParseScan(s + "nan 0 0\n", ScanFormat::kXyz, o);
+  ASSERT_FALSE(over.ok());
+  EXPECT_NE(over.status().message().find("more than max_points = 150"), std::string::npos)
+      << over.status();
+}
+
 }  // namespace
 }  // namespace calib::cloud::test
