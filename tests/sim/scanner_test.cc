@@ -7,6 +7,8 @@
 #include <numbers>
 #include <thread>
 
+#include "calib/base/units.h"
+
 namespace calib::sim {
 namespace {
 
@@ -19,6 +21,14 @@ feature::CubeCornerJig Jig() {
   feature::CubeCornerJig jig;
   jig.leg_length_mm = kLeg;
   return jig;
+}
+
+// Options sampling at `density` points/mm^2 with no noise (points exactly on surfaces).
+ScanOptions Noiseless(double density) {
+  ScanOptions opt;
+  opt.density_pts_per_mm2 = density;
+  opt.noise_sigma_mm = 0.0;
+  return opt;
 }
 
 std::array<std::size_t, 6> CountLabels(const RenderedScan& scan) {
@@ -95,14 +105,13 @@ TEST(FacingPoseTest, AxisPointsAwayAndTiltIsExact) {
   const Matrix3d r0 = FacingPose(apex, 0.0, 0.0, 3).rotation;
   const Matrix3d r1 = FacingPose(apex, 0.0, 33.0, 3).rotation;
   const Eigen::AngleAxisd rel(r1 * r0.transpose());
-  EXPECT_NEAR(rel.angle() * 180 / std::numbers::pi, 33.0, 1e-9);
+  EXPECT_NEAR(RadToDeg(rel.angle()), 33.0, 1e-9);
   EXPECT_NEAR(std::abs(rel.axis().dot(apex.normalized())), 1.0, 1e-9);
   // Tilt: the axis leaves the viewing direction by exactly tilt_deg; seeds pick the axis.
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const feature::JigPose pt = FacingPose(apex, 20.0, 10.0, seed);
     const double ang =
-        std::acos(std::clamp((pt.rotation * axis).dot(apex.normalized()), -1.0, 1.0)) * 180 /
-        std::numbers::pi;
+        RadToDeg(std::acos(std::clamp((pt.rotation * axis).dot(apex.normalized()), -1.0, 1.0)));
     EXPECT_NEAR(ang, 20.0, 1e-9);
   }
   EXPECT_GT((FacingPose(apex, 20, 0, 1).rotation - FacingPose(apex, 20, 0, 2).rotation).norm(),
@@ -110,9 +119,7 @@ TEST(FacingPoseTest, AxisPointsAwayAndTiltIsExact) {
 }
 
 TEST(RenderScanTest, FaceCountsMatchDensityTimesArea) {
-  ScanOptions opt;
-  opt.density_pts_per_mm2 = 4.0;
-  opt.noise_sigma_mm = 0.0;
+  ScanOptions opt = Noiseless(4.0);
   auto scan = RenderScan(Jig(), {FacingPose({0, 0, 700}, 0, 0, 1)}, opt);
   ASSERT_TRUE(scan.ok()) << scan.status();
   const auto n = CountLabels(*scan);
@@ -292,9 +299,7 @@ TEST(RenderScanTest, NothingBehindTheScanner) {
 }
 
 TEST(RenderScanTest, OcclusionByAnotherJigIsExact) {
-  ScanOptions opt;
-  opt.density_pts_per_mm2 = 2.0;
-  opt.noise_sigma_mm = 0.0;
+  ScanOptions opt = Noiseless(2.0);
   // Jig 0 far behind jig 1 on nearly the same line of sight. Jig 0 draws the same samples
   // whether or not jig 1 is there (streams are per jig), so the points dropped are known.
   const feature::JigPose rear = FacingPose({10, 5, 750}, 0, 25, 1);
@@ -328,9 +333,7 @@ TEST(RenderScanTest, OcclusionByAnotherJigIsExact) {
 }
 
 TEST(RenderScanTest, FlangeDiscIsBehindTheBaseAndShadowed) {
-  ScanOptions opt;
-  opt.density_pts_per_mm2 = 1.0;
-  opt.noise_sigma_mm = 0.0;
+  ScanOptions opt = Noiseless(1.0);
   opt.flange_plate = true;
   const feature::JigPose pose = FacingPose({20, 10, 700}, 10, 0, 5);
   auto scan = RenderScan(Jig(), {pose}, opt);
@@ -404,9 +407,7 @@ TEST(RenderScanTest, HolesRemoveAboutTheirArea) {
 }
 
 TEST(RenderScanTest, BackgroundWallIsShadowedByTheJig) {
-  ScanOptions opt;
-  opt.density_pts_per_mm2 = 0.25;
-  opt.noise_sigma_mm = 0.0;
+  ScanOptions opt = Noiseless(0.25);
   opt.background_wall = true;
   const feature::JigPose pose = FacingPose({0, 0, 700}, 0, 0, 1);
   auto scan = RenderScan(Jig(), {pose}, opt);
@@ -438,9 +439,7 @@ bool MarchHitsDisc(const Vector3d& centre, const Vector3d& normal, double radius
 }
 
 TEST(RenderScanTest, FlangeDiscShadowsTheWall) {
-  ScanOptions opt;
-  opt.density_pts_per_mm2 = 0.25;
-  opt.noise_sigma_mm = 0.0;
+  ScanOptions opt = Noiseless(0.25);
   opt.background_wall = true;
   opt.hidden_faces_mask = 7;  // only the disc and the wall are sampled
   const feature::JigPose pose = FacingPose({0, 0, 700}, 10, 0, 3);
