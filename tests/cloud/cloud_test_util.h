@@ -100,6 +100,76 @@ inline void ExpectSameCloud(const PointCloud& a, const PointCloud& b) {
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a.points[i], b.points[i]) << "point " << i;
 }
 
+// Point i of XyzRows: (i + 0.5, 0.25 - i, 2 i), exact in float and in 6 decimals.
+inline Eigen::Vector3f RowPoint(std::size_t i) {
+  const float f = static_cast<float>(i);
+  return Eigen::Vector3f(f + 0.5f, 0.25f - f, 2.0f * f);
+}
+
+// The data rows of `rows` float x, y, z points RowPoint(0...): packed little-endian
+// float32 (binary) or ascii lines "x y z".
+inline std::string XyzRows(bool binary, std::size_t rows) {
+  std::string s;
+  for (std::size_t i = 0; i < rows; ++i) {
+    const Eigen::Vector3f p = RowPoint(i);
+    for (int a = 0; a < 3; ++a) {
+      if (binary) {
+        Put<float>(&s, p[a], false);
+      } else {
+        s += std::to_string(p[a]) + (a == 2 ? "\n" : " ");
+      }
+    }
+  }
+  return s;
+}
+
+// Makes a scan file whose header declares `declared` float x, y, z points (binary or
+// ascii data) followed by XyzRows(binary, rows).
+using XyzFileMaker = std::string (*)(bool binary, std::size_t declared, std::size_t rows);
+
+// A header declaring N points with N - 1 rows is "truncated", with N rows reads N, with
+// N + 1 rows reads N (the rest is not read), in binary and ascii; binary data one byte
+// short of N rows is "truncated".
+inline void ExpectDeclaredCountAgainstRows(XyzFileMaker make, ScanFormat format) {
+  constexpr std::size_t kN = 150;
+  for (bool binary : {true, false}) {
+    SCOPED_TRACE(binary ? "binary" : "ascii");
+    auto fewer = ParseScan(make(binary, kN, kN - 1), format, Few());
+    ASSERT_FALSE(fewer.ok());
+    EXPECT_NE(fewer.status().message().find("truncated"), std::string::npos) << fewer.status();
+    for (std::size_t rows : {kN, kN + 1}) {
+      auto r = ParseScan(make(binary, kN, rows), format, Few());
+      ASSERT_TRUE(r.ok()) << r.status() << " with " << rows << " rows";
+      ASSERT_EQ(r->size(), kN);
+      EXPECT_EQ(r->points[0], RowPoint(0));
+      EXPECT_EQ(r->points[kN - 1], RowPoint(kN - 1));
+    }
+  }
+  std::string short_by_one = make(true, kN, kN);
+  short_by_one.pop_back();
+  auto r = ParseScan(short_by_one, format, Few());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("truncated"), std::string::npos) << r.status();
+}
+
+// With max_points = 150, a header declaring 150 points is read, and one declaring 151 is
+// rejected from the header, even though a NaN row would leave only 150 finite points.
+inline void ExpectDeclaredCountAtMaxPoints(XyzFileMaker make, ScanFormat format) {
+  ValidationOptions o = Few();
+  o.max_points = 150;
+  for (bool binary : {true, false}) {
+    SCOPED_TRACE(binary ? "binary" : "ascii");
+    auto at = ParseScan(make(binary, 150, 150), format, o);
+    ASSERT_TRUE(at.ok()) << at.status();
+    EXPECT_EQ(at->size(), 150u);
+    std::string over = make(binary, 151, 150);
+    over += binary ? std::string(12, '\xff') : std::string("nan nan nan\n");
+    auto r = ParseScan(over, format, o);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("declares 151 points"), std::string::npos) << r.status();
+  }
+}
+
 // An input that must be rejected, and a part of the message that says why.
 struct RejectCase {
   std::string bytes;

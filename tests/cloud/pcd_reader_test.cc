@@ -88,70 +88,20 @@ TEST(PcdTest, MalformedHeadersGiveReasons) {
       ScanFormat::kPcd);
 }
 
-// A PCD of float x, y, z declaring `declared` points (POINTS; WIDTH agrees) and holding
-// `rows` of them, point i being (i, -i, 2i) + (0.5, 0.25, 0): DATA ascii or binary.
+// A PCD declaring `declared` float x, y, z points (POINTS and WIDTH), holding
+// XyzRows(binary, rows).
 std::string XyzPcd(bool binary, std::size_t declared, std::size_t rows) {
-  std::string s = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH " +
-                  std::to_string(declared) + "\nHEIGHT 1\nPOINTS " + std::to_string(declared) +
-                  "\nDATA " + (binary ? "binary" : "ascii") + "\n";
-  for (std::size_t i = 0; i < rows; ++i) {
-    const float v[3] = {static_cast<float>(i) + 0.5f, -static_cast<float>(i) + 0.25f,
-                        2.0f * static_cast<float>(i)};
-    for (int a = 0; a < 3; ++a) {
-      if (binary) {
-        Put<float>(&s, v[a], false);
-      } else {
-        s += std::to_string(v[a]) + (a == 2 ? "\n" : " ");  // exact: 6 decimals suffice
-      }
-    }
-  }
-  return s;
-}
-
-Eigen::Vector3f XyzPcdPoint(std::size_t i) {
-  const float f = static_cast<float>(i);
-  return Eigen::Vector3f(f + 0.5f, -f + 0.25f, 2.0f * f);
+  return "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH " + std::to_string(declared) +
+         "\nHEIGHT 1\nPOINTS " + std::to_string(declared) + "\nDATA " +
+         (binary ? "binary" : "ascii") + "\n" + XyzRows(binary, rows);
 }
 
 TEST(PcdTest, DeclaredPointsAgainstRowsPresent) {
-  constexpr std::size_t kN = 150;
-  for (bool binary : {true, false}) {
-    SCOPED_TRACE(binary ? "binary" : "ascii");
-    auto fewer = ParseScan(XyzPcd(binary, kN, kN - 1), ScanFormat::kPcd, Few());
-    ASSERT_FALSE(fewer.ok());
-    EXPECT_NE(fewer.status().message().find("truncated"), std::string::npos) << fewer.status();
-    auto exact = ParseScan(XyzPcd(binary, kN, kN), ScanFormat::kPcd, Few());
-    ASSERT_TRUE(exact.ok()) << exact.status();
-    ASSERT_EQ(exact->size(), kN);
-    EXPECT_EQ(exact->points[0], XyzPcdPoint(0));
-    EXPECT_EQ(exact->points[kN - 1], XyzPcdPoint(kN - 1));
-    auto more = ParseScan(XyzPcd(binary, kN, kN + 1), ScanFormat::kPcd, Few());
-    ASSERT_TRUE(more.ok()) << more.status();
-    ASSERT_EQ(more->size(), kN);
-    EXPECT_EQ(more->points[kN - 1], XyzPcdPoint(kN - 1));
-  }
-  std::string short_by_one = XyzPcd(true, kN, kN);
-  short_by_one.pop_back();
-  auto r = ParseScan(short_by_one, ScanFormat::kPcd, Few());
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("truncated"), std::string::npos) << r.status();
+  ExpectDeclaredCountAgainstRows(&XyzPcd, ScanFormat::kPcd);
 }
 
 TEST(PcdTest, DeclaredPointsAtMaxPoints) {
-  ValidationOptions o = Few();
-  o.max_points = 150;
-  for (bool binary : {true, false}) {
-    SCOPED_TRACE(binary ? "binary" : "ascii");
-    auto at = ParseScan(XyzPcd(binary, 150, 150), ScanFormat::kPcd, o);
-    ASSERT_TRUE(at.ok()) << at.status();
-    EXPECT_EQ(at->size(), 150u);
-    // Rejected from the header, although a NaN row would leave 150 finite points.
-    std::string over = XyzPcd(binary, 151, 150);
-    over += binary ? std::string(12, '\xff') : std::string("nan nan nan\n");
-    auto r = ParseScan(over, ScanFormat::kPcd, o);
-    ASSERT_FALSE(r.ok());
-    EXPECT_NE(r.status().message().find("declares 151 points"), std::string::npos) << r.status();
-  }
+  ExpectDeclaredCountAtMaxPoints(&XyzPcd, ScanFormat::kPcd);
 }
 
 TEST(PcdTest, FieldCountUpToOneMillion) {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "calib/cloud/scan_io.h"
@@ -58,6 +59,44 @@ TEST(PlyTest, BinaryBothEndiannessesWithOtherElementsAndProperties) {
       ASSERT_EQ(c->points[i], pts[i].cast<float>()) << "big=" << big << " point " << i;
     }
   }
+}
+
+// x, y, z of PLY type `name` (C++ type T) in both byte orders: 120 points
+// (i % 100, 2, 50 + i % 50), x negated for signed types (all within int8).
+template <typename T>
+void ExpectCoordinatesOfType(const std::string& name) {
+  SCOPED_TRACE(name);
+  constexpr bool kSigned = std::is_signed_v<T>;
+  for (bool big : {false, true}) {
+    std::string s = std::string("ply\nformat ") +
+                    (big ? "binary_big_endian" : "binary_little_endian") +
+                    " 1.0\nelement vertex 120\nproperty " + name + " x\nproperty " + name +
+                    " y\nproperty " + name + " z\nend_header\n";
+    for (int i = 0; i < 120; ++i) {
+      Put<T>(&s, static_cast<T>(kSigned ? -(i % 100) : i % 100), big);
+      Put<T>(&s, static_cast<T>(2), big);
+      Put<T>(&s, static_cast<T>(50 + i % 50), big);
+    }
+    auto c = ParseScan(s, ScanFormat::kPly, Few());
+    ASSERT_TRUE(c.ok()) << c.status();
+    ASSERT_EQ(c->size(), 120u);
+    for (int i : {0, 1, 99, 119}) {
+      const float x = static_cast<float>(kSigned ? -(i % 100) : i % 100);
+      EXPECT_EQ(c->points[i], Eigen::Vector3f(x, 2, 50 + i % 50))
+          << "big=" << big << " point " << i;
+    }
+  }
+}
+
+TEST(PlyTest, EveryScalarTypeAsCoordinates) {
+  ExpectCoordinatesOfType<std::int8_t>("char");
+  ExpectCoordinatesOfType<std::uint8_t>("uchar");
+  ExpectCoordinatesOfType<std::int16_t>("short");
+  ExpectCoordinatesOfType<std::uint16_t>("uint16");
+  ExpectCoordinatesOfType<std::int32_t>("int32");
+  ExpectCoordinatesOfType<std::uint32_t>("uint");
+  ExpectCoordinatesOfType<float>("float32");
+  ExpectCoordinatesOfType<double>("float64");
 }
 
 TEST(PlyTest, FixedStrideVertexWithFloatExtras) {
@@ -121,56 +160,16 @@ TEST(PlyTest, MalformedHeadersGiveReasons) {
       ScanFormat::kPly);
 }
 
-// A PLY declaring `declared` vertices of float x, y, z and holding `rows` of them, point
-// i being (i, -i, 2i) + (0.5, 0.25, 0): binary little-endian or ascii.
+// A PLY declaring `declared` float x, y, z vertices, holding XyzRows(binary, rows).
 std::string XyzPly(bool binary, std::size_t declared, std::size_t rows) {
-  std::string s = "ply\nformat ";
-  s += binary ? "binary_little_endian" : "ascii";
-  s += " 1.0\nelement vertex " + std::to_string(declared) +
-       "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
-  for (std::size_t i = 0; i < rows; ++i) {
-    const float v[3] = {static_cast<float>(i) + 0.5f, -static_cast<float>(i) + 0.25f,
-                        2.0f * static_cast<float>(i)};
-    for (int a = 0; a < 3; ++a) {
-      if (binary) {
-        Put<float>(&s, v[a], false);
-      } else {
-        s += std::to_string(v[a]) + (a == 2 ? "\n" : " ");  // exact: 6 decimals suffice
-      }
-    }
-  }
-  return s;
-}
-
-Eigen::Vector3f XyzPlyPoint(std::size_t i) {
-  const float f = static_cast<float>(i);
-  return Eigen::Vector3f(f + 0.5f, -f + 0.25f, 2.0f * f);
+  return std::string("ply\nformat ") + (binary ? "binary_little_endian" : "ascii") +
+         " 1.0\nelement vertex " + std::to_string(declared) +
+         "\nproperty float x\nproperty float y\nproperty float z\nend_header\n" +
+         XyzRows(binary, rows);
 }
 
 TEST(PlyTest, DeclaredVertexCountAgainstRowsPresent) {
-  constexpr std::size_t kN = 150;
-  for (bool binary : {true, false}) {
-    SCOPED_TRACE(binary ? "binary" : "ascii");
-    auto fewer = ParseScan(XyzPly(binary, kN, kN - 1), ScanFormat::kPly, Few());
-    ASSERT_FALSE(fewer.ok());
-    EXPECT_NE(fewer.status().message().find("truncated"), std::string::npos) << fewer.status();
-    auto exact = ParseScan(XyzPly(binary, kN, kN), ScanFormat::kPly, Few());
-    ASSERT_TRUE(exact.ok()) << exact.status();
-    ASSERT_EQ(exact->size(), kN);
-    EXPECT_EQ(exact->points[0], XyzPlyPoint(0));
-    EXPECT_EQ(exact->points[kN - 1], XyzPlyPoint(kN - 1));
-    // The vertex element ends after kN rows; what follows it is not read.
-    auto more = ParseScan(XyzPly(binary, kN, kN + 1), ScanFormat::kPly, Few());
-    ASSERT_TRUE(more.ok()) << more.status();
-    ASSERT_EQ(more->size(), kN);
-    EXPECT_EQ(more->points[kN - 1], XyzPlyPoint(kN - 1));
-  }
-  // Binary: one byte short of kN rows.
-  std::string short_by_one = XyzPly(true, kN, kN);
-  short_by_one.pop_back();
-  auto r = ParseScan(short_by_one, ScanFormat::kPly, Few());
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("truncated"), std::string::npos) << r.status();
+  ExpectDeclaredCountAgainstRows(&XyzPly, ScanFormat::kPly);
 }
 
 // Vertex rows with a list (walked row by row): x, y, z floats and `tags` as uchar count
@@ -212,21 +211,7 @@ TEST(PlyTest, VertexRowsWithListsAgainstBytesPresent) {
 }
 
 TEST(PlyTest, DeclaredCountAtMaxPoints) {
-  ValidationOptions o = Few();
-  o.max_points = 150;
-  for (bool binary : {true, false}) {
-    SCOPED_TRACE(binary ? "binary" : "ascii");
-    auto at = ParseScan(XyzPly(binary, 150, 150), ScanFormat::kPly, o);
-    ASSERT_TRUE(at.ok()) << at.status();
-    EXPECT_EQ(at->size(), 150u);
-    // One more declared is rejected from the header, even though one NaN row would leave
-    // only 150 finite points after validation.
-    std::string over = XyzPly(binary, 151, 150);
-    over += binary ? std::string(12, '\xff') : std::string("nan nan nan\n");
-    auto r = ParseScan(over, ScanFormat::kPly, o);
-    ASSERT_FALSE(r.ok());
-    EXPECT_NE(r.status().message().find("declares 151 points"), std::string::npos) << r.status();
-  }
+  ExpectDeclaredCountAtMaxPoints(&XyzPly, ScanFormat::kPly);
 }
 
 TEST(PlyTest, HugeDeclaredCountIsRejectedBeforeAllocating) {

@@ -7,36 +7,39 @@
 
 namespace calib::cloud::internal {
 
-std::size_t ScalarSize(Scalar s) {
-  // In the order of the enum.
-  static constexpr std::size_t kSizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
-  static_assert(static_cast<std::size_t>(Scalar::kFloat64) + 1 == std::size(kSizes));
-  return kSizes[static_cast<std::size_t>(s)];
+namespace {
+
+template <typename T>
+double Load(const char* p, bool swap) {
+  return LoadAs<T>(p, swap && sizeof(T) > 1);
 }
+
+struct ScalarInfo {
+  std::size_t size;
+  double (*load)(const char*, bool);
+};
+
+template <typename T>
+constexpr ScalarInfo InfoOf() {
+  return {sizeof(T), &Load<T>};
+}
+
+// In the order of the enum.
+constexpr ScalarInfo kScalars[] = {InfoOf<std::int8_t>(),  InfoOf<std::uint8_t>(),
+                                   InfoOf<std::int16_t>(), InfoOf<std::uint16_t>(),
+                                   InfoOf<std::int32_t>(), InfoOf<std::uint32_t>(),
+                                   InfoOf<float>(),        InfoOf<double>()};
+static_assert(static_cast<std::size_t>(Scalar::kFloat64) + 1 == std::size(kScalars));
+
+const ScalarInfo& Info(Scalar s) { return kScalars[static_cast<std::size_t>(s)]; }
+
+}  // namespace
+
+std::size_t ScalarSize(Scalar s) { return Info(s).size; }
 
 bool IsFloatScalar(Scalar s) { return s == Scalar::kFloat32 || s == Scalar::kFloat64; }
 
-double LoadScalar(const char* p, Scalar s, bool swap) {
-  switch (s) {
-    case Scalar::kInt8:
-      return LoadAs<std::int8_t>(p, false);
-    case Scalar::kUint8:
-      return LoadAs<std::uint8_t>(p, false);
-    case Scalar::kInt16:
-      return LoadAs<std::int16_t>(p, swap);
-    case Scalar::kUint16:
-      return LoadAs<std::uint16_t>(p, swap);
-    case Scalar::kInt32:
-      return LoadAs<std::int32_t>(p, swap);
-    case Scalar::kUint32:
-      return LoadAs<std::uint32_t>(p, swap);
-    case Scalar::kFloat32:
-      return LoadAs<float>(p, swap);
-    case Scalar::kFloat64:
-      return LoadAs<double>(p, swap);
-  }
-  return 0.0;
-}
+double LoadScalar(const char* p, Scalar s, bool swap) { return Info(s).load(p, swap); }
 
 void LoadXyzRows(const char* base, std::uint64_t count, std::size_t stride, const XyzLayout& layout,
                  bool swap, std::vector<Eigen::Vector3f>* out) {
