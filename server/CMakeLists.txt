@@ -1,24 +1,39 @@
-# calibd: the gRPC service. calib_server_lib holds everything but main() so that tests can
-# run the server in process.
+# calibd: the gRPC service.
+#   calib_server_core: everything without gRPC: configuration, conversions between records
+#     and calib.v1 messages, request validation, the ingest core (upload reassembly,
+#     validate -> estimate apex -> store), the robot registry and the job runner. Tests and
+#     fuzzers drive it without a server.
+#   calib_server_lib: the gRPC services, the server (health, reflection, RPC log, drain)
+#     on top of the core; everything but main() so that tests can run calibd in process.
 find_package(gRPC CONFIG REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
-add_library(calib_server_lib STATIC
+add_library(calib_server_core STATIC
   config.cc
   convert.cc
+  ingest/ingest.cc
+  ingest/upload_assembler.cc
   job_runner.cc
   robot_registry.cc
-  server.cc
-  services.cc
-  status_convert.cc)
-target_include_directories(calib_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(calib_server_lib
-  PUBLIC calib::proto calib::storage calib::feature calib::cloud calib::kinematics
-         calib::calibration gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog
-         absl::status absl::statusor absl::strings absl::str_format absl::synchronization
-         absl::time
+  validation.cc)
+target_include_directories(calib_server_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(calib_server_core
+  PUBLIC calib::base calib::proto calib::storage calib::feature calib::cloud calib::kinematics
+         calib::calibration spdlog::spdlog absl::status absl::statusor absl::strings
+         absl::str_format absl::span absl::synchronization absl::time
   PRIVATE CLI11::CLI11 yaml-cpp)
+calib_set_warnings(calib_server_core)
+
+add_library(calib_server_lib STATIC
+  calibration_service.cc
+  capture_service.cc
+  robot_service.cc
+  rpc_log.cc
+  server.cc
+  session_service.cc)
+target_link_libraries(calib_server_lib
+  PUBLIC calib_server_core calib::base_grpc gRPC::grpc++ gRPC::grpc++_reflection)
 calib_set_warnings(calib_server_lib)
 
 add_executable(calibd main.cc)

@@ -1,10 +1,12 @@
 #include "server/convert.h"
 
+#include <cmath>
+#include <cstddef>
 #include <string>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "calib/calibration/result_json.h"
+#include "calib/base/status_macros.h"
 #include "calib/kinematics/model_file.h"
 
 namespace calib::server {
@@ -28,20 +30,59 @@ void StatsToProto(const calibration::ErrorStats& s, calib::v1::ErrorStats* out) 
   out->set_rms_mm(s.rms_mm);
 }
 
-calib::v1::Method MethodToProto(calibration::Method m) {
-  return m == calibration::Method::kPaper ? calib::v1::METHOD_PAPER
-                                          : calib::v1::METHOD_LEVENBERG_MARQUARDT;
+// One table per enum: the API's value and the library's, in both directions. The
+// UNSPECIFIED (0) value of the API is not in the tables: it keeps the library's default.
+template <typename Proto, typename Lib>
+struct EnumPair {
+  Proto proto;
+  Lib lib;
+};
+
+constexpr EnumPair<calib::v1::Method, calibration::Method> kMethods[] = {
+    {calib::v1::METHOD_LEVENBERG_MARQUARDT, calibration::Method::kLevenbergMarquardt},
+    {calib::v1::METHOD_PAPER, calibration::Method::kPaper}};
+constexpr EnumPair<calib::v1::PairMode, calibration::PairMode> kPairModes[] = {
+    {calib::v1::PAIR_MODE_ALL_PAIRS, calibration::PairMode::kAllPairs},
+    {calib::v1::PAIR_MODE_REFERENCE_POSE, calibration::PairMode::kReferencePose}};
+constexpr EnumPair<calib::v1::MeasurementModel, calibration::MeasurementModel>
+    kMeasurementModels[] = {
+        {calib::v1::MEASUREMENT_MODEL_DISTANCE, calibration::MeasurementModel::kDistance},
+        {calib::v1::MEASUREMENT_MODEL_POSITION, calibration::MeasurementModel::kPosition}};
+constexpr EnumPair<calib::v1::Loss, calibration::Loss> kLosses[] = {
+    {calib::v1::LOSS_NONE, calibration::Loss::kNone},
+    {calib::v1::LOSS_HUBER, calibration::Loss::kHuber},
+    {calib::v1::LOSS_CAUCHY, calibration::Loss::kCauchy}};
+
+// The library's value of the request's `field` (enum `type_name`): unchanged for 0
+// (unspecified), InvalidArgument for a value outside the table.
+template <typename Proto, typename Lib, size_t N>
+absl::Status EnumFromProto(Proto value, const EnumPair<Proto, Lib> (&table)[N],
+                           absl::string_view field, absl::string_view type_name, Lib* out) {
+  if (static_cast<int>(value) == 0) return absl::OkStatus();
+  for (const EnumPair<Proto, Lib>& e : table) {
+    if (e.proto == value) {
+      *out = e.lib;
+      return absl::OkStatus();
+    }
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat(field, " ", static_cast<int>(value), " is not a known ", type_name));
 }
-calib::v1::PairMode PairsToProto(calibration::PairMode p) {
-  return p == calibration::PairMode::kReferencePose ? calib::v1::PAIR_MODE_REFERENCE_POSE
-                                                    : calib::v1::PAIR_MODE_ALL_PAIRS;
-}
-calib::v1::MeasurementModel ModelKindToProto(calibration::MeasurementModel m) {
-  return m == calibration::MeasurementModel::kPosition ? calib::v1::MEASUREMENT_MODEL_POSITION
-                                                       : calib::v1::MEASUREMENT_MODEL_DISTANCE;
+
+template <typename Proto, typename Lib, size_t N>
+Proto EnumToProto(Lib value, const EnumPair<Proto, Lib> (&table)[N]) {
+  for (const EnumPair<Proto, Lib>& e : table) {
+    if (e.lib == value) return e.proto;
+  }
+  return table[0].proto;
 }
 
 }  // namespace
+
+void ToErrorStatus(const absl::Status& status, calib::v1::ErrorStatus* out) {
+  out->set_code(static_cast<int>(status.code()));
+  out->set_message(std::string(status.message()));
+}
 
 void SetTimestamp(int64_t unix_ms, google::protobuf::Timestamp* out) {
   out->set_seconds(unix_ms / 1000);
@@ -125,59 +166,13 @@ absl::StatusOr<calibration::CalibrationOptions> OptionsFromProto(
     const calib::v1::SubmitCalibrationRequest& req) {
   calibration::CalibrationOptions o;
   const calib::v1::CalibrationOptions& p = req.options();
-  switch (p.method()) {
-    case calib::v1::METHOD_UNSPECIFIED:
-    case calib::v1::METHOD_LEVENBERG_MARQUARDT:
-      o.method = calibration::Method::kLevenbergMarquardt;
-      break;
-    case calib::v1::METHOD_PAPER:
-      o.method = calibration::Method::kPaper;
-      o.pairs = calibration::PairMode::kReferencePose;
-      break;
-    default:
-      return absl::InvalidArgumentError(
-          absl::StrCat("options.method ", p.method(), " is not a known Method"));
-  }
-  switch (p.pairs()) {
-    case calib::v1::PAIR_MODE_UNSPECIFIED:
-      break;  // LM default all pairs; the paper's method uses reference pairs (set above)
-    case calib::v1::PAIR_MODE_REFERENCE_POSE:
-      o.pairs = calibration::PairMode::kReferencePose;
-      break;
-    case calib::v1::PAIR_MODE_ALL_PAIRS:
-      o.pairs = calibration::PairMode::kAllPairs;
-      break;
-    default:
-      return absl::InvalidArgumentError(
-          absl::StrCat("options.pairs ", p.pairs(), " is not a known PairMode"));
-  }
-  switch (p.model()) {
-    case calib::v1::MEASUREMENT_MODEL_UNSPECIFIED:
-    case calib::v1::MEASUREMENT_MODEL_DISTANCE:
-      o.model = calibration::MeasurementModel::kDistance;
-      break;
-    case calib::v1::MEASUREMENT_MODEL_POSITION:
-      o.model = calibration::MeasurementModel::kPosition;
-      break;
-    default:
-      return absl::InvalidArgumentError(
-          absl::StrCat("options.model ", p.model(), " is not a known MeasurementModel"));
-  }
-  switch (p.loss()) {
-    case calib::v1::LOSS_UNSPECIFIED:
-    case calib::v1::LOSS_NONE:
-      o.loss = calibration::Loss::kNone;
-      break;
-    case calib::v1::LOSS_HUBER:
-      o.loss = calibration::Loss::kHuber;
-      break;
-    case calib::v1::LOSS_CAUCHY:
-      o.loss = calibration::Loss::kCauchy;
-      break;
-    default:
-      return absl::InvalidArgumentError(
-          absl::StrCat("options.loss ", p.loss(), " is not a known Loss"));
-  }
+  RETURN_IF_ERROR(EnumFromProto(p.method(), kMethods, "options.method", "Method", &o.method));
+  // The paper's method pairs every pose with the reference pose unless pairs says otherwise.
+  if (o.method == calibration::Method::kPaper) o.pairs = calibration::PairMode::kReferencePose;
+  RETURN_IF_ERROR(EnumFromProto(p.pairs(), kPairModes, "options.pairs", "PairMode", &o.pairs));
+  RETURN_IF_ERROR(
+      EnumFromProto(p.model(), kMeasurementModels, "options.model", "MeasurementModel", &o.model));
+  RETURN_IF_ERROR(EnumFromProto(p.loss(), kLosses, "options.loss", "Loss", &o.loss));
   if (p.loss_scale_mm() != 0) o.loss_scale_mm = p.loss_scale_mm();
   if (p.max_iterations() != 0) o.max_iterations = p.max_iterations();
   if (p.function_tolerance() != 0) o.function_tolerance = p.function_tolerance();
@@ -198,15 +193,15 @@ absl::StatusOr<calibration::CalibrationOptions> OptionsFromProto(
   for (int id : s.train_pose_ids()) o.split.train_pose_ids.push_back(absl::StrCat(id));
   for (int id : s.test_pose_ids()) o.split.test_pose_ids.push_back(absl::StrCat(id));
   if (s.has_reference_pose_id()) o.split.reference_pose_id = absl::StrCat(s.reference_pose_id());
-  if (absl::Status st = o.Validate(); !st.ok()) return st;
+  RETURN_IF_ERROR(o.Validate());
   return o;
 }
 
 void ResultToProto(const calibration::CalibrationResult& r, calib::v1::CalibrationResult* out) {
   out->set_robot_name(r.robot_name);
-  out->set_method(MethodToProto(r.method));
-  out->set_pairs(PairsToProto(r.pairs));
-  out->set_model(ModelKindToProto(r.model));
+  out->set_method(EnumToProto(r.method, kMethods));
+  out->set_pairs(EnumToProto(r.pairs, kPairModes));
+  out->set_model(EnumToProto(r.model, kMeasurementModels));
   out->set_nominal_model_text(kinematics::ModelToYaml(r.nominal_model));
   out->set_calibrated_model_text(kinematics::ModelToYaml(r.calibrated_model));
   for (const calibration::ParameterReport& p : r.parameters) {
@@ -275,7 +270,6 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
     k->set_mean_test_rms_after_mm(r.kfold->mean_test_rms_after_mm);
     k->set_std_test_rms_after_mm(r.kfold->std_test_rms_after_mm);
   }
-  out->set_result_json(calibration::ToJson(r, 2));
 }
 
 void JobToProto(const storage::JobRecord& r, const calib::v1::CalibrationResult* result,

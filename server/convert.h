@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "calib/calibration/options.h"
 #include "calib/calibration/result.h"
@@ -12,11 +13,16 @@
 #include "calib/kinematics/robot_model.h"
 #include "calib/storage/store.h"
 #include "calib/v1/capture.pb.h"
+#include "calib/v1/common.pb.h"
 #include "calib/v1/job.pb.h"
 #include "calib/v1/robot.pb.h"
 #include "calib/v1/session.pb.h"
 
 namespace calib::server {
+
+// A job's error field: the status code (google.rpc.Code numbering, the same as absl's)
+// and message.
+void ToErrorStatus(const absl::Status& status, calib::v1::ErrorStatus* out);
 
 void SetTimestamp(int64_t unix_ms, google::protobuf::Timestamp* out);
 

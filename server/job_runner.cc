@@ -282,7 +282,6 @@ void JobRunner::RunJob(const std::string& job_id) {
   ResultToProto(*result, &proto);
   storage::ResultRecord rec;
   rec.job_id = job_id;
-  rec.result_json = proto.result_json();
   if (!proto.SerializeToString(&rec.result_data)) {
     fail(storage::JobState::kFailed, absl::InternalError("cannot serialize the result"));
     return;

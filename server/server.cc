@@ -3,10 +3,10 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
-#include <grpcpp/support/server_interceptor.h>
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <system_error>
@@ -17,56 +17,20 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
+#include "calib/base/status_macros.h"
 #include "calib/storage/store.h"
+#include "server/calibration_service.h"
+#include "server/capture_service.h"
 #include "server/job_runner.h"
 #include "server/robot_registry.h"
-#include "server/services.h"
-#include "server/status_convert.h"
+#include "server/robot_service.h"
+#include "server/rpc_log.h"
+#include "server/session_service.h"
 
 namespace calib::server {
 namespace {
 
 constexpr char kCalibrationServiceName[] = "calib.v1.CalibrationService";
-
-// One log line per RPC: method, peer, status, duration.
-class RpcLogInterceptor : public grpc::experimental::Interceptor {
- public:
-  explicit RpcLogInterceptor(grpc::experimental::ServerRpcInfo* info)
-      : info_(info), start_(absl::Now()) {}
-
-  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
-    if (methods->QueryInterceptionHookPoint(
-            grpc::experimental::InterceptionHookPoints::PRE_SEND_STATUS)) {
-      const grpc::Status status = methods->GetSendStatus();
-      const std::string method = info_->method() != nullptr ? info_->method() : "?";
-      const double ms = absl::ToDoubleMilliseconds(absl::Now() - start_);
-      const bool noisy = method.rfind("/grpc.", 0) == 0;  // health, reflection
-      const spdlog::level::level_enum level =
-          noisy ? spdlog::level::debug : (status.ok() ? spdlog::level::info : spdlog::level::warn);
-      if (status.ok()) {
-        spdlog::log(level, "rpc {} peer={} status=OK duration_ms={:.2f}", method,
-                    info_->server_context()->peer(), ms);
-      } else {
-        spdlog::log(level, "rpc {} peer={} status={} duration_ms={:.2f} message=\"{}\"", method,
-                    info_->server_context()->peer(), GrpcCodeName(status.error_code()), ms,
-                    status.error_message());
-      }
-    }
-    methods->Proceed();
-  }
-
- private:
-  grpc::experimental::ServerRpcInfo* info_;
-  absl::Time start_;
-};
-
-class RpcLogInterceptorFactory : public grpc::experimental::ServerInterceptorFactoryInterface {
- public:
-  grpc::experimental::Interceptor* CreateServerInterceptor(
-      grpc::experimental::ServerRpcInfo* info) override {
-    return new RpcLogInterceptor(info);
-  }
-};
 
 }  // namespace
 
@@ -85,6 +49,7 @@ struct CalibServer::Impl {
   absl::Mutex mu;
   bool shut_down = false;
   absl::Notification done;
+  std::function<void()> on_drain_started;
 };
 
 CalibServer::CalibServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -99,8 +64,8 @@ std::string CalibServer::address() const {
 }
 
 absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConfig& config,
-                                                                RunnerHooks hooks) {
-  if (absl::Status s = config.Validate(); !s.ok()) return s;
+                                                                ServerHooks hooks) {
+  RETURN_IF_ERROR(config.Validate());
   auto impl = std::make_unique<Impl>();
   impl->config = config;
 
@@ -111,19 +76,18 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
         absl::StrCat("cannot create data directory '", config.data_dir, "': ", ec.message()));
   }
   const std::string db_path = (std::filesystem::path(config.data_dir) / "calib.db").string();
-  absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(db_path);
-  if (!store.ok()) return store.status();
-  impl->store = *std::move(store);
+  ASSIGN_OR_RETURN(impl->store, storage::Store::Open(db_path));
   impl->robots = std::make_unique<RobotRegistry>(impl->store.get());
-  impl->runner =
-      std::make_unique<JobRunner>(impl->store.get(), impl->robots.get(), config, std::move(hooks));
-  absl::StatusOr<int> recovered = impl->runner->Recover();
-  if (!recovered.ok()) return recovered.status();
+  impl->runner = std::make_unique<JobRunner>(impl->store.get(), impl->robots.get(), config,
+                                             std::move(hooks.runner));
+  ASSIGN_OR_RETURN(const int recovered, impl->runner->Recover());
+  impl->on_drain_started = std::move(hooks.on_drain_started);
 
   impl->context.store = impl->store.get();
   impl->context.robots = impl->robots.get();
   impl->context.runner = impl->runner.get();
   impl->context.config = config;
+  impl->context.on_upload_finished = std::move(hooks.on_upload_finished);
   impl->robot_service = std::make_unique<RobotServiceImpl>(&impl->context);
   impl->session_service = std::make_unique<SessionServiceImpl>(&impl->context);
   impl->capture_service = std::make_unique<CaptureServiceImpl>(&impl->context);
@@ -148,7 +112,7 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   builder.RegisterService(impl->capture_service.get());
   builder.RegisterService(impl->calibration_service.get());
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> creators;
-  creators.push_back(std::make_unique<RpcLogInterceptorFactory>());
+  creators.push_back(NewRpcLogInterceptorFactory());
   builder.experimental().SetInterceptorCreators(std::move(creators));
   impl->server = builder.BuildAndStart();
   if (impl->server == nullptr || impl->port == 0) {
@@ -164,7 +128,7 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   impl->runner->Start();
   spdlog::info("calibd listening on {}:{} (data {}, schema v{}, {} workers, {} job(s) recovered)",
                config.bind, impl->port, db_path, storage::kLatestSchemaVersion, config.workers,
-               *recovered);
+               recovered);
   return std::unique_ptr<CalibServer>(new CalibServer(std::move(impl)));
 }
 
@@ -186,6 +150,7 @@ void CalibServer::Shutdown(double drain_seconds) {
   const absl::Duration not_serving_window =
       std::min(absl::Seconds(drain_seconds) / 2, absl::Milliseconds(500));
   absl::SleepFor(not_serving_window);
+  if (impl_->on_drain_started) impl_->on_drain_started();
   // Ends watch streams, stops new jobs, waits for running ones until the deadline.
   std::thread jobs([&] { impl_->runner->Shutdown(deadline - absl::Now()); });
   impl_->server->Shutdown(absl::ToChronoTime(deadline));

@@ -3,14 +3,28 @@
 #ifndef CALIB_SERVER_SERVER_H_
 #define CALIB_SERVER_SERVER_H_
 
+#include <functional>
 #include <memory>
 #include <string>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "server/config.h"
 #include "server/job_runner.h"
 
 namespace calib::server {
+
+// Test seams of CalibServer (all empty in production).
+struct ServerHooks {
+  // Hooks of the job runner (see job_runner.h).
+  RunnerHooks runner;
+  // Called with the outcome of every UploadCapture call, on the call's thread, before the
+  // status is sent: a test knows the server is done with an upload (e.g. a cancelled one).
+  std::function<void(const absl::Status&)> on_upload_finished;
+  // Called by Shutdown() once health has shown NOT_SERVING for its window, just before the
+  // gRPC server stops accepting calls and starts draining the ones in flight.
+  std::function<void()> on_drain_started;
+};
 
 class CalibServer {
  public:
@@ -20,7 +34,7 @@ class CalibServer {
   // be bound.
   // `hooks` are for tests only.
   static absl::StatusOr<std::unique_ptr<CalibServer>> Start(const ServerConfig& config,
-                                                            RunnerHooks hooks = {});
+                                                            ServerHooks hooks = {});
   ~CalibServer();
 
   int port() const;

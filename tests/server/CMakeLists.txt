@@ -1,3 +1,15 @@
-calib_add_test(NAME server_config_test SOURCES config_test.cc LIBS calib_server_lib)
+add_library(calib_server_test_util STATIC test_util.cc)
+target_link_libraries(calib_server_test_util
+  PUBLIC Eigen3::Eigen absl::strings GTest::gtest PRIVATE calib::sim calib::feature)
+calib_set_warnings(calib_server_test_util)
+
+calib_add_test(NAME server_config_test SOURCES config_test.cc
+               LIBS calib_server_core calib_server_test_util)
+calib_add_test(NAME server_convert_test SOURCES convert_test.cc LIBS calib_server_core)
+calib_add_test(NAME server_upload_assembler_test SOURCES upload_assembler_test.cc
+               LIBS calib_server_core)
+calib_add_test(NAME server_ingest_test SOURCES ingest_test.cc
+               LIBS calib_server_core calib_server_test_util)
 calib_add_test(NAME server_test SOURCES server_test.cc
-               LIBS calib_server_lib calib::sim calib::kinematics calib::calibration)
+               LIBS calib_server_lib calib_server_test_util calib::base_grpc calib::sim calib::kinematics
+                    calib::calibration)

@@ -1,7 +1,5 @@
 #include "server/config.h"
 
-#include <grpcpp/support/status.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +9,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "server/status_convert.h"
+#include "test_util.h"
 
 namespace calib::server {
 namespace {
@@ -26,8 +24,9 @@ EnvLookup FakeEnv(std::map<std::string, std::string> vars) {
   };
 }
 
-std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+std::string WriteFile(const testutil::TempDir& dir, const std::string& name,
+                      const std::string& text) {
+  const std::string path = dir.Sub(name);
   std::ofstream(path) << text;
   return path;
 }
@@ -43,7 +42,8 @@ TEST(Config, Defaults) {
 }
 
 TEST(Config, FlagOverEnvOverFileOverDefault) {
-  const std::string file = WriteFile("calibd_cfg_test.yaml",
+  const testutil::TempDir dir;
+  const std::string file = WriteFile(dir, "calibd.yaml",
                                      "port: 6000\nbind: 127.0.0.1\nworkers: 3\n"
                                      "data_dir: /tmp/from-file\nmax_sessions: 7\n"
                                      "feature:\n  strategy: paper\n  seed: 9\n");
@@ -75,7 +75,6 @@ TEST(Config, FlagOverEnvOverFileOverDefault) {
   EXPECT_EQ(c->config.workers, 5);
   EXPECT_DOUBLE_EQ(c->config.drain_seconds, 2.5);
   EXPECT_EQ(c->config.max_scan_points, 1000);
-  std::remove(file.c_str());
 }
 
 TEST(Config, ErrorsNameTheProblem) {
@@ -111,29 +110,6 @@ TEST(Config, HelpExitsCleanly) {
   EXPECT_TRUE(p->exit_now);
   EXPECT_THAT(p->message, HasSubstr("--data-dir"));
   EXPECT_THAT(p->message, HasSubstr("CALIBD_PORT"));
-}
-
-TEST(StatusConvert, KeepsCodeAndMessage) {
-  for (absl::StatusCode code :
-       {absl::StatusCode::kInvalidArgument, absl::StatusCode::kNotFound,
-        absl::StatusCode::kAlreadyExists, absl::StatusCode::kFailedPrecondition,
-        absl::StatusCode::kResourceExhausted, absl::StatusCode::kAborted,
-        absl::StatusCode::kCancelled, absl::StatusCode::kDeadlineExceeded,
-        absl::StatusCode::kInternal, absl::StatusCode::kDataLoss}) {
-    const absl::Status s(code, "what to do");
-    const grpc::Status g = ToGrpcStatus(s);
-    EXPECT_EQ(static_cast<int>(g.error_code()), static_cast<int>(code));
-    EXPECT_EQ(g.error_message(), "what to do");
-    EXPECT_EQ(FromGrpcStatus(g), s);
-  }
-  EXPECT_TRUE(ToGrpcStatus(absl::OkStatus()).ok());
-  EXPECT_EQ(ToGrpcStatus(absl::InvalidArgumentError("x")).error_code(),
-            grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_STREQ(GrpcCodeName(grpc::StatusCode::RESOURCE_EXHAUSTED), "RESOURCE_EXHAUSTED");
-  calib::v1::ErrorStatus e;
-  ToErrorStatus(absl::FailedPreconditionError("too few"), &e);
-  EXPECT_EQ(e.code(), 9);
-  EXPECT_EQ(e.message(), "too few");
 }
 
 }  // namespace

@@ -19,7 +19,11 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "calib/base/grpc_status.h"
 #include "calib/calibration/calibrate.h"
 #include "calib/feature/jig.h"
 #include "calib/kinematics/forward_kinematics.h"
@@ -34,20 +38,15 @@
 #include "gmock/gmock.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "gtest/gtest.h"
+#include "test_util.h"
 
 namespace calib::server {
 namespace {
 
 using ::testing::HasSubstr;
+using testutil::JigScan;
+using testutil::Scan;
 namespace v1 = ::calib::v1;
-
-std::string FreshDir() {
-  static std::atomic<int> n{0};
-  const auto p =
-      std::filesystem::temp_directory_path() / absl::StrCat("calibd_test_", ::getpid(), "_", n++);
-  std::filesystem::remove_all(p);
-  return p.string();
-}
 
 // Joint sets of the RB5-850 that keep the jig in front of the robot, and the apex each
 // gives on the "true" arm (Table 3) plus noise: measured captures for calibration tests.
@@ -78,34 +77,32 @@ std::vector<Pose> TruePoses(int n, double noise_mm, unsigned seed) {
   return out;
 }
 
-// A rendered scan of a jig facing the scanner, as packed float32 bytes.
-struct Scan {
-  std::string bytes;
-  int64_t points = 0;
-  Eigen::Vector3d true_apex_mm;
+// Collects the outcomes of the server's UploadCapture calls (ServerHooks), so that a
+// test can wait until the server is done with an upload instead of sleeping.
+class UploadOutcomes {
+ public:
+  void Add(const absl::Status& status) {
+    absl::MutexLock lock(&mu_);
+    statuses_.push_back(status);
+  }
+  // The outcome of the n-th upload (1-based), or DeadlineExceeded after `timeout`.
+  absl::Status WaitFor(size_t n, absl::Duration timeout) {
+    absl::MutexLock lock(&mu_);
+    auto have = [&]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return statuses_.size() >= n; };
+    if (!mu_.AwaitWithTimeout(absl::Condition(&have), timeout)) {
+      return absl::DeadlineExceededError(absl::StrCat("the server did not finish upload ", n,
+                                                      " within ", absl::FormatDuration(timeout)));
+    }
+    return statuses_[n - 1];
+  }
+
+ private:
+  absl::Mutex mu_;
+  std::vector<absl::Status> statuses_ ABSL_GUARDED_BY(mu_);
 };
 
-Scan JigScan(const Eigen::Vector3d& apex, unsigned seed, bool with_jig = true) {
-  feature::CubeCornerJig jig;
-  jig.leg_length_mm = 50;
-  sim::ScanOptions o;
-  o.target_points = 20000;
-  o.noise_sigma_mm = 0.02;
-  o.seed = seed;
-  if (!with_jig) o.hidden_faces_mask = 0b111;
-  o.background_wall = !with_jig;
-  o.background_z_mm = apex.z() + 100;
-  o.background_half_size_mm = 60;
-  const feature::JigPose pose = sim::FacingPose(apex, 10, 20, seed);
-  absl::StatusOr<sim::RenderedScan> r = sim::RenderScan(jig, {pose}, o);
-  EXPECT_TRUE(r.ok()) << r.status();
-  Scan s;
-  s.points = static_cast<int64_t>(r->cloud.size());
-  s.bytes.assign(reinterpret_cast<const char*>(r->cloud.points.data()),
-                 static_cast<size_t>(s.points) * 12);
-  s.true_apex_mm = pose.apex_mm;
-  return s;
-}
+// How long a test waits for something the server does at once, before failing.
+constexpr absl::Duration kPatience = absl::Seconds(30);
 
 class ServerTest : public ::testing::Test {
  protected:
@@ -118,7 +115,7 @@ class ServerTest : public ::testing::Test {
   void SetUp() override {
     config_.port = 0;
     config_.bind = "127.0.0.1";
-    config_.data_dir = FreshDir();
+    config_.data_dir = dir_.Sub("data");
     config_.workers = 1;
     config_.max_sessions = 20;
     config_.max_scan_points = 200'000;
@@ -126,10 +123,7 @@ class ServerTest : public ::testing::Test {
     StartServer();
   }
 
-  void TearDown() override {
-    StopServer();
-    std::filesystem::remove_all(config_.data_dir);
-  }
+  void TearDown() override { StopServer(); }
 
   void StartServer() {
     absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config_, hooks_);
@@ -250,8 +244,25 @@ class ServerTest : public ::testing::Test {
     return resp.status();
   }
 
+  // Polls a call on a fresh channel until the server refuses it (it has stopped
+  // listening), for at most `timeout`.
+  bool NewCallsAreRefusedWithin(absl::Duration timeout) {
+    const absl::Time deadline = absl::Now() + timeout;
+    auto channel = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
+    auto stub = v1::RobotService::NewStub(channel);
+    while (absl::Now() < deadline) {
+      grpc::ClientContext ctx;
+      ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
+      v1::ListRobotModelsResponse resp;
+      if (!stub->ListRobotModels(&ctx, {}, &resp).ok()) return true;
+      absl::SleepFor(absl::Milliseconds(5));
+    }
+    return false;
+  }
+
+  testutil::TempDir dir_;
   ServerConfig config_;
-  RunnerHooks hooks_;
+  ServerHooks hooks_;
   std::unique_ptr<CalibServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::RobotService::Stub> robots_;
@@ -314,11 +325,10 @@ TEST_F(ServerTest, ReflectionListsTheServices) {
 TEST_F(ServerTest, ASecondServerOnTheSamePortIsRefused) {
   ServerConfig other = config_;
   other.port = server_->port();
-  other.data_dir = FreshDir();
+  other.data_dir = dir_.Sub("other");
   absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(other);
   EXPECT_EQ(s.status().code(), absl::StatusCode::kUnavailable);
   EXPECT_THAT(s.status().message(), HasSubstr("cannot listen"));
-  std::filesystem::remove_all(other.data_dir);
 }
 
 TEST_F(ServerTest, RobotModels) {
@@ -552,6 +562,51 @@ TEST_F(ServerTest, UploadErrorPathsStoreNothing) {
   EXPECT_EQ(CaptureCount(sid), 1);
 }
 
+TEST_F(ServerTest, DuplicatePoseIsRefusedRightAfterTheHeader) {
+  // The pose is taken; the client sends only the header and keeps the stream open (no
+  // chunk, no half-close): the answer must come from the header alone, before the server
+  // would wait for the scan. Without that check the call would only end at its deadline.
+  const std::string sid = NewSession();
+  AddMeasured(sid, TruePoses(1, 0.02, 3));
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  v1::UploadCaptureResponse resp;
+  auto writer = captures_->UploadCapture(&ctx, &resp);
+  v1::UploadCaptureRequest msg;
+  *msg.mutable_header() = Header(sid, 0, 20000);
+  writer->Write(msg);
+  const grpc::Status st = writer->Finish();
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::ALREADY_EXISTS)
+      << base::GrpcCodeName(st.error_code()) << ": " << st.error_message();
+  EXPECT_THAT(st.error_message(), HasSubstr("pose_id 0"));
+  EXPECT_EQ(CaptureCount(sid), 1);
+}
+
+TEST_F(ServerTest, SessionLimitIsExact) {
+  StopServer();
+  config_.max_sessions = 3;
+  StartServer();
+  std::vector<std::string> ids;
+  for (int i = 0; i < 3; ++i) ids.push_back(NewSession());
+  auto create = [&] {
+    grpc::ClientContext ctx;
+    v1::CreateSessionRequest req;
+    req.set_robot_model("rb5-850");
+    v1::Session s;
+    return sessions_->CreateSession(&ctx, req, &s);
+  };
+  const grpc::Status fourth = create();
+  EXPECT_EQ(fourth.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << fourth.error_message();
+  // Deleting one makes room for exactly one.
+  grpc::ClientContext ctx;
+  v1::DeleteSessionRequest del;
+  del.set_session_id(ids[1]);
+  v1::DeleteSessionResponse dresp;
+  ASSERT_TRUE(sessions_->DeleteSession(&ctx, del, &dresp).ok());
+  EXPECT_TRUE(create().ok());
+  EXPECT_EQ(create().error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+}
+
 TEST_F(ServerTest, ScanWithoutJigIsStoredRejectedAndCanBeReplaced) {
   const std::string sid = NewSession();
   const Scan wall = JigScan(Eigen::Vector3d(0, 0, 700), 4, /*with_jig=*/false);
@@ -601,6 +656,10 @@ TEST_F(ServerTest, ScanWithoutJigIsStoredRejectedAndCanBeReplaced) {
 }
 
 TEST_F(ServerTest, CancelledUploadStoresNothing) {
+  StopServer();
+  auto outcomes = std::make_shared<UploadOutcomes>();
+  hooks_.on_upload_finished = [outcomes](const absl::Status& s) { outcomes->Add(s); };
+  StartServer();
   const std::string sid = NewSession();
   const Scan scan = JigScan(Eigen::Vector3d(0, 0, 700), 2);
   {
@@ -616,8 +675,12 @@ TEST_F(ServerTest, CancelledUploadStoresNothing) {
     ctx.TryCancel();  // the client goes away mid-stream
     EXPECT_EQ(writer->Finish().error_code(), grpc::StatusCode::CANCELLED);
   }
-  // The server side finishes on its own thread; give it a moment.
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // The server side finishes on its own thread: wait until it has.
+  const absl::Status server_side = outcomes->WaitFor(1, kPatience);
+  ASSERT_NE(server_side.code(), absl::StatusCode::kDeadlineExceeded) << server_side;
+  // CANCELLED, or the size mismatch when the broken stream ends before gRPC marks the
+  // call cancelled: either way an error, nothing stored.
+  EXPECT_FALSE(server_side.ok());
   EXPECT_EQ(CaptureCount(sid), 0);
   v1::UploadCaptureResponse resp;
   EXPECT_TRUE(Upload(Header(sid, 4, scan.points), scan.bytes, 65536, &resp).ok());
@@ -708,7 +771,8 @@ TEST_F(ServerTest, CalibrationJobRunsToAResultThatMatchesTheLibrary) {
   // And it calibrates: held-out errors drop to near the 0.02 mm noise.
   EXPECT_GT(r.stats().test_before().rms_mm(), 0.5);
   EXPECT_LT(r.stats().test_after().rms_mm(), 0.1);
-  EXPECT_THAT(r.result_json(), HasSubstr("\"parameters\""));
+  // One schema: the message is the result; the deprecated JSON copy is no longer filled.
+  EXPECT_TRUE(r.result_json().empty());
   EXPECT_FALSE(r.calibrated_model_text().empty());
   EXPECT_TRUE(kinematics::ParseModelYaml(r.calibrated_model_text()).ok());
 
@@ -809,7 +873,7 @@ TEST_F(ServerTest, CancelQueuedAndRunningJobs) {
   absl::Notification in_job;
   absl::Notification release;
   StopServer();
-  hooks_.on_progress = [&](const std::string&, int iteration) {
+  hooks_.runner.on_progress = [&](const std::string&, int iteration) {
     if (iteration == 0 && !in_job.HasBeenNotified()) {
       in_job.Notify();
       release.WaitForNotification();
@@ -911,6 +975,12 @@ TEST_F(ServerTest, RestartKeepsDataAndRecoversInterruptedJobs) {
 }
 
 TEST_F(ServerTest, ShutdownDrainsAnInFlightUpload) {
+  StopServer();
+  auto drain_started = std::make_shared<absl::Notification>();
+  hooks_.on_drain_started = [drain_started] {
+    if (!drain_started->HasBeenNotified()) drain_started->Notify();
+  };
+  StartServer();
   const std::string sid = NewSession();
   const Scan scan = JigScan(Eigen::Vector3d(0, 0, 700), 12);
   grpc::ClientContext ctx;
@@ -923,9 +993,13 @@ TEST_F(ServerTest, ShutdownDrainsAnInFlightUpload) {
   msg.Clear();
   msg.set_chunk(scan.bytes.substr(0, half));
   ASSERT_TRUE(writer->Write(msg));
-  // SIGTERM arrives mid-upload; the drain (3 s) lets the call finish.
-  std::thread stopper([&] { server_->Shutdown(3.0); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // past the NOT_SERVING window
+  // SIGTERM arrives mid-upload; the drain (10 s) lets the call finish.
+  std::thread stopper([&] { server_->Shutdown(10.0); });
+  // Past the NOT_SERVING window, the server drains: it takes no new calls, but the
+  // upload in flight goes on.
+  ASSERT_TRUE(drain_started->WaitForNotificationWithTimeout(kPatience))
+      << "Shutdown never reached the drain";
+  EXPECT_TRUE(NewCallsAreRefusedWithin(kPatience)) << "the server still takes new calls";
   msg.Clear();
   msg.set_chunk(scan.bytes.substr(half));
   EXPECT_TRUE(writer->Write(msg));

@@ -1,0 +1,182 @@
+#include "server/ingest/ingest.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
+#include "calib/base/status_macros.h"
+#include "calib/cloud/scan_io.h"
+#include "server/convert.h"
+#include "server/validation.h"
+
+namespace calib::server {
+namespace {
+
+// An InvalidArgument error from the scan's validation or estimation, said to have stored
+// nothing; other errors as they are.
+absl::Status NothingStored(const absl::Status& status) {
+  if (!absl::IsInvalidArgument(status)) return status;
+  return absl::InvalidArgumentError(absl::StrCat(status.message(), "; nothing was stored"));
+}
+
+// Runs the apex estimator on `cloud` and writes the outcome into `rec` (state,
+// rejection_reason, apex_mm, feature_data). A scan without a usable jig (NotFound /
+// FailedPrecondition from the estimator) is a REJECTED outcome, not an error; errors are
+// InvalidArgument (bad cloud) and Internal.
+absl::Status EstimateInto(const IngestContext& ctx, const cloud::PointCloud& cloud,
+                          const storage::SessionRecord& session, storage::CaptureRecord* rec) {
+  feature::ApexOptions options;
+  options.jig.leg_length_mm = session.jig_leg_length_mm;
+  options.seed = ctx.config.feature_seed;
+  absl::StatusOr<feature::ApexStrategy> strategy =
+      feature::ParseApexStrategy(ctx.config.feature_strategy);
+  if (strategy.ok()) options.strategy = *strategy;
+  const absl::Time t0 = absl::Now();
+  absl::StatusOr<feature::ApexResult> apex =
+      ctx.estimate_apex ? ctx.estimate_apex(cloud, options) : feature::EstimateApex(cloud, options);
+  const double estimate_ms = absl::ToDoubleMilliseconds(absl::Now() - t0);
+  rec->feature_data.clear();
+  rec->rejection_reason.clear();
+  if (apex.ok()) {
+    calib::v1::FeatureResult feature;
+    FeatureToProto(*apex, estimate_ms, &feature);
+    rec->state = storage::CaptureState::kAccepted;
+    for (int i = 0; i < 3; ++i) rec->apex_mm[i] = apex->apex_mm[i];
+    feature.SerializeToString(&rec->feature_data);
+    return absl::OkStatus();
+  }
+  if (absl::IsNotFound(apex.status()) || absl::IsFailedPrecondition(apex.status())) {
+    // The scan is fine as data but shows no usable jig: stored as rejected, with its scan.
+    rec->state = storage::CaptureState::kRejected;
+    rec->rejection_reason = std::string(apex.status().message());
+    for (double& a : rec->apex_mm) a = 0;
+    return absl::OkStatus();
+  }
+  return apex.status();
+}
+
+}  // namespace
+
+absl::StatusOr<ScanUpload> BeginScanUpload(const IngestContext& ctx,
+                                           const calib::v1::UploadCaptureRequest* first) {
+  if (first == nullptr) {
+    return absl::InvalidArgumentError(
+        "the upload stream is empty: send the header first, then the chunks");
+  }
+  if (!first->has_header()) {
+    return absl::InvalidArgumentError(
+        "the first message must be the header (session_id, pose_id, joints_deg, "
+        "point_format, point_count), got a chunk");
+  }
+  const calib::v1::UploadCaptureHeader& header = first->header();
+  ASSIGN_OR_RETURN(storage::SessionRecord session, LoadSession(*ctx.store, header.session_id()));
+  RETURN_IF_ERROR(CheckJoints(header.joints_deg(), session));
+  const UploadLimits limits{ctx.config.max_scan_points, ctx.config.max_chunk_bytes};
+  ASSIGN_OR_RETURN(UploadAssembler assembler, UploadAssembler::Create(header, limits));
+  RETURN_IF_ERROR(CheckPoseFree(*ctx.store, header.session_id(), header.pose_id()));
+  return ScanUpload{header, std::move(session), std::move(assembler), absl::Now()};
+}
+
+absl::StatusOr<storage::CaptureRecord> FinishScanUpload(const IngestContext& ctx,
+                                                        ScanUpload upload) {
+  const absl::Time t_received = absl::Now();
+  ASSIGN_OR_RETURN(const PackedPoints points, std::move(upload.assembler).Finish());
+  cloud::ValidationOptions validation;
+  validation.max_points = static_cast<size_t>(ctx.config.max_scan_points);
+  absl::StatusOr<cloud::PointCloud> cloud = cloud::CloudFromPackedXyz(
+      points.xyz.data(), static_cast<size_t>(points.point_count), validation);
+  if (!cloud.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(cloud.status().message(), "; nothing was stored"));
+  }
+
+  const calib::v1::UploadCaptureHeader& header = upload.header;
+  storage::CaptureRecord rec;
+  rec.session_id = header.session_id();
+  rec.pose_id = header.pose_id();
+  rec.joints_deg.assign(header.joints_deg().begin(), header.joints_deg().end());
+  rec.source = storage::CaptureSource::kScan;
+  rec.point_count = header.point_count();
+  const absl::Time t_estimate = absl::Now();
+  RETURN_IF_ERROR(NothingStored(EstimateInto(ctx, *cloud, upload.session, &rec)));
+  const absl::Time t_store = absl::Now();
+  ASSIGN_OR_RETURN(storage::CaptureRecord stored, ctx.store->CreateCapture(rec, points.bytes()));
+  spdlog::debug(
+      "upload {}/{}: {} points, receive {:.1f} ms, validate {:.1f} ms, estimate {:.1f} ms, "
+      "store {:.1f} ms, {}",
+      rec.session_id, rec.pose_id, rec.point_count,
+      absl::ToDoubleMilliseconds(t_received - upload.start),
+      absl::ToDoubleMilliseconds(t_estimate - t_received),
+      absl::ToDoubleMilliseconds(t_store - t_estimate),
+      absl::ToDoubleMilliseconds(absl::Now() - t_store),
+      rec.state == storage::CaptureState::kAccepted ? "accepted" : "rejected");
+  return stored;
+}
+
+absl::StatusOr<storage::CaptureRecord> IngestUpload(
+    const IngestContext& ctx, absl::Span<const calib::v1::UploadCaptureRequest> messages) {
+  ASSIGN_OR_RETURN(ScanUpload upload,
+                   BeginScanUpload(ctx, messages.empty() ? nullptr : &messages.front()));
+  for (size_t i = 1; i < messages.size(); ++i) {
+    RETURN_IF_ERROR(upload.assembler.Add(messages[i]));
+  }
+  return FinishScanUpload(ctx, std::move(upload));
+}
+
+absl::StatusOr<storage::CaptureRecord> IngestMeasured(
+    const IngestContext& ctx, const calib::v1::AddMeasuredCaptureRequest& request) {
+  ASSIGN_OR_RETURN(const storage::SessionRecord session,
+                   LoadSession(*ctx.store, request.session_id()));
+  RETURN_IF_ERROR(CheckJoints(request.joints_deg(), session));
+  if (!request.has_apex_mm()) return absl::InvalidArgumentError("apex_mm is missing");
+  const double apex_mm[3] = {request.apex_mm().x(), request.apex_mm().y(), request.apex_mm().z()};
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(apex_mm[i]) || std::abs(apex_mm[i]) > 100'000) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("apex_mm component %d = %g is not a finite coordinate "
+                          "within 100 m (mm expected)",
+                          i, apex_mm[i]));
+    }
+  }
+  RETURN_IF_ERROR(CheckPoseFree(*ctx.store, request.session_id(), request.pose_id()));
+  storage::CaptureRecord rec;
+  rec.session_id = request.session_id();
+  rec.pose_id = request.pose_id();
+  rec.joints_deg.assign(request.joints_deg().begin(), request.joints_deg().end());
+  rec.source = storage::CaptureSource::kMeasured;
+  rec.state = storage::CaptureState::kAccepted;
+  std::copy(apex_mm, apex_mm + 3, rec.apex_mm);
+  return ctx.store->CreateCapture(rec);
+}
+
+absl::StatusOr<storage::CaptureRecord> ReprocessCapture(const IngestContext& ctx,
+                                                        const std::string& session_id,
+                                                        int pose_id) {
+  ASSIGN_OR_RETURN(const storage::SessionRecord session, LoadSession(*ctx.store, session_id));
+  ASSIGN_OR_RETURN(storage::CaptureRecord rec, ctx.store->GetCapture(session_id, pose_id));
+  if (rec.source != storage::CaptureSource::kScan) {
+    return absl::FailedPreconditionError(
+        absl::StrFormat("capture %d of session '%s' was added from a measured "
+                        "apex: it has no scan to re-process",
+                        pose_id, session_id));
+  }
+  ASSIGN_OR_RETURN(const std::string raw, ctx.store->GetCaptureScan(session_id, pose_id));
+  const size_t n = raw.size() / kBytesPerPoint;
+  std::vector<float> xyz(3 * n);
+  std::memcpy(xyz.data(), raw.data(), kBytesPerPoint * n);
+  cloud::ValidationOptions validation;
+  validation.max_points = std::max<size_t>(n, 1);
+  ASSIGN_OR_RETURN(const cloud::PointCloud cloud,
+                   cloud::CloudFromPackedXyz(xyz.data(), n, validation));
+  RETURN_IF_ERROR(EstimateInto(ctx, cloud, session, &rec));
+  return ctx.store->UpdateCaptureFeature(rec);
+}
+
+}  // namespace calib::server

@@ -1,0 +1,71 @@
+#include "server/validation.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "calib/base/status_macros.h"
+
+namespace calib::server {
+
+absl::StatusOr<int> PageSize(int requested, int default_size) {
+  if (requested < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("page_size %d is negative (0 = the default %d)", requested, default_size));
+  }
+  if (requested == 0) return default_size;
+  return std::min(requested, 1000);
+}
+
+absl::Status RequireNonEmpty(absl::string_view value, absl::string_view field,
+                             absl::string_view hint) {
+  if (!value.empty()) return absl::OkStatus();
+  return absl::InvalidArgumentError(hint.empty() ? absl::StrCat(field, " is empty")
+                                                 : absl::StrCat(field, " is empty (", hint, ")"));
+}
+
+absl::StatusOr<storage::SessionRecord> LoadSession(storage::Store& store,
+                                                   const std::string& session_id) {
+  RETURN_IF_ERROR(RequireNonEmpty(session_id, "session_id", "CreateSession returns one"));
+  return store.GetSession(session_id);
+}
+
+absl::Status CheckJoints(const google::protobuf::RepeatedField<double>& joints_deg,
+                         const storage::SessionRecord& session) {
+  if (joints_deg.size() != session.joint_count) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "joints_deg has %d values, but robot model '%s' of session '%s' has %d joints",
+        joints_deg.size(), session.robot_model, session.session_id, session.joint_count));
+  }
+  for (int i = 0; i < joints_deg.size(); ++i) {
+    if (!std::isfinite(joints_deg[i])) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("joints_deg[%d] is not finite (%g)", i, joints_deg[i]));
+    }
+    if (std::abs(joints_deg[i]) > 720) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "joints_deg[%d] = %g deg is not a joint angle in degrees (|q| > 720): send degrees, "
+          "not radians or encoder counts",
+          i, joints_deg[i]));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckPoseFree(storage::Store& store, const std::string& session_id, int pose_id) {
+  if (pose_id < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("pose_id %d is negative: pose ids are >= 0", pose_id));
+  }
+  absl::StatusOr<storage::CaptureRecord> existing = store.GetCapture(session_id, pose_id);
+  if (existing.ok() && existing->state != storage::CaptureState::kRejected) {
+    return absl::AlreadyExistsError(
+        absl::StrFormat("session '%s' already has an accepted capture at pose_id %d: delete it "
+                        "(DeleteCapture) to replace it, or use another pose_id",
+                        session_id, pose_id));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace calib::server

@@ -1,0 +1,43 @@
+// Request checks shared by the calib.v1 services and the ingest core: gRPC-free, each
+// returns an absl::Status whose message names the field and says what to send instead.
+#ifndef CALIB_SERVER_VALIDATION_H_
+#define CALIB_SERVER_VALIDATION_H_
+
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "calib/storage/store.h"
+#include "google/protobuf/repeated_field.h"
+
+namespace calib::server {
+
+// The page size of a List call: 0 means `default_size`, larger values are clamped to
+// 1000. InvalidArgument when `requested` is negative.
+absl::StatusOr<int> PageSize(int requested, int default_size);
+
+// InvalidArgument "<field> is empty" (followed by " (<hint>)" when a hint is given) when
+// `value` is empty; OK otherwise.
+absl::Status RequireNonEmpty(absl::string_view value, absl::string_view field,
+                             absl::string_view hint = "");
+
+// The session a request names. InvalidArgument when `session_id` is empty, NotFound from
+// the store when there is no such session.
+absl::StatusOr<storage::SessionRecord> LoadSession(storage::Store& store,
+                                                   const std::string& session_id);
+
+// Joint angles of one pose, in degrees: exactly `session.joint_count` values, each finite
+// and within +-720 deg (a larger value is radians or encoder counts, not degrees).
+// InvalidArgument naming the first bad value.
+absl::Status CheckJoints(const google::protobuf::RepeatedField<double>& joints_deg,
+                         const storage::SessionRecord& session);
+
+// A new capture may take `pose_id` of the session: the id is >= 0 (InvalidArgument) and
+// the pose has no capture, or only a rejected one (which the new capture replaces);
+// AlreadyExists when it has an accepted capture.
+absl::Status CheckPoseFree(storage::Store& store, const std::string& session_id, int pose_id);
+
+}  // namespace calib::server
+
+#endif  // CALIB_SERVER_VALIDATION_H_

@@ -1,0 +1,124 @@
+// Conversions between the libraries' types and calib.v1 messages (server/convert.h).
+#include "server/convert.h"
+
+#include <tuple>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace calib::server {
+namespace {
+
+using ::testing::HasSubstr;
+namespace v1 = ::calib::v1;
+
+TEST(ToErrorStatus, KeepsCodeAndMessage) {
+  v1::ErrorStatus e;
+  ToErrorStatus(absl::FailedPreconditionError("too few"), &e);
+  EXPECT_EQ(e.code(), 9);  // google.rpc.Code FAILED_PRECONDITION
+  EXPECT_EQ(e.message(), "too few");
+}
+
+absl::StatusOr<calibration::CalibrationOptions> Options(const v1::CalibrationOptions& options) {
+  v1::SubmitCalibrationRequest req;
+  *req.mutable_options() = options;
+  return OptionsFromProto(req);
+}
+
+TEST(OptionsFromProto, UnsetEnumsKeepTheLibraryDefaults) {
+  absl::StatusOr<calibration::CalibrationOptions> o = Options({});
+  ASSERT_TRUE(o.ok()) << o.status();
+  const calibration::CalibrationOptions defaults;
+  EXPECT_EQ(o->method, defaults.method);
+  EXPECT_EQ(o->pairs, defaults.pairs);
+  EXPECT_EQ(o->model, defaults.model);
+  EXPECT_EQ(o->loss, defaults.loss);
+  EXPECT_EQ(o->method, calibration::Method::kLevenbergMarquardt);
+  EXPECT_EQ(o->pairs, calibration::PairMode::kAllPairs);
+  EXPECT_EQ(o->model, calibration::MeasurementModel::kDistance);
+  EXPECT_EQ(o->loss, calibration::Loss::kNone);
+}
+
+TEST(OptionsFromProto, EveryEnumValueMapsToTheLibrarysValue) {
+  using calibration::Loss;
+  using calibration::MeasurementModel;
+  using calibration::Method;
+  using calibration::PairMode;
+  for (const auto& [proto, lib] : std::vector<std::tuple<v1::Method, Method>>{
+           {v1::METHOD_LEVENBERG_MARQUARDT, Method::kLevenbergMarquardt},
+           {v1::METHOD_PAPER, Method::kPaper}}) {
+    v1::CalibrationOptions p;
+    p.set_method(proto);
+    EXPECT_EQ(Options(p)->method, lib) << proto;
+  }
+  for (const auto& [proto, lib] : std::vector<std::tuple<v1::PairMode, PairMode>>{
+           {v1::PAIR_MODE_ALL_PAIRS, PairMode::kAllPairs},
+           {v1::PAIR_MODE_REFERENCE_POSE, PairMode::kReferencePose}}) {
+    v1::CalibrationOptions p;
+    p.set_pairs(proto);
+    EXPECT_EQ(Options(p)->pairs, lib) << proto;
+  }
+  for (const auto& [proto, lib] : std::vector<std::tuple<v1::MeasurementModel, MeasurementModel>>{
+           {v1::MEASUREMENT_MODEL_DISTANCE, MeasurementModel::kDistance},
+           {v1::MEASUREMENT_MODEL_POSITION, MeasurementModel::kPosition}}) {
+    v1::CalibrationOptions p;
+    p.set_model(proto);
+    EXPECT_EQ(Options(p)->model, lib) << proto;
+  }
+  for (const auto& [proto, lib] :
+       std::vector<std::tuple<v1::Loss, Loss>>{{v1::LOSS_NONE, Loss::kNone},
+                                               {v1::LOSS_HUBER, Loss::kHuber},
+                                               {v1::LOSS_CAUCHY, Loss::kCauchy}}) {
+    v1::CalibrationOptions p;
+    p.set_loss(proto);
+    EXPECT_EQ(Options(p)->loss, lib) << proto;
+  }
+}
+
+TEST(OptionsFromProto, ThePaperMethodPairsWithTheReferencePoseUnlessToldOtherwise) {
+  v1::CalibrationOptions p;
+  p.set_method(v1::METHOD_PAPER);
+  EXPECT_EQ(Options(p)->pairs, calibration::PairMode::kReferencePose);
+  p.set_pairs(v1::PAIR_MODE_ALL_PAIRS);
+  EXPECT_EQ(Options(p)->pairs, calibration::PairMode::kAllPairs);
+}
+
+TEST(OptionsFromProto, UnknownEnumValuesNameTheField) {
+  v1::CalibrationOptions method;
+  method.set_method(static_cast<v1::Method>(77));
+  EXPECT_EQ(Options(method).status().message(), "options.method 77 is not a known Method");
+  v1::CalibrationOptions pairs;
+  pairs.set_pairs(static_cast<v1::PairMode>(9));
+  EXPECT_EQ(Options(pairs).status().message(), "options.pairs 9 is not a known PairMode");
+  v1::CalibrationOptions model;
+  model.set_model(static_cast<v1::MeasurementModel>(5));
+  EXPECT_EQ(Options(model).status().message(), "options.model 5 is not a known MeasurementModel");
+  v1::CalibrationOptions loss;
+  loss.set_loss(static_cast<v1::Loss>(-1));
+  EXPECT_EQ(Options(loss).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(Options(loss).status().message(), HasSubstr("options.loss -1"));
+}
+
+TEST(ResultToProto, EnumsMapBackAndNoSecondSchemaIsFilled) {
+  calibration::CalibrationResult r;
+  r.method = calibration::Method::kPaper;
+  r.pairs = calibration::PairMode::kReferencePose;
+  r.model = calibration::MeasurementModel::kPosition;
+  v1::CalibrationResult out;
+  ResultToProto(r, &out);
+  EXPECT_EQ(out.method(), v1::METHOD_PAPER);
+  EXPECT_EQ(out.pairs(), v1::PAIR_MODE_REFERENCE_POSE);
+  EXPECT_EQ(out.model(), v1::MEASUREMENT_MODEL_POSITION);
+  EXPECT_TRUE(out.result_json().empty());  // deprecated: the message itself is the result
+  r.method = calibration::Method::kLevenbergMarquardt;
+  r.pairs = calibration::PairMode::kAllPairs;
+  r.model = calibration::MeasurementModel::kDistance;
+  ResultToProto(r, &out);
+  EXPECT_EQ(out.method(), v1::METHOD_LEVENBERG_MARQUARDT);
+  EXPECT_EQ(out.pairs(), v1::PAIR_MODE_ALL_PAIRS);
+  EXPECT_EQ(out.model(), v1::MEASUREMENT_MODEL_DISTANCE);
+}
+
+}  // namespace
+}  // namespace calib::server
