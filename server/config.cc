@@ -8,10 +8,17 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <type_traits>
+#include <variant>
+#include <vector>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/string_view.h"
+#include "calib/base/status_macros.h"
 
 namespace calib::server {
 namespace {
@@ -31,23 +38,22 @@ absl::Status ReadScalar(const YAML::Node& node, const std::string& key, const st
   }
 }
 
-// Environment value -> field, with a clear error naming the variable.
-absl::Status EnvInt(const EnvLookup& env, const char* name, int& out) {
+// Environment value -> field, with a clear error naming the variable. Unset or empty:
+// `out` keeps its value.
+template <typename T>
+absl::Status EnvNumber(const EnvLookup& env, const char* name, T& out) {
   std::optional<std::string> v = env(name);
   if (!v.has_value() || v->empty()) return absl::OkStatus();
-  if (!absl::SimpleAtoi(*v, &out)) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("environment %s='%s' is not an integer", name, *v));
+  constexpr bool kReal = std::is_floating_point_v<T>;
+  bool parsed = false;
+  if constexpr (kReal) {
+    parsed = absl::SimpleAtod(*v, &out);
+  } else {
+    parsed = absl::SimpleAtoi(*v, &out);
   }
-  return absl::OkStatus();
-}
-
-absl::Status EnvInt64(const EnvLookup& env, const char* name, int64_t& out) {
-  std::optional<std::string> v = env(name);
-  if (!v.has_value() || v->empty()) return absl::OkStatus();
-  if (!absl::SimpleAtoi(*v, &out)) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("environment %s='%s' is not an integer", name, *v));
+  if (!parsed) {
+    return absl::InvalidArgumentError(absl::StrFormat("environment %s='%s' is not %s", name, *v,
+                                                      kReal ? "a number" : "an integer"));
   }
   return absl::OkStatus();
 }
@@ -55,6 +61,56 @@ absl::Status EnvInt64(const EnvLookup& env, const char* name, int64_t& out) {
 void EnvString(const EnvLookup& env, const char* name, std::string& out) {
   std::optional<std::string> v = env(name);
   if (v.has_value() && !v->empty()) out = *v;
+}
+
+// The config file's keys: one table per map (the top level, `feature:`), each key with
+// the ServerConfig field it sets.
+using ConfigField =
+    std::variant<int ServerConfig::*, int64_t ServerConfig::*, uint64_t ServerConfig::*,
+                 double ServerConfig::*, std::string ServerConfig::*>;
+struct ConfigKey {
+  const char* name;
+  ConfigField field;
+};
+
+const ConfigKey kTopLevelKeys[] = {
+    {"port", &ServerConfig::port},
+    {"bind", &ServerConfig::bind},
+    {"data_dir", &ServerConfig::data_dir},
+    {"workers", &ServerConfig::workers},
+    {"max_scan_points", &ServerConfig::max_scan_points},
+    {"max_chunk_bytes", &ServerConfig::max_chunk_bytes},
+    {"max_sessions", &ServerConfig::max_sessions},
+    {"drain_seconds", &ServerConfig::drain_seconds},
+    {"job_timeout_seconds", &ServerConfig::job_timeout_seconds},
+    {"max_job_attempts", &ServerConfig::max_job_attempts},
+    {"log_level", &ServerConfig::log_level},
+};
+const ConfigKey kFeatureKeys[] = {
+    {"strategy", &ServerConfig::feature_strategy},
+    {"seed", &ServerConfig::feature_seed},
+    {"default_jig_leg_length_mm", &ServerConfig::default_jig_leg_length_mm},
+};
+
+// Sets the field of `key` (in `keys`, named `prefix` + key in messages) from `value`.
+// Unknown keys are InvalidArgument listing the known ones (and `more_known`).
+template <size_t N>
+absl::Status ApplyKey(const ConfigKey (&keys)[N], absl::string_view prefix,
+                      absl::string_view more_known, const std::string& key, int line,
+                      const YAML::Node& value, const std::string& origin, ServerConfig& c) {
+  for (const ConfigKey& k : keys) {
+    if (key != k.name) continue;
+    return std::visit(
+        [&](auto member) {
+          return ReadScalar(value, absl::StrCat(prefix, key), origin, c.*member);
+        },
+        k.field);
+  }
+  std::vector<absl::string_view> known;
+  for (const ConfigKey& k : keys) known.push_back(k.name);
+  return absl::InvalidArgumentError(absl::StrFormat("%s: unknown key '%s%s' (line %d); known: %s%s",
+                                                    origin, prefix, key, line + 1,
+                                                    absl::StrJoin(known, ", "), more_known));
 }
 
 }  // namespace
@@ -139,58 +195,18 @@ absl::Status ApplyConfigYaml(const std::string& yaml_text, const std::string& or
       return absl::InvalidArgumentError(absl::StrCat(origin, ": a key is not a string"));
     }
     const YAML::Node& v = kv.second;
-    absl::Status s;
-    if (key == "port") {
-      s = ReadScalar(v, key, origin, c.port);
-    } else if (key == "bind") {
-      s = ReadScalar(v, key, origin, c.bind);
-    } else if (key == "data_dir") {
-      s = ReadScalar(v, key, origin, c.data_dir);
-    } else if (key == "workers") {
-      s = ReadScalar(v, key, origin, c.workers);
-    } else if (key == "max_scan_points") {
-      s = ReadScalar(v, key, origin, c.max_scan_points);
-    } else if (key == "max_chunk_bytes") {
-      s = ReadScalar(v, key, origin, c.max_chunk_bytes);
-    } else if (key == "max_sessions") {
-      s = ReadScalar(v, key, origin, c.max_sessions);
-    } else if (key == "drain_seconds") {
-      s = ReadScalar(v, key, origin, c.drain_seconds);
-    } else if (key == "job_timeout_seconds") {
-      s = ReadScalar(v, key, origin, c.job_timeout_seconds);
-    } else if (key == "max_job_attempts") {
-      s = ReadScalar(v, key, origin, c.max_job_attempts);
-    } else if (key == "log_level") {
-      s = ReadScalar(v, key, origin, c.log_level);
-    } else if (key == "feature") {
-      if (!v.IsMap()) {
-        return absl::InvalidArgumentError(absl::StrCat(origin, ": 'feature' must be a map"));
-      }
-      for (const auto& fkv : v) {
-        const std::string fkey = fkv.first.as<std::string>("");
-        if (fkey == "strategy") {
-          s = ReadScalar(fkv.second, "feature.strategy", origin, c.feature_strategy);
-        } else if (fkey == "seed") {
-          s = ReadScalar(fkv.second, "feature.seed", origin, c.feature_seed);
-        } else if (fkey == "default_jig_leg_length_mm") {
-          s = ReadScalar(fkv.second, "feature.default_jig_leg_length_mm", origin,
-                         c.default_jig_leg_length_mm);
-        } else {
-          return absl::InvalidArgumentError(
-              absl::StrFormat("%s: unknown key 'feature.%s' (line %d); known: strategy, seed, "
-                              "default_jig_leg_length_mm",
-                              origin, fkey, fkv.first.Mark().line + 1));
-        }
-        if (!s.ok()) return s;
-      }
-    } else {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("%s: unknown key '%s' (line %d); known: port, bind, data_dir, workers, "
-                          "max_scan_points, max_chunk_bytes, max_sessions, drain_seconds, "
-                          "job_timeout_seconds, max_job_attempts, log_level, feature",
-                          origin, key, kv.first.Mark().line + 1));
+    if (key != "feature") {
+      RETURN_IF_ERROR(
+          ApplyKey(kTopLevelKeys, "", ", feature", key, kv.first.Mark().line, v, origin, c));
+      continue;
     }
-    if (!s.ok()) return s;
+    if (!v.IsMap()) {
+      return absl::InvalidArgumentError(absl::StrCat(origin, ": 'feature' must be a map"));
+    }
+    for (const auto& fkv : v) {
+      RETURN_IF_ERROR(ApplyKey(kFeatureKeys, "feature.", "", fkv.first.as<std::string>(""),
+                               fkv.first.Mark().line, fkv.second, origin, c));
+    }
   }
   return absl::OkStatus();
 }
@@ -253,23 +269,16 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   std::string file = config_file.value_or("");
   if (file.empty()) EnvString(env, "CALIBD_CONFIG", file);
   if (!file.empty()) {
-    if (absl::Status s = ApplyConfigFile(file, c); !s.ok()) return s;
+    RETURN_IF_ERROR(ApplyConfigFile(file, c));
     c.config_file = file;
   }
   // Env over the file.
-  if (absl::Status s = EnvInt(env, "CALIBD_PORT", c.port); !s.ok()) return s;
+  RETURN_IF_ERROR(EnvNumber(env, "CALIBD_PORT", c.port));
   EnvString(env, "CALIBD_BIND", c.bind);
   EnvString(env, "CALIBD_DATA_DIR", c.data_dir);
-  if (absl::Status s = EnvInt(env, "CALIBD_WORKERS", c.workers); !s.ok()) return s;
-  if (absl::Status s = EnvInt64(env, "CALIBD_MAX_SCAN_POINTS", c.max_scan_points); !s.ok()) {
-    return s;
-  }
-  if (std::optional<std::string> v = env("CALIBD_DRAIN_SECONDS"); v.has_value() && !v->empty()) {
-    if (!absl::SimpleAtod(*v, &c.drain_seconds)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("environment CALIBD_DRAIN_SECONDS='", *v, "' is not a number"));
-    }
-  }
+  RETURN_IF_ERROR(EnvNumber(env, "CALIBD_WORKERS", c.workers));
+  RETURN_IF_ERROR(EnvNumber(env, "CALIBD_MAX_SCAN_POINTS", c.max_scan_points));
+  RETURN_IF_ERROR(EnvNumber(env, "CALIBD_DRAIN_SECONDS", c.drain_seconds));
   EnvString(env, "CALIBD_LOG_LEVEL", c.log_level);
   // Flags over everything.
   if (port) c.port = *port;
@@ -279,7 +288,7 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   if (max_scan_points) c.max_scan_points = *max_scan_points;
   if (drain_seconds) c.drain_seconds = *drain_seconds;
   if (log_level) c.log_level = *log_level;
-  if (absl::Status s = c.Validate(); !s.ok()) return s;
+  RETURN_IF_ERROR(c.Validate());
   return out;
 }
 

@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
+#include "calib/base/status_macros.h"
 #include "calib/calibration/calibrate.h"
 #include "calib/v1/job.pb.h"
 #include "server/convert.h"
@@ -49,27 +50,22 @@ bool JobRunner::shutting_down() {
 }
 
 absl::StatusOr<int> JobRunner::Recover() {
-  absl::StatusOr<std::vector<storage::JobRecord>> jobs =
-      store_->ListJobsInState({storage::JobState::kQueued, storage::JobState::kRunning});
-  if (!jobs.ok()) return jobs.status();
+  ASSIGN_OR_RETURN(
+      const std::vector<storage::JobRecord> jobs,
+      store_->ListJobsInState({storage::JobState::kQueued, storage::JobState::kRunning}));
   int requeued = 0;
-  for (const storage::JobRecord& j : *jobs) {
+  for (const storage::JobRecord& j : jobs) {
     if (j.state == storage::JobState::kRunning) {
       if (j.attempt >= config_.max_job_attempts) {
         const absl::Status err = absl::AbortedError(absl::StrFormat(
             "the server stopped while the job was running, %d time(s) (max_job_attempts "
             "%d): submit it again; if it keeps failing, check the server log",
             j.attempt, config_.max_job_attempts));
-        absl::StatusOr<storage::JobRecord> f =
-            store_->FinishJob(j.job_id, storage::JobState::kFailed, err, std::nullopt);
-        if (!f.ok()) return f.status();
+        RETURN_IF_ERROR(store_->FinishJob(j.job_id, storage::JobState::kFailed, err, std::nullopt));
         spdlog::warn("job {} RUNNING -> FAILED (interrupted {} times)", j.job_id, j.attempt);
         continue;
       }
-      if (absl::Status s = store_->RequeueJob(j.job_id, "re-queued after a server restart");
-          !s.ok()) {
-        return s;
-      }
+      RETURN_IF_ERROR(store_->RequeueJob(j.job_id, "re-queued after a server restart"));
       spdlog::info("job {} RUNNING -> QUEUED (interrupted by a restart, attempt {})", j.job_id,
                    j.attempt);
     } else {
@@ -96,12 +92,11 @@ void JobRunner::Enqueue(const std::string& job_id) {
 }
 
 absl::StatusOr<storage::JobRecord> JobRunner::Cancel(const std::string& job_id) {
-  absl::StatusOr<storage::JobRecord> job = store_->RequestCancel(job_id);
-  if (!job.ok()) return job.status();
-  if (job->state == storage::JobState::kRunning) {
+  ASSIGN_OR_RETURN(storage::JobRecord job, store_->RequestCancel(job_id));
+  if (job.state == storage::JobState::kRunning) {
     absl::MutexLock lock(&mu_);
     cancel_.insert(job_id);
-  } else if (job->state == storage::JobState::kCancelled) {
+  } else if (job.state == storage::JobState::kCancelled) {
     spdlog::info("job {} QUEUED -> CANCELLED", job_id);
   }
   Bump();

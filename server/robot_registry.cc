@@ -1,11 +1,14 @@
 #include "server/robot_registry.h"
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "calib/base/status_macros.h"
+#include "calib/base/text.h"
 #include "calib/kinematics/model_file.h"
 #include "calib/kinematics/presets.h"
 
@@ -33,9 +36,8 @@ bool IsPreset(const std::string& name) {
 
 absl::StatusOr<RegisteredModel> RobotRegistry::Get(const std::string& name) const {
   if (IsPreset(name)) {
-    absl::StatusOr<kinematics::RobotModel> m = kinematics::Preset(name);
-    if (!m.ok()) return m.status();
-    return RegisteredModel{*std::move(m), true, "built-in preset"};
+    ASSIGN_OR_RETURN(kinematics::RobotModel m, kinematics::Preset(name));
+    return RegisteredModel{std::move(m), true, "built-in preset"};
   }
   absl::StatusOr<storage::RobotRecord> r = store_->GetRobot(name);
   if (absl::IsNotFound(r.status())) {
@@ -44,11 +46,11 @@ absl::StatusOr<RegisteredModel> RobotRegistry::Get(const std::string& name) cons
     if (custom.ok()) {
       for (const storage::RobotRecord& c : *custom) known.push_back(c.name);
     }
-    return absl::NotFoundError(absl::StrCat("unknown robot model '", name,
+    return absl::NotFoundError(absl::StrCat("unknown robot model '", base::QuoteForMessage(name),
                                             "' (known: ", absl::StrJoin(known, ", "),
                                             "); register one with CreateRobotModel"));
   }
-  if (!r.ok()) return r.status();
+  RETURN_IF_ERROR(r);
   absl::StatusOr<kinematics::RobotModel> m = ParseModelText(r->model_text);
   if (!m.ok()) {
     return absl::DataLossError(
@@ -61,47 +63,42 @@ absl::StatusOr<RegisteredModel> RobotRegistry::Get(const std::string& name) cons
 absl::StatusOr<std::vector<RegisteredModel>> RobotRegistry::List() const {
   std::vector<RegisteredModel> out;
   for (const std::string& p : kinematics::PresetNames()) {
-    absl::StatusOr<RegisteredModel> m = Get(p);
-    if (!m.ok()) return m.status();
-    out.push_back(*std::move(m));
+    ASSIGN_OR_RETURN(out.emplace_back(), Get(p));
   }
-  absl::StatusOr<std::vector<storage::RobotRecord>> custom = store_->ListRobots();
-  if (!custom.ok()) return custom.status();
-  for (const storage::RobotRecord& c : *custom) {
-    absl::StatusOr<RegisteredModel> m = Get(c.name);
-    if (!m.ok()) return m.status();
-    out.push_back(*std::move(m));
+  ASSIGN_OR_RETURN(const std::vector<storage::RobotRecord> custom, store_->ListRobots());
+  for (const storage::RobotRecord& c : custom) {
+    ASSIGN_OR_RETURN(out.emplace_back(), Get(c.name));
   }
   return out;
 }
 
 absl::StatusOr<RegisteredModel> RobotRegistry::Create(const std::string& name,
                                                       const std::string& model_text) const {
-  absl::StatusOr<kinematics::RobotModel> m = ParseModelText(model_text);
-  if (!m.ok()) return m.status();
-  if (!name.empty()) m->name = name;
-  if (m->name.empty()) {
+  ASSIGN_OR_RETURN(kinematics::RobotModel m, ParseModelText(model_text));
+  if (!name.empty()) m.name = name;
+  if (m.name.empty()) {
     return absl::InvalidArgumentError(
         "the robot model has no name: set 'name' in the request or in the model file");
   }
-  for (char ch : m->name) {
+  for (char ch : m.name) {
     if (!(absl::ascii_isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' ||
           ch == '.')) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "robot model name '", m->name, "' may only hold letters, digits, '-', '_', '.'"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("robot model name '", base::QuoteForMessage(m.name),
+                       "' may only hold letters, digits, '-', '_', '.'"));
     }
   }
-  if (absl::Status s = m->Validate(); !s.ok()) return s;
-  if (IsPreset(m->name)) {
-    return absl::AlreadyExistsError(absl::StrCat(
-        "'", m->name, "' is a built-in preset: register the model under another name"));
+  RETURN_IF_ERROR(m.Validate());
+  if (IsPreset(m.name)) {
+    return absl::AlreadyExistsError(
+        absl::StrCat("'", m.name, "' is a built-in preset: register the model under another name"));
   }
   storage::RobotRecord rec;
-  rec.name = m->name;
-  rec.model_text = kinematics::ModelToYaml(*m);
+  rec.name = m.name;
+  rec.model_text = kinematics::ModelToYaml(m);
   rec.description = "custom model";
-  if (absl::Status s = store_->CreateRobot(rec); !s.ok()) return s;
-  return RegisteredModel{*std::move(m), false, rec.description};
+  RETURN_IF_ERROR(store_->CreateRobot(rec));
+  return RegisteredModel{std::move(m), false, rec.description};
 }
 
 }  // namespace calib::server

@@ -102,6 +102,51 @@ TEST(Config, ErrorsNameTheProblem) {
   absl::Status feature_typo = ApplyConfigYaml("feature:\n  sead: 3\n", "cfg.yaml", c);
   EXPECT_THAT(feature_typo.message(), HasSubstr("feature.sead"));
   EXPECT_TRUE(ApplyConfigYaml("", "empty.yaml", c).ok());
+  // The unknown-key messages list every key of their map.
+  EXPECT_EQ(typo.message(),
+            "cfg.yaml: unknown key 'prot' (line 1); known: port, bind, data_dir, workers, "
+            "max_scan_points, max_chunk_bytes, max_sessions, drain_seconds, "
+            "job_timeout_seconds, max_job_attempts, log_level, feature");
+  EXPECT_EQ(feature_typo.message(),
+            "cfg.yaml: unknown key 'feature.sead' (line 2); known: strategy, seed, "
+            "default_jig_leg_length_mm");
+}
+
+TEST(Config, EveryFileKeySetsItsField) {
+  ServerConfig c;
+  ASSERT_TRUE(ApplyConfigYaml("port: 1\nbind: ::1\ndata_dir: /d\nworkers: 3\n"
+                              "max_scan_points: 1234\nmax_chunk_bytes: 4096\nmax_sessions: 9\n"
+                              "drain_seconds: 1.5\njob_timeout_seconds: 60\n"
+                              "max_job_attempts: 4\nlog_level: warn\n"
+                              "feature:\n  strategy: paper\n  seed: 77\n"
+                              "  default_jig_leg_length_mm: 42.5\n",
+                              "all.yaml", c)
+                  .ok());
+  EXPECT_EQ(c.port, 1);
+  EXPECT_EQ(c.bind, "::1");
+  EXPECT_EQ(c.data_dir, "/d");
+  EXPECT_EQ(c.workers, 3);
+  EXPECT_EQ(c.max_scan_points, 1234);
+  EXPECT_EQ(c.max_chunk_bytes, 4096);
+  EXPECT_EQ(c.max_sessions, 9);
+  EXPECT_DOUBLE_EQ(c.drain_seconds, 1.5);
+  EXPECT_DOUBLE_EQ(c.job_timeout_seconds, 60);
+  EXPECT_EQ(c.max_job_attempts, 4);
+  EXPECT_EQ(c.log_level, "warn");
+  EXPECT_EQ(c.feature_strategy, "paper");
+  EXPECT_EQ(c.feature_seed, 77u);
+  EXPECT_DOUBLE_EQ(c.default_jig_leg_length_mm, 42.5);
+  // Environment numbers: integers and the drain's real number, each named when bad.
+  auto drain = ParseCommandLine({"calibd"}, FakeEnv({{"CALIBD_DRAIN_SECONDS", "soon"}}));
+  EXPECT_EQ(drain.status().message(), "environment CALIBD_DRAIN_SECONDS='soon' is not a number");
+  auto points = ParseCommandLine({"calibd"}, FakeEnv({{"CALIBD_MAX_SCAN_POINTS", "1e6"}}));
+  EXPECT_EQ(points.status().message(),
+            "environment CALIBD_MAX_SCAN_POINTS='1e6' is not an integer");
+  auto ok = ParseCommandLine(
+      {"calibd"}, FakeEnv({{"CALIBD_DRAIN_SECONDS", "2.25"}, {"CALIBD_MAX_SCAN_POINTS", "4000"}}));
+  ASSERT_TRUE(ok.ok()) << ok.status();
+  EXPECT_DOUBLE_EQ(ok->config.drain_seconds, 2.25);
+  EXPECT_EQ(ok->config.max_scan_points, 4000);
 }
 
 TEST(Config, HelpExitsCleanly) {
