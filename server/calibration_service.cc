@@ -1,7 +1,8 @@
-#include "server/calibration_service.h"
-
+// calib.v1.CalibrationService: calibration jobs with long-running-operation semantics
+// (submit returns the QUEUED job at once; the JobRunner runs it; watch, cancel, result).
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "absl/strings/str_cat.h"
@@ -9,7 +10,9 @@
 #include "absl/time/time.h"
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
+#include "calib/v1/job.grpc.pb.h"
 #include "server/convert.h"
+#include "server/services.h"
 #include "server/validation.h"
 
 namespace calib::server {
@@ -26,8 +29,11 @@ absl::StatusOr<calib::v1::CalibrationResult> LoadResult(storage::Store& store,
   return result;
 }
 
-// The job as the API's Job, with its result when it succeeded.
-absl::Status FillJob(storage::Store& store, const storage::JobRecord& rec, calib::v1::Job* out) {
+// The job as the API's Job, with its result when it succeeded; `job`'s error otherwise.
+absl::Status FillJob(storage::Store& store, const absl::StatusOr<storage::JobRecord>& job,
+                     calib::v1::Job* out) {
+  RETURN_IF_ERROR(job);
+  const storage::JobRecord& rec = *job;
   if (rec.state != storage::JobState::kSucceeded) {
     JobToProto(rec, nullptr, out);
     return absl::OkStatus();
@@ -37,18 +43,64 @@ absl::Status FillJob(storage::Store& store, const storage::JobRecord& rec, calib
   return absl::OkStatus();
 }
 
-}  // namespace
+namespace v1 = ::calib::v1;
 
-grpc::Status CalibrationServiceImpl::SubmitCalibration(
-    grpc::ServerContext*, const calib::v1::SubmitCalibrationRequest* req, calib::v1::Job* resp) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
+class CalibrationService final : public v1::CalibrationService::Service {
+ public:
+  explicit CalibrationService(ServiceContext* ctx) : ctx_(ctx) {}
+
+  grpc::Status SubmitCalibration(grpc::ServerContext*, const v1::SubmitCalibrationRequest* req,
+                                 v1::Job* resp) override {
+    absl::StatusOr<storage::JobRecord> job = Submit(*req);
+    if (job.ok()) JobToProto(*job, nullptr, resp);
+    return base::ToGrpcStatus(job.status());
+  }
+
+  grpc::Status GetJob(grpc::ServerContext*, const v1::GetJobRequest* req, v1::Job* resp) override {
+    absl::Status s = RequireNonEmpty(req->job_id(), "job_id");
+    if (s.ok()) s = FillJob(*ctx_->store, ctx_->store->GetJob(req->job_id()), resp);
+    return base::ToGrpcStatus(s);
+  }
+
+  grpc::Status ListJobs(grpc::ServerContext*, const v1::ListJobsRequest* req,
+                        v1::ListJobsResponse* resp) override {
+    absl::StatusOr<int> size = PageSize(req->page_size(), 50);
+    if (!size.ok()) return base::ToGrpcStatus(size.status());
+    return base::ToGrpcStatus(
+        FillPage(ctx_->store->ListJobs(req->session_id(), *size, req->page_token()), resp,
+                 [&](const storage::JobRecord& j) { JobToProto(j, nullptr, resp->add_jobs()); }));
+  }
+
+  grpc::Status CancelJob(grpc::ServerContext*, const v1::CancelJobRequest* req,
+                         v1::Job* resp) override {
+    absl::Status s = RequireNonEmpty(req->job_id(), "job_id");
+    if (s.ok()) s = FillJob(*ctx_->store, ctx_->runner->Cancel(req->job_id()), resp);
+    return base::ToGrpcStatus(s);
+  }
+
+  // Progress messages whenever the job's progress changes, then one with done = true and
+  // the whole job. UNAVAILABLE when the server shuts down, CANCELLED when the watcher left.
+  grpc::Status WatchJob(grpc::ServerContext* context, const v1::WatchJobRequest* req,
+                        grpc::ServerWriter<v1::WatchJobResponse>* writer) override {
+    return base::ToGrpcStatus(Watch(*context, req->job_id(), *writer));
+  }
+
+  grpc::Status GetJobResult(grpc::ServerContext*, const v1::GetJobResultRequest* req,
+                            v1::CalibrationResult* resp) override {
+    absl::StatusOr<v1::CalibrationResult> result = Result(req->job_id());
+    if (result.ok()) *resp = *std::move(result);
+    return base::ToGrpcStatus(result.status());
+  }
+
+ private:
+  absl::StatusOr<storage::JobRecord> Submit(const v1::SubmitCalibrationRequest& req) {
     ASSIGN_OR_RETURN(const storage::SessionRecord session,
-                     LoadSession(*ctx_->store, req->session_id()));
-    ASSIGN_OR_RETURN(const calibration::CalibrationOptions options, OptionsFromProto(*req));
-    if (!std::isfinite(req->deadline_seconds()) || req->deadline_seconds() < 0) {
+                     LoadSession(*ctx_->store, req.session_id()));
+    ASSIGN_OR_RETURN(const calibration::CalibrationOptions options, OptionsFromProto(req));
+    if (!std::isfinite(req.deadline_seconds()) || req.deadline_seconds() < 0) {
       return absl::InvalidArgumentError(
           absl::StrFormat("deadline_seconds %g must be >= 0 (0 = server default %g s)",
-                          req->deadline_seconds(), ctx_->config.job_timeout_seconds));
+                          req.deadline_seconds(), ctx_->config.job_timeout_seconds));
     }
     if (ctx_->runner->shutting_down()) {
       return absl::UnavailableError("the server is shutting down: submit again after it restarts");
@@ -61,67 +113,30 @@ grpc::Status CalibrationServiceImpl::SubmitCalibration(
           session.capture_count - session.accepted_capture_count, kMinCapturesForCalibration));
     }
     storage::JobRecord rec;
-    rec.session_id = req->session_id();
-    rec.display_name = req->display_name();
+    rec.session_id = req.session_id();
+    rec.display_name = req.display_name();
     rec.capture_count = session.accepted_capture_count;
     rec.max_iterations = options.max_iterations;
     rec.stage = "queued";
-    req->SerializeToString(&rec.request_data);
-    ASSIGN_OR_RETURN(const storage::JobRecord job, ctx_->store->CreateJob(rec));
+    req.SerializeToString(&rec.request_data);
+    ASSIGN_OR_RETURN(storage::JobRecord job, ctx_->store->CreateJob(rec));
     ctx_->runner->Enqueue(job.job_id);
-    JobToProto(job, nullptr, resp);
-    return absl::OkStatus();
-  }());
-}
+    return job;
+  }
 
-grpc::Status CalibrationServiceImpl::GetJob(grpc::ServerContext*,
-                                            const calib::v1::GetJobRequest* req,
-                                            calib::v1::Job* resp) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
-    RETURN_IF_ERROR(RequireNonEmpty(req->job_id(), "job_id"));
-    ASSIGN_OR_RETURN(const storage::JobRecord job, ctx_->store->GetJob(req->job_id()));
-    return FillJob(*ctx_->store, job, resp);
-  }());
-}
-
-grpc::Status CalibrationServiceImpl::ListJobs(grpc::ServerContext*,
-                                              const calib::v1::ListJobsRequest* req,
-                                              calib::v1::ListJobsResponse* resp) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const int size, PageSize(req->page_size(), 50));
-    ASSIGN_OR_RETURN(const storage::Page<storage::JobRecord> page,
-                     ctx_->store->ListJobs(req->session_id(), size, req->page_token()));
-    for (const storage::JobRecord& j : page.items) JobToProto(j, nullptr, resp->add_jobs());
-    resp->set_next_page_token(page.next_page_token);
-    return absl::OkStatus();
-  }());
-}
-
-grpc::Status CalibrationServiceImpl::CancelJob(grpc::ServerContext*,
-                                               const calib::v1::CancelJobRequest* req,
-                                               calib::v1::Job* resp) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
-    RETURN_IF_ERROR(RequireNonEmpty(req->job_id(), "job_id"));
-    ASSIGN_OR_RETURN(const storage::JobRecord job, ctx_->runner->Cancel(req->job_id()));
-    return FillJob(*ctx_->store, job, resp);
-  }());
-}
-
-grpc::Status CalibrationServiceImpl::WatchJob(
-    grpc::ServerContext* context, const calib::v1::WatchJobRequest* req,
-    grpc::ServerWriter<calib::v1::WatchJobResponse>* writer) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
-    RETURN_IF_ERROR(RequireNonEmpty(req->job_id(), "job_id"));
+  absl::Status Watch(grpc::ServerContext& context, const std::string& job_id,
+                     grpc::ServerWriter<v1::WatchJobResponse>& writer) {
+    RETURN_IF_ERROR(RequireNonEmpty(job_id, "job_id"));
     uint64_t version = ctx_->runner->version();
     std::string last_sent;
     while (true) {
-      ASSIGN_OR_RETURN(const storage::JobRecord job, ctx_->store->GetJob(req->job_id()));
-      calib::v1::WatchJobResponse msg;
+      ASSIGN_OR_RETURN(const storage::JobRecord job, ctx_->store->GetJob(job_id));
+      v1::WatchJobResponse msg;
       if (storage::IsTerminal(job.state)) {
         RETURN_IF_ERROR(FillJob(*ctx_->store, job, msg.mutable_job()));
         *msg.mutable_progress() = msg.job().progress();
         msg.set_done(true);
-        writer->Write(msg);
+        writer.Write(msg);
         return absl::OkStatus();
       }
       JobToProto(job, nullptr, msg.mutable_job());
@@ -130,25 +145,21 @@ grpc::Status CalibrationServiceImpl::WatchJob(
       std::string key;
       msg.progress().SerializeToString(&key);
       if (key != last_sent) {
-        if (!writer->Write(msg)) return absl::CancelledError("the watcher went away");
+        if (!writer.Write(msg)) return absl::CancelledError("the watcher went away");
         last_sent = key;
       }
-      if (context->IsCancelled()) return absl::CancelledError("the watcher cancelled the call");
+      if (context.IsCancelled()) return absl::CancelledError("the watcher cancelled the call");
       if (ctx_->runner->shutting_down()) {
         return absl::UnavailableError(
             "the server is shutting down; the job continues after its restart: watch again then");
       }
       version = ctx_->runner->WaitForChange(version, absl::Milliseconds(250));
     }
-  }());
-}
+  }
 
-grpc::Status CalibrationServiceImpl::GetJobResult(grpc::ServerContext*,
-                                                  const calib::v1::GetJobResultRequest* req,
-                                                  calib::v1::CalibrationResult* resp) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
-    RETURN_IF_ERROR(RequireNonEmpty(req->job_id(), "job_id"));
-    ASSIGN_OR_RETURN(const storage::JobRecord job, ctx_->store->GetJob(req->job_id()));
+  absl::StatusOr<v1::CalibrationResult> Result(const std::string& job_id) {
+    RETURN_IF_ERROR(RequireNonEmpty(job_id, "job_id"));
+    ASSIGN_OR_RETURN(const storage::JobRecord job, ctx_->store->GetJob(job_id));
     if (job.state != storage::JobState::kSucceeded) {
       const std::string why = storage::IsTerminal(job.state)
                                   ? absl::StrCat(" (", job.error_message, ")")
@@ -157,9 +168,16 @@ grpc::Status CalibrationServiceImpl::GetJobResult(grpc::ServerContext*,
                                                         storage::JobStateName(job.state),
                                                         ", it has no result", why));
     }
-    ASSIGN_OR_RETURN(*resp, LoadResult(*ctx_->store, req->job_id()));
-    return absl::OkStatus();
-  }());
+    return LoadResult(*ctx_->store, job_id);
+  }
+
+  ServiceContext* ctx_;
+};
+
+}  // namespace
+
+std::unique_ptr<grpc::Service> NewCalibrationService(ServiceContext* ctx) {
+  return std::make_unique<CalibrationService>(ctx);
 }
 
 }  // namespace calib::server

@@ -1,89 +1,100 @@
-#include "server/capture_service.h"
-
+// calib.v1.CaptureService: captures of a session. The logic lives in the gRPC-free ingest
+// core (server/ingest/ingest.h); these methods move messages between gRPC and it.
+#include <memory>
 #include <utility>
 
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
+#include "calib/v1/capture.grpc.pb.h"
 #include "server/convert.h"
+#include "server/ingest/ingest.h"
+#include "server/services.h"
 #include "server/validation.h"
 
 namespace calib::server {
 namespace {
 
-// The status of a call that answers one Capture.
+namespace v1 = ::calib::v1;
+
 grpc::Status AnswerCapture(const absl::StatusOr<storage::CaptureRecord>& capture,
-                           calib::v1::Capture* resp) {
+                           v1::Capture* resp) {
   if (capture.ok()) CaptureToProto(*capture, resp);
   return base::ToGrpcStatus(capture.status());
 }
 
-}  // namespace
+class CaptureService final : public v1::CaptureService::Service {
+ public:
+  explicit CaptureService(ServiceContext* ctx)
+      : ctx_(ctx), ingest_{.store = ctx->store, .config = ctx->config, .estimate_apex = {}} {}
 
-CaptureServiceImpl::CaptureServiceImpl(ServiceContext* ctx)
-    : ctx_(ctx), ingest_{.store = ctx->store, .config = ctx->config, .estimate_apex = {}} {}
-
-absl::StatusOr<storage::CaptureRecord> CaptureServiceImpl::ReceiveUpload(
-    grpc::ServerContext* context, grpc::ServerReader<calib::v1::UploadCaptureRequest>* reader) {
-  calib::v1::UploadCaptureRequest msg;
-  const bool got_first = reader->Read(&msg);
-  ASSIGN_OR_RETURN(ScanUpload upload, BeginScanUpload(ingest_, got_first ? &msg : nullptr));
-  while (reader->Read(&msg)) RETURN_IF_ERROR(upload.assembler.Add(msg));
-  if (context->IsCancelled()) {
-    return absl::CancelledError("the upload was cancelled by the client; nothing was stored");
+  // The header is checked (BeginScanUpload) before any chunk is read; then the chunks
+  // until the client half-closes.
+  grpc::Status UploadCapture(grpc::ServerContext* context,
+                             grpc::ServerReader<v1::UploadCaptureRequest>* reader,
+                             v1::UploadCaptureResponse* resp) override {
+    const absl::StatusOr<storage::CaptureRecord> stored = ReceiveUpload(context, reader);
+    if (ctx_->on_upload_finished) ctx_->on_upload_finished(stored.status());
+    return AnswerCapture(stored, resp->mutable_capture());
   }
-  return FinishScanUpload(ingest_, std::move(upload));
-}
 
-grpc::Status CaptureServiceImpl::UploadCapture(
-    grpc::ServerContext* context, grpc::ServerReader<calib::v1::UploadCaptureRequest>* reader,
-    calib::v1::UploadCaptureResponse* resp) {
-  const absl::StatusOr<storage::CaptureRecord> stored = ReceiveUpload(context, reader);
-  if (ctx_->on_upload_finished) ctx_->on_upload_finished(stored.status());
-  return AnswerCapture(stored, resp->mutable_capture());
-}
+  grpc::Status AddMeasuredCapture(grpc::ServerContext*, const v1::AddMeasuredCaptureRequest* req,
+                                  v1::Capture* resp) override {
+    return AnswerCapture(IngestMeasured(ingest_, *req), resp);
+  }
 
-grpc::Status CaptureServiceImpl::AddMeasuredCapture(grpc::ServerContext*,
-                                                    const calib::v1::AddMeasuredCaptureRequest* req,
-                                                    calib::v1::Capture* resp) {
-  return AnswerCapture(IngestMeasured(ingest_, *req), resp);
-}
+  grpc::Status GetCapture(grpc::ServerContext*, const v1::GetCaptureRequest* req,
+                          v1::Capture* resp) override {
+    if (absl::Status s = RequireNonEmpty(req->session_id(), "session_id"); !s.ok()) {
+      return base::ToGrpcStatus(s);
+    }
+    return AnswerCapture(ctx_->store->GetCapture(req->session_id(), req->pose_id()), resp);
+  }
 
-grpc::Status CaptureServiceImpl::GetCapture(grpc::ServerContext*,
-                                            const calib::v1::GetCaptureRequest* req,
-                                            calib::v1::Capture* resp) {
-  if (absl::Status s = RequireNonEmpty(req->session_id(), "session_id"); !s.ok()) {
+  grpc::Status ListCaptures(grpc::ServerContext*, const v1::ListCapturesRequest* req,
+                            v1::ListCapturesResponse* resp) override {
+    absl::StatusOr<int> size = PageSize(req->page_size(), 100);
+    absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
+    if (s.ok()) s = size.status();
+    if (!s.ok()) return base::ToGrpcStatus(s);
+    return base::ToGrpcStatus(FillPage(
+        ctx_->store->ListCaptures(req->session_id(), *size, req->page_token()), resp,
+        [&](const storage::CaptureRecord& c) { CaptureToProto(c, resp->add_captures()); }));
+  }
+
+  grpc::Status DeleteCapture(grpc::ServerContext*, const v1::DeleteCaptureRequest* req,
+                             v1::DeleteCaptureResponse*) override {
+    absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
+    if (s.ok()) s = ctx_->store->DeleteCapture(req->session_id(), req->pose_id());
     return base::ToGrpcStatus(s);
   }
-  return AnswerCapture(ctx_->store->GetCapture(req->session_id(), req->pose_id()), resp);
-}
 
-grpc::Status CaptureServiceImpl::ListCaptures(grpc::ServerContext*,
-                                              const calib::v1::ListCapturesRequest* req,
-                                              calib::v1::ListCapturesResponse* resp) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
-    RETURN_IF_ERROR(RequireNonEmpty(req->session_id(), "session_id"));
-    ASSIGN_OR_RETURN(const int size, PageSize(req->page_size(), 100));
-    ASSIGN_OR_RETURN(const storage::Page<storage::CaptureRecord> page,
-                     ctx_->store->ListCaptures(req->session_id(), size, req->page_token()));
-    for (const storage::CaptureRecord& c : page.items) CaptureToProto(c, resp->add_captures());
-    resp->set_next_page_token(page.next_page_token);
-    return absl::OkStatus();
-  }());
-}
+  grpc::Status ReprocessCapture(grpc::ServerContext*, const v1::ReprocessCaptureRequest* req,
+                                v1::Capture* resp) override {
+    return AnswerCapture(server::ReprocessCapture(ingest_, req->session_id(), req->pose_id()),
+                         resp);
+  }
 
-grpc::Status CaptureServiceImpl::ReprocessCapture(grpc::ServerContext*,
-                                                  const calib::v1::ReprocessCaptureRequest* req,
-                                                  calib::v1::Capture* resp) {
-  return AnswerCapture(server::ReprocessCapture(ingest_, req->session_id(), req->pose_id()), resp);
-}
+ private:
+  absl::StatusOr<storage::CaptureRecord> ReceiveUpload(
+      grpc::ServerContext* context, grpc::ServerReader<v1::UploadCaptureRequest>* reader) {
+    v1::UploadCaptureRequest msg;
+    const bool got_first = reader->Read(&msg);
+    ASSIGN_OR_RETURN(ScanUpload upload, BeginScanUpload(ingest_, got_first ? &msg : nullptr));
+    while (reader->Read(&msg)) RETURN_IF_ERROR(upload.assembler.Add(msg));
+    if (context->IsCancelled()) {
+      return absl::CancelledError("the upload was cancelled by the client; nothing was stored");
+    }
+    return FinishScanUpload(ingest_, std::move(upload));
+  }
 
-grpc::Status CaptureServiceImpl::DeleteCapture(grpc::ServerContext*,
-                                               const calib::v1::DeleteCaptureRequest* req,
-                                               calib::v1::DeleteCaptureResponse*) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
-    RETURN_IF_ERROR(RequireNonEmpty(req->session_id(), "session_id"));
-    return ctx_->store->DeleteCapture(req->session_id(), req->pose_id());
-  }());
+  ServiceContext* ctx_;
+  IngestContext ingest_;
+};
+
+}  // namespace
+
+std::unique_ptr<grpc::Service> NewCaptureService(ServiceContext* ctx) {
+  return std::make_unique<CaptureService>(ctx);
 }
 
 }  // namespace calib::server

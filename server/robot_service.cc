@@ -1,50 +1,59 @@
-#include "server/robot_service.h"
-
+// calib.v1.RobotService: the robot models calibd knows (presets + registered model files).
+#include <memory>
 #include <vector>
 
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
+#include "calib/v1/robot.grpc.pb.h"
 #include "server/convert.h"
+#include "server/services.h"
 #include "server/validation.h"
 
 namespace calib::server {
 namespace {
 
-void ToProto(const RegisteredModel& m, calib::v1::RobotModel* out) {
-  ModelToProto(m.model, m.builtin, m.description, out);
+namespace v1 = ::calib::v1;
+
+grpc::Status AnswerModel(const absl::StatusOr<RegisteredModel>& m, v1::RobotModel* resp) {
+  if (m.ok()) ModelToProto(m->model, m->builtin, m->description, resp);
+  return base::ToGrpcStatus(m.status());
 }
+
+class RobotService final : public v1::RobotService::Service {
+ public:
+  explicit RobotService(ServiceContext* ctx) : ctx_(ctx) {}
+
+  grpc::Status ListRobotModels(grpc::ServerContext*, const v1::ListRobotModelsRequest*,
+                               v1::ListRobotModelsResponse* resp) override {
+    absl::StatusOr<std::vector<RegisteredModel>> all = ctx_->robots->List();
+    if (all.ok()) {
+      for (const RegisteredModel& m : *all) (void)AnswerModel(m, resp->add_robot_models());
+    }
+    return base::ToGrpcStatus(all.status());
+  }
+
+  grpc::Status GetRobotModel(grpc::ServerContext*, const v1::GetRobotModelRequest* req,
+                             v1::RobotModel* resp) override {
+    if (absl::Status s = RequireNonEmpty(req->name(), "name", "ListRobotModels lists the names");
+        !s.ok()) {
+      return base::ToGrpcStatus(s);
+    }
+    return AnswerModel(ctx_->robots->Get(req->name()), resp);
+  }
+
+  grpc::Status CreateRobotModel(grpc::ServerContext*, const v1::CreateRobotModelRequest* req,
+                                v1::RobotModel* resp) override {
+    return AnswerModel(ctx_->robots->Create(req->name(), req->model_text()), resp);
+  }
+
+ private:
+  ServiceContext* ctx_;
+};
 
 }  // namespace
 
-grpc::Status RobotServiceImpl::ListRobotModels(grpc::ServerContext*,
-                                               const calib::v1::ListRobotModelsRequest*,
-                                               calib::v1::ListRobotModelsResponse* resp) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::vector<RegisteredModel> all, ctx_->robots->List());
-    for (const RegisteredModel& m : all) ToProto(m, resp->add_robot_models());
-    return absl::OkStatus();
-  }());
-}
-
-grpc::Status RobotServiceImpl::GetRobotModel(grpc::ServerContext*,
-                                             const calib::v1::GetRobotModelRequest* req,
-                                             calib::v1::RobotModel* resp) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
-    RETURN_IF_ERROR(RequireNonEmpty(req->name(), "name", "ListRobotModels lists the names"));
-    ASSIGN_OR_RETURN(const RegisteredModel m, ctx_->robots->Get(req->name()));
-    ToProto(m, resp);
-    return absl::OkStatus();
-  }());
-}
-
-grpc::Status RobotServiceImpl::CreateRobotModel(grpc::ServerContext*,
-                                                const calib::v1::CreateRobotModelRequest* req,
-                                                calib::v1::RobotModel* resp) {
-  return base::ToGrpcStatus([&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const RegisteredModel m, ctx_->robots->Create(req->name(), req->model_text()));
-    ToProto(m, resp);
-    return absl::OkStatus();
-  }());
+std::unique_ptr<grpc::Service> NewRobotService(ServiceContext* ctx) {
+  return std::make_unique<RobotService>(ctx);
 }
 
 }  // namespace calib::server

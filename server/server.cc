@@ -19,13 +19,10 @@
 #include "absl/time/clock.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/store.h"
-#include "server/calibration_service.h"
-#include "server/capture_service.h"
 #include "server/job_runner.h"
 #include "server/robot_registry.h"
-#include "server/robot_service.h"
 #include "server/rpc_log.h"
-#include "server/session_service.h"
+#include "server/services.h"
 
 namespace calib::server {
 namespace {
@@ -40,10 +37,7 @@ struct CalibServer::Impl {
   std::unique_ptr<RobotRegistry> robots;
   std::unique_ptr<JobRunner> runner;
   ServiceContext context;
-  std::unique_ptr<RobotServiceImpl> robot_service;
-  std::unique_ptr<SessionServiceImpl> session_service;
-  std::unique_ptr<CaptureServiceImpl> capture_service;
-  std::unique_ptr<CalibrationServiceImpl> calibration_service;
+  std::vector<std::unique_ptr<grpc::Service>> services;
   std::unique_ptr<grpc::Server> server;
   int port = 0;
   absl::Mutex mu;
@@ -88,10 +82,10 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   impl->context.runner = impl->runner.get();
   impl->context.config = config;
   impl->context.on_upload_finished = std::move(hooks.on_upload_finished);
-  impl->robot_service = std::make_unique<RobotServiceImpl>(&impl->context);
-  impl->session_service = std::make_unique<SessionServiceImpl>(&impl->context);
-  impl->capture_service = std::make_unique<CaptureServiceImpl>(&impl->context);
-  impl->calibration_service = std::make_unique<CalibrationServiceImpl>(&impl->context);
+  impl->services.push_back(NewRobotService(&impl->context));
+  impl->services.push_back(NewSessionService(&impl->context));
+  impl->services.push_back(NewCaptureService(&impl->context));
+  impl->services.push_back(NewCalibrationService(&impl->context));
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -107,10 +101,9 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   // gRPC sets SO_REUSEPORT by default: a second calibd on the same port would silently
   // share it (and the requests). Refuse instead.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
-  builder.RegisterService(impl->robot_service.get());
-  builder.RegisterService(impl->session_service.get());
-  builder.RegisterService(impl->capture_service.get());
-  builder.RegisterService(impl->calibration_service.get());
+  for (const std::unique_ptr<grpc::Service>& service : impl->services) {
+    builder.RegisterService(service.get());
+  }
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> creators;
   creators.push_back(NewRpcLogInterceptorFactory());
   builder.experimental().SetInterceptorCreators(std::move(creators));

@@ -1,10 +1,13 @@
-// ServiceContext: what the calib.v1 service implementations share (owned by CalibServer).
+// ServiceContext: what the calib.v1 service implementations share (owned by CalibServer),
+// and FillPage, the one way they answer a List call.
 #ifndef CALIB_SERVER_SERVICE_CONTEXT_H_
 #define CALIB_SERVER_SERVICE_CONTEXT_H_
 
 #include <functional>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "calib/base/status_macros.h"
 #include "calib/storage/store.h"
 #include "server/config.h"
 #include "server/job_runner.h"
@@ -21,6 +24,16 @@ struct ServiceContext {
   // on the call's thread, before the status is sent to the client.
   std::function<void(const absl::Status&)> on_upload_finished;
 };
+
+// A List response from one page of the store: `add(record)` appends one item to `resp`,
+// then the page token is set. The page's error, if any, is returned.
+template <typename Record, typename Response, typename Add>
+absl::Status FillPage(const absl::StatusOr<storage::Page<Record>>& page, Response* resp, Add add) {
+  RETURN_IF_ERROR(page);
+  for (const Record& r : page->items) add(r);
+  resp->set_next_page_token(page->next_page_token);
+  return absl::OkStatus();
+}
 
 }  // namespace calib::server
 

@@ -24,12 +24,15 @@ EnvLookup FakeEnv(std::map<std::string, std::string> vars) {
   };
 }
 
-std::string WriteFile(const testutil::TempDir& dir, const std::string& name,
-                      const std::string& text) {
-  const std::string path = dir.Sub(name);
-  std::ofstream(path) << text;
-  return path;
-}
+// Tests that write config files, each into its own directory.
+class ConfigFileTest : public testutil::TestWithTempDir {
+ protected:
+  std::string WriteFile(const std::string& name, const std::string& text) const {
+    const std::string path = TempPath(name);
+    std::ofstream(path) << text;
+    return path;
+  }
+};
 
 TEST(Config, Defaults) {
   auto p = ParseCommandLine({"calibd"}, FakeEnv({}));
@@ -41,9 +44,8 @@ TEST(Config, Defaults) {
   EXPECT_FALSE(p->exit_now);
 }
 
-TEST(Config, FlagOverEnvOverFileOverDefault) {
-  const testutil::TempDir dir;
-  const std::string file = WriteFile(dir, "calibd.yaml",
+TEST_F(ConfigFileTest, FlagOverEnvOverFileOverDefault) {
+  const std::string file = WriteFile("calibd.yaml",
                                      "port: 6000\nbind: 127.0.0.1\nworkers: 3\n"
                                      "data_dir: /tmp/from-file\nmax_sessions: 7\n"
                                      "feature:\n  strategy: paper\n  seed: 9\n");

@@ -1,7 +1,7 @@
 // Conversions between the libraries' types and calib.v1 messages (server/convert.h).
 #include "server/convert.h"
 
-#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "gmock/gmock.h"
@@ -40,40 +40,43 @@ TEST(OptionsFromProto, UnsetEnumsKeepTheLibraryDefaults) {
   EXPECT_EQ(o->loss, calibration::Loss::kNone);
 }
 
+// For each (API value, library value): options with `set(value)` convert to `get` ==
+// the library value.
+template <typename Proto, typename Lib, typename Get>
+void ExpectMapping(void (v1::CalibrationOptions::*set)(Proto), Get get,
+                   const std::vector<std::pair<Proto, Lib>>& expected) {
+  for (const auto& [proto, lib] : expected) {
+    v1::CalibrationOptions p;
+    (p.*set)(proto);
+    absl::StatusOr<calibration::CalibrationOptions> o = Options(p);
+    ASSERT_TRUE(o.ok()) << o.status();
+    EXPECT_EQ(get(*o), lib) << proto;
+  }
+}
+
 TEST(OptionsFromProto, EveryEnumValueMapsToTheLibrarysValue) {
+  using calibration::CalibrationOptions;
   using calibration::Loss;
   using calibration::MeasurementModel;
   using calibration::Method;
   using calibration::PairMode;
-  for (const auto& [proto, lib] : std::vector<std::tuple<v1::Method, Method>>{
-           {v1::METHOD_LEVENBERG_MARQUARDT, Method::kLevenbergMarquardt},
-           {v1::METHOD_PAPER, Method::kPaper}}) {
-    v1::CalibrationOptions p;
-    p.set_method(proto);
-    EXPECT_EQ(Options(p)->method, lib) << proto;
-  }
-  for (const auto& [proto, lib] : std::vector<std::tuple<v1::PairMode, PairMode>>{
-           {v1::PAIR_MODE_ALL_PAIRS, PairMode::kAllPairs},
-           {v1::PAIR_MODE_REFERENCE_POSE, PairMode::kReferencePose}}) {
-    v1::CalibrationOptions p;
-    p.set_pairs(proto);
-    EXPECT_EQ(Options(p)->pairs, lib) << proto;
-  }
-  for (const auto& [proto, lib] : std::vector<std::tuple<v1::MeasurementModel, MeasurementModel>>{
-           {v1::MEASUREMENT_MODEL_DISTANCE, MeasurementModel::kDistance},
-           {v1::MEASUREMENT_MODEL_POSITION, MeasurementModel::kPosition}}) {
-    v1::CalibrationOptions p;
-    p.set_model(proto);
-    EXPECT_EQ(Options(p)->model, lib) << proto;
-  }
-  for (const auto& [proto, lib] :
-       std::vector<std::tuple<v1::Loss, Loss>>{{v1::LOSS_NONE, Loss::kNone},
-                                               {v1::LOSS_HUBER, Loss::kHuber},
-                                               {v1::LOSS_CAUCHY, Loss::kCauchy}}) {
-    v1::CalibrationOptions p;
-    p.set_loss(proto);
-    EXPECT_EQ(Options(p)->loss, lib) << proto;
-  }
+  ExpectMapping<v1::Method, Method>(&v1::CalibrationOptions::set_method,
+                                    [](const CalibrationOptions& o) { return o.method; },
+                                    {{v1::METHOD_LEVENBERG_MARQUARDT, Method::kLevenbergMarquardt},
+                                     {v1::METHOD_PAPER, Method::kPaper}});
+  ExpectMapping<v1::PairMode, PairMode>(&v1::CalibrationOptions::set_pairs,
+                                        [](const CalibrationOptions& o) { return o.pairs; },
+                                        {{v1::PAIR_MODE_ALL_PAIRS, PairMode::kAllPairs},
+                                         {v1::PAIR_MODE_REFERENCE_POSE, PairMode::kReferencePose}});
+  ExpectMapping<v1::MeasurementModel, MeasurementModel>(
+      &v1::CalibrationOptions::set_model, [](const CalibrationOptions& o) { return o.model; },
+      {{v1::MEASUREMENT_MODEL_DISTANCE, MeasurementModel::kDistance},
+       {v1::MEASUREMENT_MODEL_POSITION, MeasurementModel::kPosition}});
+  ExpectMapping<v1::Loss, Loss>(&v1::CalibrationOptions::set_loss,
+                                [](const CalibrationOptions& o) { return o.loss; },
+                                {{v1::LOSS_NONE, Loss::kNone},
+                                 {v1::LOSS_HUBER, Loss::kHuber},
+                                 {v1::LOSS_CAUCHY, Loss::kCauchy}});
 }
 
 TEST(OptionsFromProto, ThePaperMethodPairsWithTheReferencePoseUnlessToldOtherwise) {

@@ -18,15 +18,13 @@ namespace calib::server {
 namespace {
 
 using ::testing::HasSubstr;
-using testutil::JigScan;
-using testutil::Scan;
 namespace v1 = ::calib::v1;
 
-class IngestTest : public ::testing::Test {
+class IngestTest : public testutil::TestWithTempDir {
  protected:
   void SetUp() override {
     absl::StatusOr<std::unique_ptr<storage::Store>> store =
-        storage::Store::Open(dir_.Sub("calib.db"));
+        storage::Store::Open(TempPath("calib.db"));
     ASSERT_TRUE(store.ok()) << store.status();
     store_ = *std::move(store);
     storage::SessionRecord s;
@@ -85,7 +83,6 @@ class IngestTest : public ::testing::Test {
     return req;
   }
 
-  testutil::TempDir dir_;
   std::unique_ptr<storage::Store> store_;
   std::string session_;
   IngestContext ctx_;
@@ -99,7 +96,7 @@ absl::StatusOr<feature::ApexResult> NoJig(const cloud::PointCloud&, const featur
 }
 
 TEST_F(IngestTest, AcceptedScanIsStoredWithItsApexAndItsRawScan) {
-  const Scan scan = JigScan(Eigen::Vector3d(20, -30, 700), 5);
+  const testutil::Scan scan = testutil::JigScan(Eigen::Vector3d(20, -30, 700), 5);
   // 1000-byte chunks: points straddle chunk boundaries.
   absl::StatusOr<storage::CaptureRecord> c =
       IngestUpload(ctx_, Messages(Header(3, scan.points), scan.bytes, 1000));
@@ -131,7 +128,7 @@ TEST_F(IngestTest, AcceptedScanIsStoredWithItsApexAndItsRawScan) {
 }
 
 TEST_F(IngestTest, ScanWithoutJigIsStoredRejectedAndCanBeReplaced) {
-  const Scan wall = JigScan(Eigen::Vector3d(0, 0, 700), 4, /*with_jig=*/false);
+  const testutil::Scan wall = testutil::JigScan(Eigen::Vector3d(0, 0, 700), 4, /*with_jig=*/false);
   absl::StatusOr<storage::CaptureRecord> c =
       IngestUpload(ctx_, Messages(Header(8, wall.points), wall.bytes));
   ASSERT_TRUE(c.ok()) << c.status();
@@ -142,7 +139,7 @@ TEST_F(IngestTest, ScanWithoutJigIsStoredRejectedAndCanBeReplaced) {
   EXPECT_EQ(store_->GetSession(session_)->capture_count, 1);
   EXPECT_EQ(store_->GetSession(session_)->accepted_capture_count, 0);
   // A rejected capture does not block its pose.
-  const Scan good = JigScan(Eigen::Vector3d(0, 0, 700), 4);
+  const testutil::Scan good = testutil::JigScan(Eigen::Vector3d(0, 0, 700), 4);
   absl::StatusOr<storage::CaptureRecord> replaced =
       IngestUpload(ctx_, Messages(Header(8, good.points), good.bytes));
   ASSERT_TRUE(replaced.ok()) << replaced.status();
@@ -158,7 +155,7 @@ TEST_F(IngestTest, DuplicatePoseIsRefusedAtTheHeaderBeforeAnyChunkOrEstimate) {
   EXPECT_EQ(early.code(), absl::StatusCode::kAlreadyExists) << early;
   EXPECT_THAT(early.message(), HasSubstr("pose_id 3"));
   // A whole upload to the taken pose: refused without estimating the scan.
-  const Scan scan = JigScan(Eigen::Vector3d(0, 0, 700), 6);
+  const testutil::Scan scan = testutil::JigScan(Eigen::Vector3d(0, 0, 700), 6);
   const absl::Status whole =
       IngestUpload(ctx_, Messages(Header(3, scan.points), scan.bytes)).status();
   EXPECT_EQ(whole.code(), absl::StatusCode::kAlreadyExists) << whole;
@@ -212,7 +209,7 @@ TEST_F(IngestTest, BadHeadersAreRefusedBeforeAnyChunk) {
 }
 
 TEST_F(IngestTest, BadScansStoreNothing) {
-  const Scan scan = JigScan(Eigen::Vector3d(0, 0, 650), 9);
+  const testutil::Scan scan = testutil::JigScan(Eigen::Vector3d(0, 0, 650), 9);
   std::string nan_payload = scan.bytes;
   const float nan = std::nanf("");
   std::memcpy(nan_payload.data() + 12 * 17 + 4, &nan, 4);

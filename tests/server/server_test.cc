@@ -104,7 +104,7 @@ class UploadOutcomes {
 // How long a test waits for something the server does at once, before failing.
 constexpr absl::Duration kPatience = absl::Seconds(30);
 
-class ServerTest : public ::testing::Test {
+class ServerTest : public testutil::TestWithTempDir {
  protected:
   // CALIB_TEST_LOG=1 shows calibd's log (one line per RPC and job transition).
   static void SetUpTestSuite() {
@@ -115,7 +115,7 @@ class ServerTest : public ::testing::Test {
   void SetUp() override {
     config_.port = 0;
     config_.bind = "127.0.0.1";
-    config_.data_dir = dir_.Sub("data");
+    config_.data_dir = TempPath("data");
     config_.workers = 1;
     config_.max_sessions = 20;
     config_.max_scan_points = 200'000;
@@ -152,21 +152,35 @@ class ServerTest : public ::testing::Test {
     return s.session_id();
   }
 
+  using UploadWriter = std::unique_ptr<grpc::ClientWriter<v1::UploadCaptureRequest>>;
+
+  // Opens an upload stream and sends `header` (unless `send_header` is false); the caller
+  // sends the chunks (SendChunk) and finishes the call.
+  UploadWriter StartUpload(grpc::ClientContext* ctx, v1::UploadCaptureResponse* resp,
+                           const v1::UploadCaptureHeader& header, bool send_header = true) {
+    UploadWriter writer = captures_->UploadCapture(ctx, resp);
+    if (send_header) {
+      v1::UploadCaptureRequest msg;
+      *msg.mutable_header() = header;
+      writer->Write(msg);
+    }
+    return writer;
+  }
+
+  static bool SendChunk(const UploadWriter& writer, const std::string& bytes) {
+    v1::UploadCaptureRequest msg;
+    msg.set_chunk(bytes);
+    return writer->Write(msg);
+  }
+
   // Streams one upload; `chunk_bytes` splits the payload (any size, may cut points).
   grpc::Status Upload(const v1::UploadCaptureHeader& header, const std::string& payload,
                       size_t chunk_bytes, v1::UploadCaptureResponse* resp,
                       bool send_header = true) {
     grpc::ClientContext ctx;
-    auto writer = captures_->UploadCapture(&ctx, resp);
-    v1::UploadCaptureRequest msg;
-    if (send_header) {
-      *msg.mutable_header() = header;
-      writer->Write(msg);
-    }
+    UploadWriter writer = StartUpload(&ctx, resp, header, send_header);
     for (size_t off = 0; off < payload.size(); off += chunk_bytes) {
-      msg.Clear();
-      msg.set_chunk(payload.substr(off, chunk_bytes));
-      if (!writer->Write(msg)) break;
+      if (!SendChunk(writer, payload.substr(off, chunk_bytes))) break;
     }
     writer->WritesDone();
     return writer->Finish();
@@ -181,6 +195,14 @@ class ServerTest : public ::testing::Test {
     h.set_point_format(v1::POINT_FORMAT_XYZ_F32_LE);
     h.set_point_count(points);
     return h;
+  }
+
+  grpc::Status Reprocess(const std::string& session, int pose, v1::Capture* out) {
+    grpc::ClientContext ctx;
+    v1::ReprocessCaptureRequest req;
+    req.set_session_id(session);
+    req.set_pose_id(pose);
+    return captures_->ReprocessCapture(&ctx, req, out);
   }
 
   int CaptureCount(const std::string& session) {
@@ -260,7 +282,6 @@ class ServerTest : public ::testing::Test {
     return false;
   }
 
-  testutil::TempDir dir_;
   ServerConfig config_;
   ServerHooks hooks_;
   std::unique_ptr<CalibServer> server_;
@@ -325,7 +346,7 @@ TEST_F(ServerTest, ReflectionListsTheServices) {
 TEST_F(ServerTest, ASecondServerOnTheSamePortIsRefused) {
   ServerConfig other = config_;
   other.port = server_->port();
-  other.data_dir = dir_.Sub("other");
+  other.data_dir = TempPath("other");
   absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(other);
   EXPECT_EQ(s.status().code(), absl::StatusCode::kUnavailable);
   EXPECT_THAT(s.status().message(), HasSubstr("cannot listen"));
@@ -571,10 +592,7 @@ TEST_F(ServerTest, DuplicatePoseIsRefusedRightAfterTheHeader) {
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
   v1::UploadCaptureResponse resp;
-  auto writer = captures_->UploadCapture(&ctx, &resp);
-  v1::UploadCaptureRequest msg;
-  *msg.mutable_header() = Header(sid, 0, 20000);
-  writer->Write(msg);
+  const UploadWriter writer = StartUpload(&ctx, &resp, Header(sid, 0, 20000));
   const grpc::Status st = writer->Finish();
   EXPECT_EQ(st.error_code(), grpc::StatusCode::ALREADY_EXISTS)
       << base::GrpcCodeName(st.error_code()) << ": " << st.error_message();
@@ -626,12 +644,8 @@ TEST_F(ServerTest, ScanWithoutJigIsStoredRejectedAndCanBeReplaced) {
   }
   // Re-processing the stored scan gives the same verdict (same seed, same scan).
   {
-    grpc::ClientContext ctx;
-    v1::ReprocessCaptureRequest req;
-    req.set_session_id(sid);
-    req.set_pose_id(8);
     v1::Capture again;
-    ASSERT_TRUE(captures_->ReprocessCapture(&ctx, req, &again).ok());
+    ASSERT_TRUE(Reprocess(sid, 8, &again).ok());
     EXPECT_EQ(again.state(), v1::CAPTURE_STATE_REJECTED);
     EXPECT_EQ(again.rejection_reason(), resp.capture().rejection_reason());
   }
@@ -640,19 +654,12 @@ TEST_F(ServerTest, ScanWithoutJigIsStoredRejectedAndCanBeReplaced) {
   EXPECT_EQ(resp.capture().state(), v1::CAPTURE_STATE_ACCEPTED);
   EXPECT_EQ(CaptureCount(sid), 1);
   // And for the accepted one: the same apex, bit for bit.
-  grpc::ClientContext ctx;
-  v1::ReprocessCaptureRequest req;
-  req.set_session_id(sid);
-  req.set_pose_id(8);
   v1::Capture again;
-  ASSERT_TRUE(captures_->ReprocessCapture(&ctx, req, &again).ok());
+  ASSERT_TRUE(Reprocess(sid, 8, &again).ok());
   EXPECT_EQ(again.state(), v1::CAPTURE_STATE_ACCEPTED);
   EXPECT_EQ(again.apex_mm().x(), resp.capture().apex_mm().x());
   EXPECT_EQ(again.apex_mm().z(), resp.capture().apex_mm().z());
-  grpc::ClientContext ctx2;
-  req.set_pose_id(9);
-  EXPECT_EQ(captures_->ReprocessCapture(&ctx2, req, &again).error_code(),
-            grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(Reprocess(sid, 9, &again).error_code(), grpc::StatusCode::NOT_FOUND);
 }
 
 TEST_F(ServerTest, CancelledUploadStoresNothing) {
@@ -665,13 +672,8 @@ TEST_F(ServerTest, CancelledUploadStoresNothing) {
   {
     grpc::ClientContext ctx;
     v1::UploadCaptureResponse resp;
-    auto writer = captures_->UploadCapture(&ctx, &resp);
-    v1::UploadCaptureRequest msg;
-    *msg.mutable_header() = Header(sid, 4, scan.points);
-    writer->Write(msg);
-    msg.Clear();
-    msg.set_chunk(scan.bytes.substr(0, 6000));
-    writer->Write(msg);
+    const UploadWriter writer = StartUpload(&ctx, &resp, Header(sid, 4, scan.points));
+    SendChunk(writer, scan.bytes.substr(0, 6000));
     ctx.TryCancel();  // the client goes away mid-stream
     EXPECT_EQ(writer->Finish().error_code(), grpc::StatusCode::CANCELLED);
   }
@@ -708,13 +710,8 @@ TEST_F(ServerTest, MeasuredCaptureErrors) {
   EXPECT_EQ(add("s-nope", 1, q6, 1), grpc::StatusCode::NOT_FOUND);
   EXPECT_EQ(CaptureCount(sid), 1);
   {
-    grpc::ClientContext ctx;
-    v1::ReprocessCaptureRequest req;
-    req.set_session_id(sid);
-    req.set_pose_id(0);
     v1::Capture c;
-    EXPECT_EQ(captures_->ReprocessCapture(&ctx, req, &c).error_code(),
-              grpc::StatusCode::FAILED_PRECONDITION);
+    EXPECT_EQ(Reprocess(sid, 0, &c).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   }
   grpc::ClientContext ctx;
   v1::DeleteCaptureRequest del;
@@ -985,14 +982,9 @@ TEST_F(ServerTest, ShutdownDrainsAnInFlightUpload) {
   const Scan scan = JigScan(Eigen::Vector3d(0, 0, 700), 12);
   grpc::ClientContext ctx;
   v1::UploadCaptureResponse resp;
-  auto writer = captures_->UploadCapture(&ctx, &resp);
-  v1::UploadCaptureRequest msg;
-  *msg.mutable_header() = Header(sid, 0, scan.points);
-  ASSERT_TRUE(writer->Write(msg));
+  const UploadWriter writer = StartUpload(&ctx, &resp, Header(sid, 0, scan.points));
   const size_t half = scan.bytes.size() / 2;
-  msg.Clear();
-  msg.set_chunk(scan.bytes.substr(0, half));
-  ASSERT_TRUE(writer->Write(msg));
+  ASSERT_TRUE(SendChunk(writer, scan.bytes.substr(0, half)));
   // SIGTERM arrives mid-upload; the drain (10 s) lets the call finish.
   std::thread stopper([&] { server_->Shutdown(10.0); });
   // Past the NOT_SERVING window, the server drains: it takes no new calls, but the
@@ -1000,9 +992,7 @@ TEST_F(ServerTest, ShutdownDrainsAnInFlightUpload) {
   ASSERT_TRUE(drain_started->WaitForNotificationWithTimeout(kPatience))
       << "Shutdown never reached the drain";
   EXPECT_TRUE(NewCallsAreRefusedWithin(kPatience)) << "the server still takes new calls";
-  msg.Clear();
-  msg.set_chunk(scan.bytes.substr(half));
-  EXPECT_TRUE(writer->Write(msg));
+  EXPECT_TRUE(SendChunk(writer, scan.bytes.substr(half)));
   writer->WritesDone();
   const grpc::Status st = writer->Finish();
   stopper.join();

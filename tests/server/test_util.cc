@@ -14,7 +14,7 @@
 
 namespace calib::server::testutil {
 
-TempDir::TempDir() {
+TestWithTempDir::TestWithTempDir() {
   static std::atomic<int> counter{0};
   const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
   const std::string test =
@@ -27,12 +27,12 @@ TempDir::TempDir() {
   std::filesystem::remove_all(p, ec);
   std::filesystem::create_directories(p, ec);
   EXPECT_FALSE(ec) << "cannot create " << p << ": " << ec.message();
-  path_ = p.string();
+  dir_ = p.string();
 }
 
-TempDir::~TempDir() {
+TestWithTempDir::~TestWithTempDir() {
   std::error_code ec;
-  std::filesystem::remove_all(path_, ec);
+  std::filesystem::remove_all(dir_, ec);
 }
 
 Scan JigScan(const Eigen::Vector3d& apex_mm, unsigned seed, bool with_jig) {

@@ -1,4 +1,4 @@
-// Shared by the tests of server/: a per-test temporary directory and rendered jig scans.
+// Shared by the tests of server/: per-test temporary directories and rendered jig scans.
 #ifndef CALIB_TESTS_SERVER_TEST_UTIL_H_
 #define CALIB_TESTS_SERVER_TEST_UTIL_H_
 
@@ -6,23 +6,21 @@
 #include <string>
 
 #include "Eigen/Core"
+#include "gtest/gtest.h"
 
 namespace calib::server::testutil {
 
-// A fresh directory under the system temp dir, named after the running test, removed
-// with everything in it when the object goes.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-  // A fresh subdirectory name under path() (not created).
-  std::string Sub(const std::string& name) const { return path_ + "/" + name; }
+// A fixture whose tests each get a fresh directory under the system temp dir, named after
+// the test, removed with everything in it after the test.
+class TestWithTempDir : public ::testing::Test {
+ protected:
+  TestWithTempDir();
+  ~TestWithTempDir() override;
+  // `name` inside the test's directory (not created).
+  std::string TempPath(const std::string& name) const { return dir_ + "/" + name; }
 
  private:
-  std::string path_;
+  std::string dir_;
 };
 
 // A rendered scan of a 50 mm jig facing the scanner (calib::sim), as packed float32 bytes,
