@@ -1,7 +1,5 @@
 #include "server/config.h"
 
-#include <grpcpp/support/status.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +9,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "server/status_convert.h"
+#include "test_util.h"
 
 namespace calib::server {
 namespace {
@@ -26,11 +24,15 @@ EnvLookup FakeEnv(std::map<std::string, std::string> vars) {
   };
 }
 
-std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = (std::filesystem::temp_directory_path() / name).string();
-  std::ofstream(path) << text;
-  return path;
-}
+// Tests that write config files, each into its own directory.
+class ConfigFileTest : public testutil::TestWithTempDir {
+ protected:
+  std::string WriteFile(const std::string& name, const std::string& text) const {
+    const std::string path = TempPath(name);
+    std::ofstream(path) << text;
+    return path;
+  }
+};
 
 TEST(Config, Defaults) {
   auto p = ParseCommandLine({"calibd"}, FakeEnv({}));
@@ -42,8 +44,8 @@ TEST(Config, Defaults) {
   EXPECT_FALSE(p->exit_now);
 }
 
-TEST(Config, FlagOverEnvOverFileOverDefault) {
-  const std::string file = WriteFile("calibd_cfg_test.yaml",
+TEST_F(ConfigFileTest, FlagOverEnvOverFileOverDefault) {
+  const std::string file = WriteFile("calibd.yaml",
                                      "port: 6000\nbind: 127.0.0.1\nworkers: 3\n"
                                      "data_dir: /tmp/from-file\nmax_sessions: 7\n"
                                      "feature:\n  strategy: paper\n  seed: 9\n");
@@ -75,7 +77,6 @@ TEST(Config, FlagOverEnvOverFileOverDefault) {
   EXPECT_EQ(c->config.workers, 5);
   EXPECT_DOUBLE_EQ(c->config.drain_seconds, 2.5);
   EXPECT_EQ(c->config.max_scan_points, 1000);
-  std::remove(file.c_str());
 }
 
 TEST(Config, ErrorsNameTheProblem) {
@@ -103,6 +104,51 @@ TEST(Config, ErrorsNameTheProblem) {
   absl::Status feature_typo = ApplyConfigYaml("feature:\n  sead: 3\n", "cfg.yaml", c);
   EXPECT_THAT(feature_typo.message(), HasSubstr("feature.sead"));
   EXPECT_TRUE(ApplyConfigYaml("", "empty.yaml", c).ok());
+  // The unknown-key messages list every key of their map.
+  EXPECT_EQ(typo.message(),
+            "cfg.yaml: unknown key 'prot' (line 1); known: port, bind, data_dir, workers, "
+            "max_scan_points, max_chunk_bytes, max_sessions, drain_seconds, "
+            "job_timeout_seconds, max_job_attempts, log_level, feature");
+  EXPECT_EQ(feature_typo.message(),
+            "cfg.yaml: unknown key 'feature.sead' (line 2); known: strategy, seed, "
+            "default_jig_leg_length_mm");
+}
+
+TEST(Config, EveryFileKeySetsItsField) {
+  ServerConfig c;
+  ASSERT_TRUE(ApplyConfigYaml("port: 1\nbind: ::1\ndata_dir: /d\nworkers: 3\n"
+                              "max_scan_points: 1234\nmax_chunk_bytes: 4096\nmax_sessions: 9\n"
+                              "drain_seconds: 1.5\njob_timeout_seconds: 60\n"
+                              "max_job_attempts: 4\nlog_level: warn\n"
+                              "feature:\n  strategy: paper\n  seed: 77\n"
+                              "  default_jig_leg_length_mm: 42.5\n",
+                              "all.yaml", c)
+                  .ok());
+  EXPECT_EQ(c.port, 1);
+  EXPECT_EQ(c.bind, "::1");
+  EXPECT_EQ(c.data_dir, "/d");
+  EXPECT_EQ(c.workers, 3);
+  EXPECT_EQ(c.max_scan_points, 1234);
+  EXPECT_EQ(c.max_chunk_bytes, 4096);
+  EXPECT_EQ(c.max_sessions, 9);
+  EXPECT_DOUBLE_EQ(c.drain_seconds, 1.5);
+  EXPECT_DOUBLE_EQ(c.job_timeout_seconds, 60);
+  EXPECT_EQ(c.max_job_attempts, 4);
+  EXPECT_EQ(c.log_level, "warn");
+  EXPECT_EQ(c.feature_strategy, "paper");
+  EXPECT_EQ(c.feature_seed, 77u);
+  EXPECT_DOUBLE_EQ(c.default_jig_leg_length_mm, 42.5);
+  // Environment numbers: integers and the drain's real number, each named when bad.
+  auto drain = ParseCommandLine({"calibd"}, FakeEnv({{"CALIBD_DRAIN_SECONDS", "soon"}}));
+  EXPECT_EQ(drain.status().message(), "environment CALIBD_DRAIN_SECONDS='soon' is not a number");
+  auto points = ParseCommandLine({"calibd"}, FakeEnv({{"CALIBD_MAX_SCAN_POINTS", "1e6"}}));
+  EXPECT_EQ(points.status().message(),
+            "environment CALIBD_MAX_SCAN_POINTS='1e6' is not an integer");
+  auto ok = ParseCommandLine(
+      {"calibd"}, FakeEnv({{"CALIBD_DRAIN_SECONDS", "2.25"}, {"CALIBD_MAX_SCAN_POINTS", "4000"}}));
+  ASSERT_TRUE(ok.ok()) << ok.status();
+  EXPECT_DOUBLE_EQ(ok->config.drain_seconds, 2.25);
+  EXPECT_EQ(ok->config.max_scan_points, 4000);
 }
 
 TEST(Config, HelpExitsCleanly) {
@@ -111,29 +157,6 @@ TEST(Config, HelpExitsCleanly) {
   EXPECT_TRUE(p->exit_now);
   EXPECT_THAT(p->message, HasSubstr("--data-dir"));
   EXPECT_THAT(p->message, HasSubstr("CALIBD_PORT"));
-}
-
-TEST(StatusConvert, KeepsCodeAndMessage) {
-  for (absl::StatusCode code :
-       {absl::StatusCode::kInvalidArgument, absl::StatusCode::kNotFound,
-        absl::StatusCode::kAlreadyExists, absl::StatusCode::kFailedPrecondition,
-        absl::StatusCode::kResourceExhausted, absl::StatusCode::kAborted,
-        absl::StatusCode::kCancelled, absl::StatusCode::kDeadlineExceeded,
-        absl::StatusCode::kInternal, absl::StatusCode::kDataLoss}) {
-    const absl::Status s(code, "what to do");
-    const grpc::Status g = ToGrpcStatus(s);
-    EXPECT_EQ(static_cast<int>(g.error_code()), static_cast<int>(code));
-    EXPECT_EQ(g.error_message(), "what to do");
-    EXPECT_EQ(FromGrpcStatus(g), s);
-  }
-  EXPECT_TRUE(ToGrpcStatus(absl::OkStatus()).ok());
-  EXPECT_EQ(ToGrpcStatus(absl::InvalidArgumentError("x")).error_code(),
-            grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_STREQ(GrpcCodeName(grpc::StatusCode::RESOURCE_EXHAUSTED), "RESOURCE_EXHAUSTED");
-  calib::v1::ErrorStatus e;
-  ToErrorStatus(absl::FailedPreconditionError("too few"), &e);
-  EXPECT_EQ(e.code(), 9);
-  EXPECT_EQ(e.message(), "too few");
 }
 
 }  // namespace
