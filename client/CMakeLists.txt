@@ -38,11 +38,10 @@ if(TARGET calib::proto)
     calibctl/main.cc
     calibctl/output.cc
     calibctl/estimate_cmd.cc
-    calibctl/dataset_reader.cc
     calibctl/service_cmds.cc
     calibctl/simulate_cmds.cc)
   target_link_libraries(calibctl PRIVATE
-    calib::client calib::feature calib::cloud calib::sim calib::kinematics
+    calib::client calib::feature calib::cloud calib::dataset calib::sim calib::kinematics
     CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp absl::strings absl::str_format)
   calib_set_warnings(calibctl)
 

@@ -10,6 +10,18 @@ function(calib_set_warnings target)
   endif()
 endfunction()
 
+# calib_add_library(<area> SOURCES <files...> [PUBLIC <targets...>] [PRIVATE <targets...>]):
+# the library of lib/<area>: target calib_<area>, alias calib::<area>, public headers in
+# include/, strict warnings.
+function(calib_add_library area)
+  cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(calib_${area} ${L_SOURCES})
+  add_library(calib::${area} ALIAS calib_${area})
+  target_include_directories(calib_${area} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(calib_${area} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE})
+  calib_set_warnings(calib_${area})
+endfunction()
+
 # calib_add_test(NAME <name> SOURCES <files...> LIBS <targets...>): one GoogleTest binary,
 # registered with CTest test by test (gtest_discover_tests).
 function(calib_add_test)

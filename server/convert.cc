@@ -4,7 +4,6 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "calib/calibration/result_json.h"
 #include "calib/kinematics/model_file.h"
 
 namespace calib::server {
@@ -14,11 +13,6 @@ void SetVec(const Eigen::Vector3d& v, calib::v1::Vec3* out) {
   out->set_x(v.x());
   out->set_y(v.y());
   out->set_z(v.z());
-}
-
-int PoseIdToInt(const std::string& id) {
-  int v = -1;
-  return absl::SimpleAtoi(id, &v) ? v : -1;
 }
 
 void StatsToProto(const calibration::ErrorStats& s, calib::v1::ErrorStats* out) {
@@ -195,9 +189,9 @@ absl::StatusOr<calibration::CalibrationOptions> OptionsFromProto(
   const calib::v1::Split& s = req.split();
   if (s.has_test_fraction()) o.split.test_fraction = s.test_fraction();
   if (s.has_seed()) o.split.seed = s.seed();
-  for (int id : s.train_pose_ids()) o.split.train_pose_ids.push_back(absl::StrCat(id));
-  for (int id : s.test_pose_ids()) o.split.test_pose_ids.push_back(absl::StrCat(id));
-  if (s.has_reference_pose_id()) o.split.reference_pose_id = absl::StrCat(s.reference_pose_id());
+  o.split.train_pose_ids.assign(s.train_pose_ids().begin(), s.train_pose_ids().end());
+  o.split.test_pose_ids.assign(s.test_pose_ids().begin(), s.test_pose_ids().end());
+  if (s.has_reference_pose_id()) o.split.reference_pose_id = s.reference_pose_id();
   if (absl::Status st = o.Validate(); !st.ok()) return st;
   return o;
 }
@@ -247,9 +241,9 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
   dq->set_condition_number(d.condition_number);
   dq->set_observability_index(d.observability_index);
   dq->set_noise_sigma_mm(d.noise_sigma_mm);
-  dq->set_reference_pose_id(PoseIdToInt(d.reference_pose_id));
-  for (const std::string& id : d.train_pose_ids) dq->add_train_pose_ids(PoseIdToInt(id));
-  for (const std::string& id : d.test_pose_ids) dq->add_test_pose_ids(PoseIdToInt(id));
+  dq->set_reference_pose_id(d.reference_pose_id);
+  for (std::int32_t id : d.train_pose_ids) dq->add_train_pose_ids(id);
+  for (std::int32_t id : d.test_pose_ids) dq->add_test_pose_ids(id);
   if (d.scanner_from_base.has_value()) {
     calib::v1::RigidTransform* t = dq->mutable_scanner_from_base();
     const Eigen::Matrix3d rot = d.scanner_from_base->rotation();
@@ -266,7 +260,7 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
     k->set_k(r.kfold->k);
     for (const calibration::FoldResult& f : r.kfold->folds) {
       calib::v1::FoldResult* fq = k->add_folds();
-      for (const std::string& id : f.test_pose_ids) fq->add_test_pose_ids(PoseIdToInt(id));
+      for (std::int32_t id : f.test_pose_ids) fq->add_test_pose_ids(id);
       StatsToProto(f.test_before, fq->mutable_test_before());
       StatsToProto(f.test_after, fq->mutable_test_after());
       fq->set_converged(f.converged);
@@ -275,7 +269,6 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
     k->set_mean_test_rms_after_mm(r.kfold->mean_test_rms_after_mm);
     k->set_std_test_rms_after_mm(r.kfold->std_test_rms_after_mm);
   }
-  out->set_result_json(calibration::ToJson(r, 2));
 }
 
 void JobToProto(const storage::JobRecord& r, const calib::v1::CalibrationResult* result,

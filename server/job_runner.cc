@@ -210,7 +210,7 @@ void JobRunner::RunJob(const std::string& job_id) {
   observations.reserve(captures->size());
   for (const storage::CaptureRecord& c : *captures) {
     calibration::Observation o;
-    o.pose_id = absl::StrCat(c.pose_id);
+    o.pose_id = c.pose_id;
     o.joints_deg = c.joints_deg;
     o.apex_mm = Eigen::Vector3d(c.apex_mm[0], c.apex_mm[1], c.apex_mm[2]);
     observations.push_back(std::move(o));

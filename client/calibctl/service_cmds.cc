@@ -22,10 +22,10 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "calib/client/client.h"
+#include "calib/dataset/dataset.h"
 #include "calib/kinematics/model_file.h"
 #include "calib/kinematics/robot_model.h"
 #include "commands.h"
-#include "dataset_reader.h"
 #include "nlohmann/json.hpp"
 #include "output.h"
 
@@ -263,11 +263,12 @@ int JobExit(const v1::Job& job) {
 
 // --- upload DIR -------------------------------------------------------------------
 
-absl::StatusOr<UploadSummary> UploadDataset(Client& client, const std::string& session_id,
-                                            const Dataset& dataset, int parallel, bool progress) {
+absl::StatusOr<UploadSummary> UploadDataset(
+    Client& client, const std::string& session_id,
+    const std::vector<calib::dataset::CaptureSource>& dataset, int parallel, bool progress) {
   UploadSummary summary;
-  summary.total = dataset.poses.size();
-  ProgressBar bar(dataset.poses.size(), progress);
+  summary.total = dataset.size();
+  ProgressBar bar(dataset.size(), progress);
   std::mutex mu;
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;
@@ -275,16 +276,16 @@ absl::StatusOr<UploadSummary> UploadDataset(Client& client, const std::string& s
   auto worker = [&] {
     while (true) {
       const std::size_t i = next.fetch_add(1);
-      if (i >= dataset.poses.size()) return;
+      if (i >= dataset.size()) return;
       {
         std::lock_guard<std::mutex> lock(mu);
         if (!first_error.ok()) return;
       }
-      const DatasetPose& pose = dataset.poses[i];
+      const calib::dataset::CaptureSource& pose = dataset[i];
       absl::StatusOr<v1::Capture> capture =
-          pose.has_apex
+          pose.apex_mm.has_value()
               ? client.AddMeasuredCapture(session_id, pose.pose_id, pose.joints_deg,
-                                          pose.apex_mm[0], pose.apex_mm[1], pose.apex_mm[2])
+                                          pose.apex_mm->x(), pose.apex_mm->y(), pose.apex_mm->z())
               : client.UploadCaptureFile(session_id, pose.pose_id, pose.joints_deg, pose.scan_path);
       std::lock_guard<std::mutex> lock(mu);
       ++done;
@@ -292,7 +293,7 @@ absl::StatusOr<UploadSummary> UploadDataset(Client& client, const std::string& s
         if (first_error.ok()) {
           first_error = absl::Status(capture.status().code(),
                                      absl::StrCat("pose ", pose.pose_id, " (",
-                                                  pose.has_apex ? "points.csv" : pose.scan_path,
+                                                  pose.apex_mm ? "points.csv" : pose.scan_path,
                                                   "): ", capture.status().message()));
         }
         return;
@@ -657,14 +658,14 @@ void AddServiceCommands(CLI::App& app, Context& ctx) {
                  "send points.csv's measured apexes even where a scan exists");
     up->add_flag("--json", a->json, "print the summary as JSON");
     Bind(up, ctx, [a, &ctx](Client& c) {
-      absl::StatusOr<Dataset> dataset = ReadDataset(a->file, a->use_points);
+      absl::StatusOr<std::vector<calib::dataset::CaptureSource>> dataset =
+          calib::dataset::ReadCaptureSources(a->file, a->use_points);
       if (!dataset.ok()) return Fail(dataset.status());
       std::string session_id = a->session;
       if (session_id.empty()) {
         absl::StatusOr<v1::Session> s =
-            c.CreateSession(dataset->robot_model.empty() ? a->robot : dataset->robot_model,
-                            a->name.empty() ? a->file : a->name,
-                            a->leg_length_mm > 0 ? a->leg_length_mm : dataset->jig_leg_length_mm);
+            c.CreateSession(a->robot, a->name.empty() ? a->file : a->name,
+                            a->leg_length_mm > 0 ? a->leg_length_mm : 0.0);
         if (!s.ok()) return Fail(s.status());
         session_id = s->session_id();
         if (!ctx.quiet) std::cerr << "created session " << session_id << "\n";

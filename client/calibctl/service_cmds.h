@@ -9,8 +9,8 @@
 
 #include "absl/status/statusor.h"
 #include "calib/client/client.h"
+#include "calib/dataset/dataset.h"
 #include "commands.h"
-#include "dataset_reader.h"
 #include "nlohmann/json.hpp"
 
 namespace calibctl {
@@ -38,12 +38,12 @@ struct UploadSummary {
   std::vector<calib::v1::Capture> rejected;
 };
 
-// Uploads every pose of `dataset` into the session with `parallel` concurrent uploads;
-// a progress bar on stderr when `progress`. The first RPC error stops it (the captures
-// already stored stay).
-absl::StatusOr<UploadSummary> UploadDataset(calib::client::Client& client,
-                                            const std::string& session_id, const Dataset& dataset,
-                                            int parallel, bool progress);
+// Uploads every pose of `dataset` (calib::dataset::ReadCaptureSources) into the session with
+// `parallel` concurrent uploads; a progress bar on stderr when `progress`. The first RPC error
+// stops it (the captures already stored stay).
+absl::StatusOr<UploadSummary> UploadDataset(
+    calib::client::Client& client, const std::string& session_id,
+    const std::vector<calib::dataset::CaptureSource>& dataset, int parallel, bool progress);
 void PrintUploadSummary(const std::string& session_id, const UploadSummary& summary,
                         std::ostream& out);
 

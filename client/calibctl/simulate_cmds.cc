@@ -9,7 +9,6 @@
 #include "calib/sim/cell.h"
 #include "calib/sim/dataset.h"
 #include "commands.h"
-#include "dataset_reader.h"
 #include "output.h"
 #include "service_cmds.h"
 
@@ -90,7 +89,8 @@ int RunDemo(const SimArgs& a, const Context& ctx) {
   sim.out_dir = dir;
   Context quiet = ctx;
   if (int rc = RunSimulate(sim, quiet); rc != kExitOk) return rc;
-  absl::StatusOr<Dataset> dataset = ReadDataset(dir);
+  absl::StatusOr<std::vector<calib::dataset::CaptureSource>> dataset =
+      calib::dataset::ReadCaptureSources(dir);
   if (!dataset.ok()) return Fail(dataset.status());
 
   std::cerr << "2/4 uploading to calibd at " << ctx.server << "\n";

@@ -1,17 +1,7 @@
 # calib::calibration: distance-error identification (paper method and Levenberg-Marquardt),
 # identifiability, standard errors, validation.
-find_package(nlohmann_json REQUIRED)
-
-add_library(calib_calibration
-  src/options.cc
-  src/problem.cc
-  src/identifiability.cc
-  src/calibrate.cc
-  src/result_json.cc
-)
-add_library(calib::calibration ALIAS calib_calibration)
-target_include_directories(calib_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(calib_calibration
+calib_add_library(calibration
+  SOURCES src/options.cc src/validate.cc src/split.cc src/problem.cc src/identifiability.cc
+          src/fit.cc src/lm.cc src/paper.cc src/statistics.cc src/calibrate.cc
   PUBLIC Eigen3::Eigen absl::status absl::statusor calib::kinematics
-  PRIVATE absl::strings absl::str_format nlohmann_json::nlohmann_json)
-calib_set_warnings(calib_calibration)
+  PRIVATE calib::base absl::strings absl::str_format)

@@ -1,11 +1,6 @@
-# calib::sim: the synthetic scanner (scanner.h) and the virtual cell (cell.h).
-add_library(calib_sim
-  src/scanner.cc
-  src/cell.cc src/dataset.cc
-)
-add_library(calib::sim ALIAS calib_sim)
-target_include_directories(calib_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(calib_sim
+# calib::sim: the synthetic scanner (scanner.h), the virtual cell (cell.h) and its dataset
+# writer (dataset.h, on calib::dataset).
+calib_add_library(sim
+  SOURCES src/scanner.cc src/cell.cc src/dataset.cc
   PUBLIC Eigen3::Eigen absl::status absl::statusor calib::feature calib::cloud calib::kinematics
-  PRIVATE absl::strings absl::str_format)
-calib_set_warnings(calib_sim)
+  PRIVATE calib::base calib::dataset absl::strings absl::str_format)

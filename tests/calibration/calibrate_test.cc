@@ -4,12 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 
-#include "absl/strings/str_cat.h"
-#include "calib/calibration/result_json.h"
 #include "calib/kinematics/forward_kinematics.h"
+#include "calib/kinematics/model_file.h"
 #include "calib/kinematics/presets.h"
 #include "fixture.h"
 
@@ -145,33 +144,13 @@ TEST(PaperCell, StandardErrorsMatchMonteCarloSpread) {
   for (PairMode pairs : {PairMode::kAllPairs, PairMode::kReferencePose}) {
     CalibrationOptions o = PaperSplit();
     o.pairs = pairs;
-    std::vector<std::vector<double>> values;
-    std::vector<double> reported;
-    std::mt19937_64 rng(5);
-    std::normal_distribution<double> g(0, sigma);
-    const int kDraws = 30;
-    for (int d = 0; d < kDraws; ++d) {
-      auto obs = ToObservations(clean);
-      for (auto& ob : obs) ob.apex_mm += Eigen::Vector3d(g(rng), g(rng), g(rng));
-      auto r = Calibrate(clean.nominal, obs, o);
-      ASSERT_TRUE(r.ok()) << r.status();
-      if (values.empty()) values.resize(r->parameters.size());
-      if (reported.empty()) reported.assign(r->parameters.size(), 0.0);
-      for (size_t i = 0; i < r->parameters.size(); ++i) {
-        values[i].push_back(r->parameters[i].value);
-        reported[i] += r->parameters[i].std_error / kDraws;
-      }
-    }
+    const std::vector<double> ratios = testing::SpreadOverStdError(clean, o, sigma, 30, 5);
     int checked = 0;
-    for (size_t i = 0; i < values.size(); ++i) {
-      if (reported[i] == 0) continue;
-      double mean = 0, var = 0;
-      for (double v : values[i]) mean += v / kDraws;
-      for (double v : values[i]) var += (v - mean) * (v - mean) / (kDraws - 1);
-      const double ratio = std::sqrt(var) / reported[i];
+    for (size_t i = 0; i < ratios.size(); ++i) {
+      if (std::isnan(ratios[i])) continue;
       // 30 draws: the sample std is within about +-26 % (2 sigma) of the true one.
-      EXPECT_GT(ratio, 0.6) << PairModeName(pairs) << " parameter " << i;
-      EXPECT_LT(ratio, 1.5) << PairModeName(pairs) << " parameter " << i;
+      EXPECT_GT(ratios[i], 0.6) << PairModeName(pairs) << " parameter " << i;
+      EXPECT_LT(ratios[i], 1.5) << PairModeName(pairs) << " parameter " << i;
       ++checked;
     }
     EXPECT_EQ(checked, 19);
@@ -219,8 +198,7 @@ TEST(RobustLoss, DownWeightsABadScan) {
   const sim::VirtualCell cell = PaperCell(6, 0.02);
   auto obs = ToObservations(cell);
   CalibrationOptions o = PaperSplit();
-  o.split.test_pose_ids = {"p052", "p053", "p054", "p055", "p056", "p057", "p058",
-                           "p059", "p060", "p061", "p062", "p063", "p064"};
+  o.split.test_pose_ids = {52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64};
   obs[10].apex_mm += Eigen::Vector3d(3.0, -2.0, 2.0);  // a bad scan in the training set
   auto plain = Calibrate(cell.nominal, obs, o);
   o.loss = Loss::kCauchy;
@@ -240,26 +218,26 @@ TEST(Validation, ExplicitSplitAndKFold) {
   const sim::VirtualCell cell = PaperCell(7, 0.02, 40);
   const auto obs = ToObservations(cell);
   CalibrationOptions o;
-  o.split.reference_pose_id = "p005";
-  o.split.test_pose_ids = {"p001", "p002", "p003"};
+  o.split.reference_pose_id = 5;
+  o.split.test_pose_ids = {1, 2, 3};
   o.k_folds = 4;
   auto r = Calibrate(cell.nominal, obs, o);
   ASSERT_TRUE(r.ok()) << r.status();
-  EXPECT_EQ(r->diagnostics.reference_pose_id, "p005");
-  EXPECT_EQ(r->diagnostics.train_pose_ids.front(), "p005");
-  EXPECT_EQ(r->diagnostics.test_pose_ids, (std::vector<std::string>{"p001", "p002", "p003"}));
+  EXPECT_EQ(r->diagnostics.reference_pose_id, 5);
+  EXPECT_EQ(r->diagnostics.train_pose_ids.front(), 5);
+  EXPECT_EQ(r->diagnostics.test_pose_ids, (std::vector<std::int32_t>{1, 2, 3}));
   EXPECT_EQ(r->diagnostics.num_train_poses, 37);
   ASSERT_TRUE(r->kfold.has_value());
   EXPECT_EQ(r->kfold->k, 4);
   ASSERT_EQ(r->kfold->folds.size(), 4u);
-  std::set<std::string> seen;
+  std::set<std::int32_t> seen;
   for (const auto& f : r->kfold->folds) {
     EXPECT_TRUE(f.converged);
     EXPECT_LT(f.test_after.rms_mm, 0.2 * f.test_before.rms_mm);
     for (const auto& id : f.test_pose_ids) EXPECT_TRUE(seen.insert(id).second) << id;
   }
   EXPECT_EQ(seen.size(), 39u);  // every non-reference pose held out exactly once
-  EXPECT_FALSE(seen.count("p005"));
+  EXPECT_FALSE(seen.count(5));
   EXPECT_GT(r->kfold->mean_test_rms_before_mm, 5 * r->kfold->mean_test_rms_after_mm);
 }
 
@@ -293,28 +271,28 @@ TEST(Convergence, IterationLimitIsAFlagNotAnError) {
   EXPECT_NE(r->termination_reason.find("max_iterations"), std::string::npos);
 }
 
-TEST(ResultJson, MirrorsTheResult) {
+// The result's one serialised form of a model is the model file (the service sends the
+// calibrated model as model-file text): it carries the calibrated values exactly.
+TEST(Result, CalibratedModelRoundTripsThroughTheModelFile) {
   const sim::VirtualCell cell = PaperCell(10, 0.02, 30);
   CalibrationOptions o;
   o.k_folds = 3;
   auto r = Calibrate(cell.nominal, ToObservations(cell), o);
   ASSERT_TRUE(r.ok());
-  const nlohmann::json j = nlohmann::json::parse(ToJson(*r));
-  EXPECT_EQ(j["method"], "lm");
-  EXPECT_EQ(j["pairs"], "all-pairs");
-  ASSERT_EQ(j["parameters"].size(), 33u);
-  for (size_t i = 0; i < 33; ++i) {
-    EXPECT_EQ(j["parameters"][i]["name"], r->parameters[i].name);
-    EXPECT_EQ(j["parameters"][i]["value"].get<double>(), r->parameters[i].value);
-    EXPECT_EQ(j["parameters"][i]["identified"].get<bool>(), r->parameters[i].identified);
+  ASSERT_EQ(r->parameters.size(), 33u);
+  ASSERT_TRUE(r->kfold.has_value());
+  EXPECT_EQ(r->kfold->folds.size(), 3u);
+  for (const std::string& text : {kinematics::ModelToJson(r->calibrated_model),
+                                  kinematics::ModelToYaml(r->calibrated_model)}) {
+    absl::StatusOr<kinematics::RobotModel> back =
+        text.front() == '{' ? kinematics::ParseModelJson(text) : kinematics::ParseModelYaml(text);
+    ASSERT_TRUE(back.ok()) << back.status();
+    ASSERT_EQ(back->links.size(), 6u);
+    for (size_t i = 0; i < 33; ++i) {
+      EXPECT_EQ(kinematics::GetParameter(*back, static_cast<int>(i)), r->parameters[i].value)
+          << r->parameters[i].name;
+    }
   }
-  EXPECT_EQ(j["stats"]["test_after"]["rms_mm"].get<double>(), r->stats.test_after.rms_mm);
-  EXPECT_EQ(j["history"].size(), r->history.size());
-  EXPECT_EQ(j["kfold"]["folds"].size(), 3u);
-  EXPECT_EQ(j["calibrated_model"]["links"].size(), 6u);
-  EXPECT_EQ(j["calibrated_model"]["links"][5]["d_mm"].get<double>(),
-            r->calibrated_model.links[5].d_mm);
-  EXPECT_EQ(ToJson(*r, -1).find('\n'), std::string::npos);
 }
 
 }  // namespace
@@ -347,7 +325,7 @@ TEST(OtherArm, Ur5eFromRandomConfigurations) {
   std::vector<Observation> obs;
   for (int k = 0; k < 60; ++k) {
     Observation o;
-    o.pose_id = absl::StrCat("q", k);
+    o.pose_id = k;
     for (int j = 0; j < 6; ++j) o.joints_deg.push_back(170 * u(rng));
     o.apex_mm = scanner * *kinematics::ToolPosition(truth, o.joints_deg);
     obs.push_back(o);

@@ -46,7 +46,7 @@ TEST_F(Errors, NearlyIdenticalPoses) {
   obs[7].joints_deg = obs[3].joints_deg;
   obs[7].joints_deg[2] += 0.01;
   ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "nearly the same");
-  ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "'p004' and 'p008'");
+  ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "poses 4 and 8");
   CalibrationOptions o;
   o.min_pose_separation_deg = 0;  // check disabled
   EXPECT_TRUE(Run(obs, o).ok());
@@ -55,7 +55,7 @@ TEST_F(Errors, NearlyIdenticalPoses) {
 TEST_F(Errors, JointCountMismatchAndNonFinite) {
   auto obs = obs_;
   obs[4].joints_deg.pop_back();
-  ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "pose 'p005' has 5 joint values");
+  ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "pose 5 has 5 joint values");
   obs = obs_;
   obs[2].joints_deg[1] = std::nan("");
   ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "q2 is not finite");
@@ -67,10 +67,10 @@ TEST_F(Errors, JointCountMismatchAndNonFinite) {
 TEST_F(Errors, IdsLimitsAndNames) {
   auto obs = obs_;
   obs[3].pose_id = obs[1].pose_id;
-  ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "duplicate pose_id 'p002'");
+  ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "duplicate pose_id 2");
   obs = obs_;
-  obs[3].pose_id.clear();
-  ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "empty pose_id");
+  obs[3].pose_id = -1;
+  ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "pose_id -1 is negative");
   obs = obs_;
   obs[5].joints_deg[0] = 400;
   ExpectError(Run(obs), absl::StatusCode::kInvalidArgument, "outside its limits");
@@ -78,11 +78,11 @@ TEST_F(Errors, IdsLimitsAndNames) {
   o.pinned_parameters = {"d9"};
   ExpectError(Run(obs_, o), absl::StatusCode::kInvalidArgument, "unknown parameter 'd9'");
   o = {};
-  o.split.test_pose_ids = {"nope"};
-  ExpectError(Run(obs_, o), absl::StatusCode::kInvalidArgument, "unknown pose id 'nope'");
+  o.split.test_pose_ids = {999};
+  ExpectError(Run(obs_, o), absl::StatusCode::kInvalidArgument, "unknown pose id 999");
   o = {};
-  o.split.reference_pose_id = "p003";
-  o.split.test_pose_ids = {"p003"};
+  o.split.reference_pose_id = 3;
+  o.split.test_pose_ids = {3};
   ExpectError(Run(obs_, o), absl::StatusCode::kInvalidArgument, "reference pose");
   o = {};
   o.k_folds = 100;

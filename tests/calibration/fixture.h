@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include <string>
+#include <cmath>
+#include <cstdint>
+#include <random>
 #include <vector>
 
 #include "calib/calibration/calibrate.h"
@@ -57,9 +59,8 @@ inline kinematics::RobotModel EquivalentTruth() {
 }
 
 // Observations of the poses with the given ids (reference first).
-inline std::vector<Observation> Subset(const std::vector<Observation>& obs,
-                                       const std::string& reference,
-                                       const std::vector<std::string>& ids) {
+inline std::vector<Observation> Subset(const std::vector<Observation>& obs, std::int32_t reference,
+                                       const std::vector<std::int32_t>& ids) {
   std::vector<Observation> out;
   for (const auto& o : obs) {
     if (o.pose_id == reference) out.push_back(o);
@@ -70,6 +71,41 @@ inline std::vector<Observation> Subset(const std::vector<Observation>& obs,
     }
   }
   return out;
+}
+
+// Monte Carlo of the standard errors: `draws` calibrations of the poses of `clean` (a
+// noise-free cell) with isotropic Gaussian apex noise of `sigma_mm` per axis (seeded). For
+// each parameter, the empirical standard deviation of its value over the draws divided by
+// its mean reported std_error (NaN for parameters without a standard error: fixed ones).
+inline std::vector<double> SpreadOverStdError(const sim::VirtualCell& clean,
+                                              const CalibrationOptions& options, double sigma_mm,
+                                              int draws, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0, sigma_mm);
+  std::vector<std::vector<double>> values;
+  std::vector<double> reported;
+  for (int d = 0; d < draws; ++d) {
+    auto obs = ToObservations(clean);
+    for (auto& ob : obs) ob.apex_mm += Eigen::Vector3d(g(rng), g(rng), g(rng));
+    auto r = Calibrate(clean.nominal, obs, options);
+    EXPECT_TRUE(r.ok()) << r.status();
+    if (!r.ok()) return {};
+    values.resize(r->parameters.size());
+    reported.resize(r->parameters.size(), 0.0);
+    for (size_t i = 0; i < r->parameters.size(); ++i) {
+      values[i].push_back(r->parameters[i].value);
+      reported[i] += r->parameters[i].std_error / draws;
+    }
+  }
+  std::vector<double> ratio(values.size(), std::nan(""));
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (reported[i] == 0) continue;
+    double mean = 0, var = 0;
+    for (double v : values[i]) mean += v / draws;
+    for (double v : values[i]) var += (v - mean) * (v - mean) / (draws - 1);
+    ratio[i] = std::sqrt(var) / reported[i];
+  }
+  return ratio;
 }
 
 }  // namespace calib::calibration::testing

@@ -212,7 +212,6 @@ TEST_F(IntegrationTest, WholeWorkflowThroughCalibctl) {
   RunResult json = Calibctl({"result", job_id, "--json"});
   ASSERT_EQ(json.exit_code, 0) << json.err;
   const nlohmann::json result = nlohmann::json::parse(json.out);
-  EXPECT_TRUE(result["result_json"].is_object()) << "library JSON embedded as an object";
   EXPECT_TRUE(result["stats"]["test_after"]["rms_mm"].is_number());
 
   const std::string model = root_.path() + "/calibrated.yaml";

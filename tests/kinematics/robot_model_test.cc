@@ -150,6 +150,38 @@ TEST(ForwardKinematics, ErrorsAreValues) {
   EXPECT_TRUE(CheckJointLimits(m, q).ok());
 }
 
+// Every joint is checked, at both ends: a value exactly at a limit is inside, the next
+// double outside is reported with the joint's name.
+TEST(ForwardKinematics, JointLimitsOfEveryJoint) {
+  RobotModel m = Rb5_850();
+  for (int i = 0; i < m.num_joints(); ++i) {
+    m.links[static_cast<size_t>(i)].joint_min_deg = -100.0 - 10 * i;
+    m.links[static_cast<size_t>(i)].joint_max_deg = 50.0 + 5 * i;
+  }
+  const std::vector<double> mid = {0, 0, 0, 0, 0, 0};
+  ASSERT_TRUE(CheckJointLimits(m, mid).ok());
+  for (int i = 0; i < m.num_joints(); ++i) {
+    const Link& l = m.links[static_cast<size_t>(i)];
+    const std::string name = "joint q" + std::to_string(i + 1) + " ";
+    for (double at : {l.joint_min_deg, l.joint_max_deg}) {
+      std::vector<double> q = mid;
+      q[static_cast<size_t>(i)] = at;
+      EXPECT_TRUE(CheckJointLimits(m, q).ok()) << name << "at its limit " << at;
+    }
+    const double outside[] = {std::nextafter(l.joint_min_deg, -1e9),
+                              std::nextafter(l.joint_max_deg, 1e9), l.joint_min_deg - 1,
+                              l.joint_max_deg + 1};
+    for (double out : outside) {
+      std::vector<double> q = mid;
+      q[static_cast<size_t>(i)] = out;
+      const absl::Status s = CheckJointLimits(m, q);
+      EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << name << out;
+      EXPECT_NE(s.message().find(name), std::string::npos) << s;
+      EXPECT_NE(s.message().find("outside its limits"), std::string::npos) << s;
+    }
+  }
+}
+
 TEST(Presets, LookupAndTable) {
   for (const auto& name : PresetNames()) {
     auto m = Preset(name);

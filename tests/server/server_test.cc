@@ -689,7 +689,8 @@ TEST_F(ServerTest, CalibrationJobRunsToAResultThatMatchesTheLibrary) {
   // The same computation through the library directly (the server must not change it).
   std::vector<calibration::Observation> obs;
   for (size_t i = 0; i < poses.size(); ++i) {
-    obs.push_back({absl::StrCat(i), poses[i].joints_deg, poses[i].apex_mm, std::nullopt});
+    obs.push_back(
+        {static_cast<std::int32_t>(i), poses[i].joints_deg, poses[i].apex_mm, std::nullopt});
   }
   calibration::CalibrationOptions o;
   o.split.test_fraction = 0.2;
@@ -708,7 +709,6 @@ TEST_F(ServerTest, CalibrationJobRunsToAResultThatMatchesTheLibrary) {
   // And it calibrates: held-out errors drop to near the 0.02 mm noise.
   EXPECT_GT(r.stats().test_before().rms_mm(), 0.5);
   EXPECT_LT(r.stats().test_after().rms_mm(), 0.1);
-  EXPECT_THAT(r.result_json(), HasSubstr("\"parameters\""));
   EXPECT_FALSE(r.calibrated_model_text().empty());
   EXPECT_TRUE(kinematics::ParseModelYaml(r.calibrated_model_text()).ok());
 

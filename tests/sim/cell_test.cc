@@ -27,8 +27,8 @@ TEST(Cell, DefaultsArePaperCellAndDeterministic) {
     EXPECT_EQ(a->poses[i].joints_deg, b->poses[i].joints_deg);
     EXPECT_EQ(a->poses[i].measured_apex_mm, b->poses[i].measured_apex_mm);
   }
-  EXPECT_EQ(a->poses[0].pose_id, "p001");
-  EXPECT_EQ(a->poses[63].pose_id, "p064");
+  EXPECT_EQ(a->poses[0].pose_id, 1);
+  EXPECT_EQ(a->poses[63].pose_id, 64);
   o.seed = 4;
   auto c = SimulateCell(o);
   ASSERT_TRUE(c.ok());

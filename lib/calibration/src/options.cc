@@ -56,12 +56,11 @@ absl::Status CalibrationOptions::Validate() const {
           absl::StrCat("parameter '", f, "' is both pinned and freed; remove it from one list"));
     }
   }
-  std::set<std::string> train(split.train_pose_ids.begin(), split.train_pose_ids.end());
-  for (const auto& t : split.test_pose_ids) {
+  const std::set<std::int32_t> train(split.train_pose_ids.begin(), split.train_pose_ids.end());
+  for (std::int32_t t : split.test_pose_ids) {
     if (train.count(t)) {
-      return bad(absl::StrCat("pose '", t,
-                              "' is in both split.train_pose_ids and "
-                              "split.test_pose_ids"));
+      return bad(
+          absl::StrCat("pose ", t, " is in both split.train_pose_ids and split.test_pose_ids"));
     }
   }
   return absl::OkStatus();
@@ -75,14 +74,10 @@ const char* ModelName(MeasurementModel model) {
   return model == MeasurementModel::kDistance ? "distance" : "position";
 }
 const char* LossName(Loss loss) {
-  switch (loss) {
-    case Loss::kHuber:
-      return "huber";
-    case Loss::kCauchy:
-      return "cauchy";
-    default:
-      return "none";
-  }
+  // In the order of the enum.
+  static constexpr const char* kNames[] = {"none", "huber", "cauchy"};
+  const int i = static_cast<int>(loss);
+  return i >= 0 && i < 3 ? kNames[i] : "none";
 }
 
 const ParameterReport* CalibrationResult::Find(const std::string& name) const {

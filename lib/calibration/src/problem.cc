@@ -2,8 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <numbers>
 
+#include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/jacobian.h"
 
@@ -13,8 +13,6 @@ const char* const kTransformNames[kTransformParams] = {"scanner_rx", "scanner_ry
                                                        "scanner_tx", "scanner_ty", "scanner_tz"};
 
 namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-
 Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d s;
   s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;

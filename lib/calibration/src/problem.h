@@ -4,14 +4,12 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <string>
 #include <utility>
 #include <vector>
 
-#include "absl/status/status.h"
 #include "calib/calibration/calibrate.h"
-#include "calib/calibration/identifiability.h"
 #include "calib/calibration/options.h"
+#include "calib/calibration/result.h"
 #include "calib/kinematics/robot_model.h"
 
 namespace calib::calibration::internal {
@@ -66,21 +64,6 @@ void InitialTransform(const Problem& problem, State* state);
 ErrorStats DistanceStats(const kinematics::RobotModel& robot,
                          const std::vector<Observation>& observations, int reference,
                          const std::vector<int>& poses);
-
-// Input validation shared by Calibrate and AnalyzeIdentifiability (see calibrate.h).
-absl::Status ValidateInput(const kinematics::RobotModel& nominal,
-                           const std::vector<Observation>& observations,
-                           const CalibrationOptions& options);
-
-// pinned / freed names -> flags over the model columns. InvalidArgument for unknown names.
-absl::Status ParseParameterLists(const CalibrationOptions& options, int num_links,
-                                 std::vector<bool>* pinned, std::vector<bool>* freed);
-
-// Identifiability at `state` (column-scaled greedy pivoted QR). Returns the free columns
-// (model columns in index order, then the transform columns for the position model).
-std::vector<int> SelectParameters(const Problem& problem, const State& state,
-                                  const std::vector<bool>& pinned, const std::vector<bool>& freed,
-                                  double threshold, IdentifiabilityReport* report);
 
 }  // namespace calib::calibration::internal
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
+#include "calib/base/status_macros.h"
 #include "internal.h"
 
 namespace calib::kinematics {
@@ -33,25 +34,25 @@ Eigen::Isometry3d ToolPoseUnchecked(const RobotModel& model, const double* joint
 
 absl::StatusOr<Eigen::Isometry3d> ToolPose(const RobotModel& model,
                                            absl::Span<const double> joints_deg) {
-  if (auto s = internal::CheckJoints(model, joints_deg); !s.ok()) return s;
+  RETURN_IF_ERROR(internal::CheckJoints(model, joints_deg));
   return ToolPoseUnchecked(model, joints_deg.data());
 }
 
 absl::StatusOr<Eigen::Vector3d> ToolPosition(const RobotModel& model,
                                              absl::Span<const double> joints_deg) {
-  if (auto s = internal::CheckJoints(model, joints_deg); !s.ok()) return s;
+  RETURN_IF_ERROR(internal::CheckJoints(model, joints_deg));
   return ToolPoseUnchecked(model, joints_deg.data()).translation();
 }
 
 absl::StatusOr<Eigen::Isometry3d> FlangePose(const RobotModel& model,
                                              absl::Span<const double> joints_deg) {
-  if (auto s = internal::CheckJoints(model, joints_deg); !s.ok()) return s;
+  RETURN_IF_ERROR(internal::CheckJoints(model, joints_deg));
   return internal::WalkChain(model, joints_deg.data(), nullptr);
 }
 
 absl::StatusOr<std::vector<Eigen::Isometry3d>> LinkFrames(const RobotModel& model,
                                                           absl::Span<const double> joints_deg) {
-  if (auto s = internal::CheckJoints(model, joints_deg); !s.ok()) return s;
+  RETURN_IF_ERROR(internal::CheckJoints(model, joints_deg));
   std::vector<Eigen::Isometry3d> frames;
   frames.reserve(joints_deg.size() + 1);
   frames.push_back(Eigen::Isometry3d::Identity());
@@ -64,7 +65,7 @@ absl::StatusOr<std::vector<Eigen::Isometry3d>> LinkFrames(const RobotModel& mode
 }
 
 absl::Status CheckJointLimits(const RobotModel& model, absl::Span<const double> joints_deg) {
-  if (auto s = internal::CheckJoints(model, joints_deg); !s.ok()) return s;
+  RETURN_IF_ERROR(internal::CheckJoints(model, joints_deg));
   for (int i = 0; i < model.num_joints(); ++i) {
     const Link& l = model.links[static_cast<size_t>(i)];
     const double q = joints_deg[static_cast<size_t>(i)];

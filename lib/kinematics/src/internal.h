@@ -5,15 +5,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
-#include <numbers>
 
 #include "absl/status/status.h"
 #include "absl/types/span.h"
+#include "calib/base/units.h"
 #include "calib/kinematics/robot_model.h"
 
 namespace calib::kinematics::internal {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // Per-link geometry of one FK pass (base frame).
 struct LinkGeometry {

@@ -2,6 +2,7 @@
 
 #include <vector>
 
+#include "calib/base/status_macros.h"
 #include "internal.h"
 
 namespace calib::kinematics {
@@ -40,6 +41,16 @@ void Fill(const RobotModel& model, const double* joints_deg, Eigen::Vector3d* p_
   jac->template block<3, 3>(0, 5 * n) = flange.linear();
 }
 
+// Fill after checking the joints (count, finite values).
+template <int kRows>
+absl::StatusOr<Eigen::Matrix<double, kRows, Eigen::Dynamic>> Checked(
+    const RobotModel& model, absl::Span<const double> joints_deg) {
+  RETURN_IF_ERROR(internal::CheckJoints(model, joints_deg));
+  Eigen::Matrix<double, kRows, Eigen::Dynamic> j;
+  Fill<kRows>(model, joints_deg.data(), nullptr, &j);
+  return j;
+}
+
 }  // namespace
 
 void ToolPositionAndJacobianUnchecked(const RobotModel& model, const double* joints_deg,
@@ -49,18 +60,12 @@ void ToolPositionAndJacobianUnchecked(const RobotModel& model, const double* joi
 
 absl::StatusOr<PositionJacobian> ToolPositionJacobian(const RobotModel& model,
                                                       absl::Span<const double> joints_deg) {
-  if (auto s = internal::CheckJoints(model, joints_deg); !s.ok()) return s;
-  PositionJacobian j;
-  Fill<3>(model, joints_deg.data(), nullptr, &j);
-  return j;
+  return Checked<3>(model, joints_deg);
 }
 
 absl::StatusOr<PoseJacobian> ToolPoseJacobian(const RobotModel& model,
                                               absl::Span<const double> joints_deg) {
-  if (auto s = internal::CheckJoints(model, joints_deg); !s.ok()) return s;
-  PoseJacobian j;
-  Fill<6>(model, joints_deg.data(), nullptr, &j);
-  return j;
+  return Checked<6>(model, joints_deg);
 }
 
 }  // namespace calib::kinematics

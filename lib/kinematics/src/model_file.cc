@@ -12,6 +12,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/status_macros.h"
 #include "calib/kinematics/presets.h"
 
 namespace calib::kinematics {
@@ -107,9 +108,7 @@ absl::StatusOr<RobotModel> ParseYamlNode(const YAML::Node& root) {
             return absl::InvalidArgumentError(absl::StrCat(lp, Where(f.first), ": unknown key '",
                                                            fk, "' (known: ", KnownLinkKeys(), ")"));
           }
-          auto num = YamlNumber(f.second, absl::StrCat(lp, ".", fk));
-          if (!num.ok()) return num.status();
-          *field = *num;
+          ASSIGN_OR_RETURN(*field, YamlNumber(f.second, absl::StrCat(lp, ".", fk)));
         }
         model.links.push_back(link);
       }
@@ -119,9 +118,8 @@ absl::StatusOr<RobotModel> ParseYamlNode(const YAML::Node& root) {
             absl::StrCat("tool_mm", Where(v), ": expected [x, y, z] in mm"));
       }
       for (int k = 0; k < 3; ++k) {
-        auto num = YamlNumber(v[static_cast<size_t>(k)], absl::StrCat("tool_mm[", k, "]"));
-        if (!num.ok()) return num.status();
-        model.tool_mm[k] = *num;
+        ASSIGN_OR_RETURN(model.tool_mm[k],
+                         YamlNumber(v[static_cast<size_t>(k)], absl::StrCat("tool_mm[", k, "]")));
       }
     } else {
       return absl::InvalidArgumentError(absl::StrCat("unknown key '", key, "'", Where(kv.first),
@@ -129,7 +127,7 @@ absl::StatusOr<RobotModel> ParseYamlNode(const YAML::Node& root) {
     }
   }
   if (!have_links) return absl::InvalidArgumentError("robot model: missing 'links'");
-  if (auto s = Finish(model); !s.ok()) return s;
+  RETURN_IF_ERROR(Finish(model));
   return model;
 }
 
@@ -174,9 +172,7 @@ absl::StatusOr<RobotModel> ParseJsonValue(const nlohmann::json& root) {
             return absl::InvalidArgumentError(
                 absl::StrCat(lp, ": unknown key '", f.key(), "' (known: ", KnownLinkKeys(), ")"));
           }
-          auto num = JsonNumber(f.value(), absl::StrCat(lp, ".", f.key()));
-          if (!num.ok()) return num.status();
-          *field = *num;
+          ASSIGN_OR_RETURN(*field, JsonNumber(f.value(), absl::StrCat(lp, ".", f.key())));
         }
         model.links.push_back(link);
       }
@@ -185,9 +181,8 @@ absl::StatusOr<RobotModel> ParseJsonValue(const nlohmann::json& root) {
         return absl::InvalidArgumentError("tool_mm: expected [x, y, z] in mm");
       }
       for (int k = 0; k < 3; ++k) {
-        auto num = JsonNumber(v[static_cast<size_t>(k)], absl::StrCat("tool_mm[", k, "]"));
-        if (!num.ok()) return num.status();
-        model.tool_mm[k] = *num;
+        ASSIGN_OR_RETURN(model.tool_mm[k],
+                         JsonNumber(v[static_cast<size_t>(k)], absl::StrCat("tool_mm[", k, "]")));
       }
     } else {
       return absl::InvalidArgumentError(
@@ -195,7 +190,7 @@ absl::StatusOr<RobotModel> ParseJsonValue(const nlohmann::json& root) {
     }
   }
   if (!have_links) return absl::InvalidArgumentError("robot model: missing 'links'");
-  if (auto s = Finish(model); !s.ok()) return s;
+  RETURN_IF_ERROR(Finish(model));
   return model;
 }
 

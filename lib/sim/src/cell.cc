@@ -8,6 +8,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/status_macros.h"
+#include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/jacobian.h"
 #include "calib/kinematics/presets.h"
@@ -18,8 +20,6 @@ namespace {
 using Eigen::Isometry3d;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 Vector3d RotationLog(const Matrix3d& r) {
   const Eigen::AngleAxisd aa(r);
@@ -51,7 +51,7 @@ bool SolveIk(const kinematics::RobotModel& model, const Isometry3d& target,
     Eigen::VectorXd dq = h.ldlt().solve(a.transpose() * b);
     const double max_step = 0.3;  // rad per iteration
     if (dq.cwiseAbs().maxCoeff() > max_step) dq *= max_step / dq.cwiseAbs().maxCoeff();
-    for (int k = 0; k < n; ++k) (*q)[static_cast<size_t>(k)] += dq[k] / kDeg;
+    for (int k = 0; k < n; ++k) (*q)[static_cast<size_t>(k)] += RadToDeg(dq[k]);
   }
   return false;
 }
@@ -117,14 +117,14 @@ absl::Status CellOptions::Validate() const {
     return bad("scanner_from_base is not finite");
   }
   if (render_scans) {
-    if (auto s = jig.Validate(); !s.ok()) return s;
-    if (auto s = scan.Validate(); !s.ok()) return s;
+    RETURN_IF_ERROR(jig.Validate());
+    RETURN_IF_ERROR(scan.Validate());
   }
   return absl::OkStatus();
 }
 
 absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
-  if (auto s = options.Validate(); !s.ok()) return s;
+  RETURN_IF_ERROR(options.Validate());
   VirtualCell cell;
   cell.nominal = options.nominal.links.empty() ? kinematics::Rb5_850() : options.nominal;
   cell.true_model =
@@ -184,7 +184,7 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
   const double half_lat = 0.5 * options.field_mm * options.field_fill;
   const double wd = options.working_distance_mm;
   const double half_depth = 0.5 * options.depth_range_mm;
-  const double cos_face = std::cos(options.max_face_angle_deg * kDeg);
+  const double cos_face = std::cos(options.max_face_angle_deg * kDegToRad);
   const int max_tries = 200 * options.num_poses;
   int tries = 0;
   while (static_cast<int>(cell.poses.size()) < options.num_poses && tries < max_tries) {
@@ -193,8 +193,8 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
     const Vector3d apex_s(half_lat * (2 * uni(rng) - 1), half_lat * (2 * uni(rng) - 1),
                           wd + half_depth * (2 * uni(rng) - 1));
     const Vector3d view = apex_s.normalized();
-    const double spin = options.max_spin_deg * (2 * uni(rng) - 1) * kDeg;
-    const double tilt = options.max_tilt_deg * uni(rng) * kDeg;
+    const double spin = options.max_spin_deg * (2 * uni(rng) - 1) * kDegToRad;
+    const double tilt = options.max_tilt_deg * uni(rng) * kDegToRad;
     const double psi = 2 * std::numbers::pi * uni(rng);
     const Vector3d p1 = view.unitOrthogonal();
     const Vector3d tilt_axis = std::cos(psi) * p1 + std::sin(psi) * view.cross(p1);
@@ -232,7 +232,7 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
       continue;
     }
     CellPose pose;
-    pose.pose_id = absl::StrFormat("p%03d", cell.poses.size() + 1);
+    pose.pose_id = static_cast<std::int32_t>(cell.poses.size() + 1);
     pose.true_joints_deg = q;
     pose.joints_deg = q;
     for (double& v : pose.joints_deg) v += options.joint_noise_deg * gauss(rng);
@@ -245,8 +245,8 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
       so.seed = options.scan.seed * 1000003ULL + cell.poses.size();
       auto scan = RenderScan(options.jig, {jig_pose}, so);
       if (!scan.ok()) {
-        return absl::Status(scan.status().code(), absl::StrCat("rendering ", pose.pose_id, ": ",
-                                                               scan.status().message()));
+        return absl::Status(scan.status().code(), absl::StrCat("rendering pose ", pose.pose_id,
+                                                               ": ", scan.status().message()));
       }
       pose.scan = std::move(*scan);
     }

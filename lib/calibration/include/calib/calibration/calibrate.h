@@ -20,8 +20,8 @@
 // position model this reduces to the usual (J^T J)^-1 sigma^2.
 //
 // Errors (InvalidArgument unless noted), each naming the pose / field:
-//   bad options; a joint count differing from the model's; a NaN/Inf joint or apex; an
-//   empty or duplicate pose id; a joint outside the limits (check_joint_limits); two poses
+//   bad options; a joint count differing from the model's; a NaN/Inf joint or apex; a
+//   negative or duplicate pose id; a joint outside the limits (check_joint_limits); two poses
 //   nearly the same (min_pose_separation_deg); an unknown pose id in the split or an
 //   unknown parameter name;
 //   FailedPrecondition: too few poses (fewer than 4 training poses, or fewer training
@@ -33,6 +33,7 @@
 #define CALIB_CALIBRATION_CALIBRATE_H_
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -47,7 +48,7 @@ namespace calib::calibration {
 
 // One robot pose: the controller's joint values and the measured apex (scanner frame).
 struct Observation {
-  std::string pose_id;
+  std::int32_t pose_id = 0;  // the API's pose id: >= 0, distinct
   std::vector<double> joints_deg;
   Eigen::Vector3d apex_mm = Eigen::Vector3d::Zero();
   // The jig's orientation in the scanner frame (from the feature step), if known. Not used
@@ -65,12 +66,12 @@ absl::StatusOr<CalibrationResult> Calibrate(const kinematics::RobotModel& nomina
                                             const ProgressCallback& progress = nullptr);
 
 // Reference-pose distance errors of `model` on `observations` (reference = the pose with id
-// `reference_pose_id`, or the first when empty), over the non-reference poses. Used to
+// `reference_pose_id`, or the first when unset), over the non-reference poses. Used to
 // compare any model (e.g. the simulator's true arm) on the same data. Errors as Calibrate's
 // input validation.
-absl::StatusOr<ErrorStats> EvaluateDistanceErrors(const kinematics::RobotModel& model,
-                                                  const std::vector<Observation>& observations,
-                                                  const std::string& reference_pose_id = "");
+absl::StatusOr<ErrorStats> EvaluateDistanceErrors(
+    const kinematics::RobotModel& model, const std::vector<Observation>& observations,
+    std::optional<std::int32_t> reference_pose_id = std::nullopt);
 
 }  // namespace calib::calibration
 

@@ -8,6 +8,7 @@
 #define CALIB_CALIBRATION_OPTIONS_H_
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,9 +48,9 @@ enum class Loss { kNone, kHuber, kCauchy };
 struct SplitOptions {
   double test_fraction = 0.2;
   std::uint64_t seed = 1;
-  std::vector<std::string> train_pose_ids;
-  std::vector<std::string> test_pose_ids;
-  std::string reference_pose_id;  // empty: the first observation
+  std::vector<std::int32_t> train_pose_ids;
+  std::vector<std::int32_t> test_pose_ids;
+  std::optional<std::int32_t> reference_pose_id;  // unset: the first observation
 };
 
 struct CalibrationOptions {

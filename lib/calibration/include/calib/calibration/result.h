@@ -1,10 +1,12 @@
-// calib::calibration result: plain structs, easy to serialise (see result_json.h).
-// Units: mm and degrees everywhere (a parameter's `unit` says which).
+// calib::calibration result: plain structs (the service converts them to
+// calib.v1.CalibrationResult, the one serialised schema; the calibrated model is a model file:
+// kinematics/model_file.h). Units: mm and degrees everywhere (a parameter's `unit` says which).
 #ifndef CALIB_CALIBRATION_RESULT_H_
 #define CALIB_CALIBRATION_RESULT_H_
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,22 +30,22 @@ struct ParameterReport {
   std::string fixed_reason;  // why it is fixed; empty when identified
 };
 
-// Absolute distance errors | |P_k - P_ref| - |p_k - p_ref| | over a set of poses.
+// Distance errors over a set of poses: for each pose k other than the reference,
+// e_k = | |P_k - P_ref| - |p_k - p_ref| |, P the measured apexes (scanner frame), p the
+// model's tool positions (base frame); the distances need no scanner-to-base transform.
 struct ErrorStats {
-  double max_abs_mm = 0.0;
-  double mean_abs_mm = 0.0;
-  double rms_mm = 0.0;
-  int count = 0;
+  double max_abs_mm = 0.0;   // max_k e_k
+  double mean_abs_mm = 0.0;  // mean_k e_k
+  double rms_mm = 0.0;       // sqrt(mean_k e_k^2)
+  int count = 0;             // number of poses k (0: all figures are 0)
 };
 
-// Before (nominal) / after (calibrated) on training and held-out poses. Both are always the
-// paper's definition, distances from each pose to the reference pose, whatever pair mode
-// was fitted, so that variants compare.
+// Before (the nominal model) / after (the calibrated model), on the training poses and on
+// the held-out (test) poses. Both always use the paper's definition, the distance from
+// each pose to the reference pose, whatever pair mode was fitted, so that variants compare.
 struct ValidationStats {
-  ErrorStats train_before;
-  ErrorStats train_after;
-  ErrorStats test_before;
-  ErrorStats test_after;
+  ErrorStats train_before, train_after;
+  ErrorStats test_before, test_after;  // count 0 without held-out poses
 };
 
 // One solver iteration (also what the progress callback receives). Iteration 0 is the
@@ -68,15 +70,15 @@ struct Diagnostics {
   double condition_number = 0.0;     // of the column-scaled Jacobian of the identified set
   double observability_index = 0.0;  // (prod sigma_i)^(1/p) / sqrt(m), scaled columns
   double noise_sigma_mm = 0.0;       // estimated per-axis apex noise (from the residuals)
-  std::string reference_pose_id;
-  std::vector<std::string> train_pose_ids;
-  std::vector<std::string> test_pose_ids;
+  std::int32_t reference_pose_id = 0;
+  std::vector<std::int32_t> train_pose_ids;  // reference first
+  std::vector<std::int32_t> test_pose_ids;
   // MeasurementModel::kPosition: the estimated scanner-from-base transform.
   std::optional<Eigen::Isometry3d> scanner_from_base;
 };
 
 struct FoldResult {
-  std::vector<std::string> test_pose_ids;
+  std::vector<std::int32_t> test_pose_ids;
   ErrorStats test_before;
   ErrorStats test_after;
   bool converged = false;

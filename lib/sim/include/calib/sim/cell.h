@@ -78,7 +78,7 @@ struct CellOptions {
 };
 
 struct CellPose {
-  std::string pose_id;                  // "p001", "p002", ...
+  std::int32_t pose_id = 0;             // 1, 2, ... (in dataset files "p001", "p002", ...)
   std::vector<double> true_joints_deg;  // where the arm really is
   std::vector<double> joints_deg;       // what the controller reports (with encoder noise)
   Eigen::Vector3d true_apex_mm;         // scanner frame

@@ -1,0 +1,118 @@
+#include "validate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "calib/base/status_macros.h"
+#include "calib/kinematics/forward_kinematics.h"
+
+namespace calib::calibration::internal {
+namespace {
+
+absl::Status CheckObservation(const kinematics::RobotModel& nominal, const Observation& o,
+                              const CalibrationOptions& options) {
+  const int n = nominal.num_joints();
+  const std::string who = absl::StrCat("pose ", o.pose_id);
+  if (static_cast<int>(o.joints_deg.size()) != n) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s has %d joint values, the model '%s' has %d joints", who,
+                        o.joints_deg.size(), nominal.name, n));
+  }
+  for (int j = 0; j < n; ++j) {
+    if (!std::isfinite(o.joints_deg[static_cast<size_t>(j)])) {
+      return absl::InvalidArgumentError(absl::StrFormat("%s: joint q%d is not finite", who, j + 1));
+    }
+  }
+  if (!o.apex_mm.allFinite()) {
+    return absl::InvalidArgumentError(absl::StrCat(who, ": apex_mm is not finite"));
+  }
+  if (options.check_joint_limits) {
+    if (absl::Status s = kinematics::CheckJointLimits(nominal, o.joints_deg); !s.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(who, ": ", s.message(), " (set check_joint_limits = false to allow)"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckSeparation(const std::vector<Observation>& observations, double min_deg) {
+  for (size_t a = 0; a < observations.size(); ++a) {
+    for (size_t b = a + 1; b < observations.size(); ++b) {
+      double dmax = 0;
+      for (size_t j = 0; j < observations[a].joints_deg.size(); ++j) {
+        dmax =
+            std::max(dmax, std::abs(observations[a].joints_deg[j] - observations[b].joints_deg[j]));
+      }
+      if (dmax < min_deg) {
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "poses %d and %d are nearly the same (joints differ by at most %.3g deg < "
+            "min_pose_separation_deg %.3g); remove one or use distinct poses",
+            observations[a].pose_id, observations[b].pose_id, dmax, min_deg));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+// Parameter names -> flags. `field` names the option in errors.
+absl::Status Flags(const std::vector<std::string>& names, int num_links, const char* field,
+                   std::vector<bool>* flags) {
+  flags->assign(static_cast<size_t>(kinematics::NumParameters(num_links)), false);
+  for (const auto& name : names) {
+    absl::StatusOr<int> idx = kinematics::ParameterIndex(name, num_links);
+    if (!idx.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ": ", idx.status().message()));
+    }
+    (*flags)[static_cast<size_t>(*idx)] = true;
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status ValidateInput(const kinematics::RobotModel& nominal,
+                           const std::vector<Observation>& observations,
+                           const CalibrationOptions& options) {
+  RETURN_IF_ERROR(options.Validate());
+  if (absl::Status s = nominal.Validate(); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("nominal model: ", s.message()));
+  }
+  std::set<std::int32_t> ids;
+  for (const Observation& o : observations) {
+    if (o.pose_id < 0) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("pose_id %d is negative: pose ids are >= 0", o.pose_id));
+    }
+    if (!ids.insert(o.pose_id).second) {
+      return absl::InvalidArgumentError(absl::StrFormat("duplicate pose_id %d", o.pose_id));
+    }
+    RETURN_IF_ERROR(CheckObservation(nominal, o, options));
+  }
+  if (options.min_pose_separation_deg > 0) {
+    RETURN_IF_ERROR(CheckSeparation(observations, options.min_pose_separation_deg));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ParseParameterLists(const CalibrationOptions& options, int num_links,
+                                 std::vector<bool>* pinned, std::vector<bool>* freed) {
+  RETURN_IF_ERROR(Flags(options.pinned_parameters, num_links, "pinned_parameters", pinned));
+  return Flags(options.freed_parameters, num_links, "freed_parameters", freed);
+}
+
+absl::Status CheckResidualLimit(long long k, const CalibrationOptions& options) {
+  const long long residuals = options.model == MeasurementModel::kPosition ? 3 * k
+                              : options.pairs == PairMode::kAllPairs       ? k * (k - 1) / 2
+                                                                           : k - 1;
+  if (residuals <= options.max_residuals) return absl::OkStatus();
+  return absl::ResourceExhaustedError(
+      absl::StrFormat("%d poses give %d residuals (%s), more than max_residuals %d; use "
+                      "pairs = reference, fewer poses, or raise max_residuals",
+                      k, residuals, PairModeName(options.pairs), options.max_residuals));
+}
+
+}  // namespace calib::calibration::internal
