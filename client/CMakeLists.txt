@@ -45,12 +45,11 @@ if(TARGET calib::proto)
     calibctl/robots_cmds.cc
     calibctl/sessions_cmds.cc
     calibctl/captures_cmds.cc
-    calibctl/dataset_reader.cc
     calibctl/upload_cmd.cc
     calibctl/jobs_cmds.cc
     calibctl/simulate_cmds.cc)
   target_link_libraries(calibctl PRIVATE
-    calib::client calib::feature calib::cloud calib::sim calib::kinematics
+    calib::client calib::feature calib::cloud calib::dataset calib::sim calib::kinematics
     CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp absl::strings absl::str_format)
   calib_set_warnings(calibctl)
 
