@@ -9,7 +9,8 @@ find_package(nlohmann_json CONFIG REQUIRED)
 calib_add_test(NAME client_test SOURCES client_test.cc LIBS calib::client)
 
 add_library(calib_test_process STATIC process.cc)
-target_link_libraries(calib_test_process PUBLIC absl::status absl::statusor absl::strings)
+target_link_libraries(calib_test_process PUBLIC absl::status absl::statusor absl::strings
+                      calib_test_support)
 calib_set_warnings(calib_test_process)
 
 calib_add_test(NAME calibctl_offline_test

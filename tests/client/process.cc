@@ -82,17 +82,6 @@ std::string Slurp(const std::string& path) {
 
 }  // namespace
 
-TempDir::TempDir() {
-  std::string tmpl = (std::filesystem::temp_directory_path() / "calib-test-XXXXXX").string();
-  if (mkdtemp(tmpl.data()) == nullptr) std::abort();
-  path_ = tmpl;
-}
-
-TempDir::~TempDir() {
-  std::error_code ec;
-  std::filesystem::remove_all(path_, ec);
-}
-
 CalibdProcess::~CalibdProcess() {
   if (pid_ > 0) Kill9();
   if (stdout_fd_ >= 0) close(stdout_fd_);

@@ -11,21 +11,9 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "support/temp_dir.h"  // IWYU pragma: export (TempDir)
 
 namespace calib::testing {
-
-// A fresh temporary directory, removed (recursively) by the destructor.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 // calibd as a child process on 127.0.0.1 and a free port (--port 0: the port is read
 // from calibd's "calibd listening on ADDR" line). Its stderr goes to `log_path()`.

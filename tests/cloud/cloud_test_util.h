@@ -19,36 +19,12 @@
 #include <vector>
 
 #include "calib/cloud/scan_io.h"
+#include "support/temp_dir.h"
 
 namespace calib::cloud::test {
 
-// A fresh directory of its own (mkdtemp under the system temp dir), removed with
-// everything in it when the object goes out of scope: tests running in parallel, in this
-// or another checkout, never share a path.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl =
-        (std::filesystem::temp_directory_path() / "calib-cloud-test-XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) {
-      ADD_FAILURE() << "mkdtemp(" << tmpl << ") failed";
-    }
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const std::filesystem::path& path() const { return path_; }
-  // The path of `name` inside the directory.
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
+// The per-test temporary directory of all tests (tests/support/temp_dir.h).
+using ::calib::testing::TempDir;
 
 // `n` points uniform in [-500, 900)^3 mm.
 inline PointCloud RandomCloud(std::size_t n, std::uint64_t seed) {

@@ -1,1 +1,1 @@
-calib_add_test(NAME dataset_test SOURCES dataset_test.cc LIBS calib::dataset)
+calib_add_test(NAME dataset_test SOURCES dataset_test.cc LIBS calib::dataset calib_test_support)

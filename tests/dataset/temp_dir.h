@@ -9,19 +9,12 @@
 #include <iterator>
 #include <string>
 
+#include "support/temp_dir.h"
+
 namespace calib::testing {
 
 class DatasetDirTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::path(::testing::TempDir()) /
-           (std::string("calib_") + info->test_suite_name() + "_" + info->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
   // Writes `text` to dir_/name, creating directories.
   void Write(const std::string& name, const std::string& text) {
     std::filesystem::create_directories((dir_ / name).parent_path());
@@ -33,7 +26,9 @@ class DatasetDirTest : public ::testing::Test {
     return std::string(std::istreambuf_iterator<char>(in), {});
   }
 
-  std::filesystem::path dir_;
+  TempDir temp_{"calib-dataset-test"};
+  // The test's own directory, temp_'s path (removed after the test).
+  std::filesystem::path dir_ = temp_.path();
 };
 
 }  // namespace calib::testing

@@ -1,39 +1,10 @@
 #include "test_util.h"
 
-#include <unistd.h>
-
-#include <atomic>
-#include <filesystem>
-#include <system_error>
-
-#include "absl/strings/str_cat.h"
-#include "absl/strings/str_replace.h"
 #include "calib/feature/jig.h"
 #include "calib/sim/scanner.h"
 #include "gtest/gtest.h"
 
 namespace calib::server::testutil {
-
-TestWithTempDir::TestWithTempDir() {
-  static std::atomic<int> counter{0};
-  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::string test =
-      info != nullptr ? absl::StrCat(info->test_suite_name(), ".", info->name()) : "no-test";
-  const std::filesystem::path p =
-      std::filesystem::temp_directory_path() / absl::StrCat("calib_server_",
-                                                            absl::StrReplaceAll(test, {{"/", "_"}}),
-                                                            "_", ::getpid(), "_", counter++);
-  std::error_code ec;
-  std::filesystem::remove_all(p, ec);
-  std::filesystem::create_directories(p, ec);
-  EXPECT_FALSE(ec) << "cannot create " << p << ": " << ec.message();
-  dir_ = p.string();
-}
-
-TestWithTempDir::~TestWithTempDir() {
-  std::error_code ec;
-  std::filesystem::remove_all(dir_, ec);
-}
 
 Scan JigScan(const Eigen::Vector3d& apex_mm, unsigned seed, bool with_jig) {
   feature::CubeCornerJig jig;

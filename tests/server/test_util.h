@@ -7,20 +7,19 @@
 
 #include "Eigen/Core"
 #include "gtest/gtest.h"
+#include "support/temp_dir.h"
 
 namespace calib::server::testutil {
 
-// A fixture whose tests each get a fresh directory under the system temp dir, named after
-// the test, removed with everything in it after the test.
+// A fixture whose tests each get a fresh directory under the system temp dir (mkdtemp),
+// removed with everything in it after the test.
 class TestWithTempDir : public ::testing::Test {
  protected:
-  TestWithTempDir();
-  ~TestWithTempDir() override;
   // `name` inside the test's directory (not created).
-  std::string TempPath(const std::string& name) const { return dir_ + "/" + name; }
+  std::string TempPath(const std::string& name) const { return dir_.File(name); }
 
  private:
-  std::string dir_;
+  ::calib::testing::TempDir dir_{"calib-server-test"};
 };
 
 // A rendered scan of a 50 mm jig facing the scanner (calib::sim), as packed float32 bytes,

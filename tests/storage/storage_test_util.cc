@@ -14,17 +14,6 @@
 
 namespace calib::storage::testutil {
 
-TempDir::TempDir() {
-  std::string pattern = (std::filesystem::temp_directory_path() / "calib_storage_XXXXXX").string();
-  if (::mkdtemp(pattern.data()) == nullptr) ADD_FAILURE() << "mkdtemp failed for " << pattern;
-  path_ = pattern;
-}
-
-TempDir::~TempDir() {
-  std::error_code ignored;
-  std::filesystem::remove_all(path_, ignored);
-}
-
 SessionRecord NewSession() {
   SessionRecord s;
   s.robot_model = "rb5-850";

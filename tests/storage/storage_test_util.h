@@ -8,23 +8,12 @@
 #include <string>
 
 #include "calib/storage/records.h"
+#include "support/temp_dir.h"
 
 namespace calib::storage::testutil {
 
-// A fresh directory (mkdtemp under the system temp dir), removed with its contents.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const std::string& path() const { return path_; }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
+// The per-test temporary directory of all tests (tests/support/temp_dir.h).
+using ::calib::testing::TempDir;
 
 // A valid session (rb5-850, 6 joints, 50 mm jig).
 SessionRecord NewSession();
