@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -80,15 +81,23 @@ TEST(SqliteStore, MigratesAnOldDatabaseKeepingItsData) {
             2);
 }
 
-// A database written by the code of schema version 2 (built here from that version's own
-// DDL, not by this code), with the result stored twice (result_data and result_json).
+// testdata/calib_v2.db stands for a database written by the old code of schema version 2:
+// a frozen file, independent of the code under test. It was made once, with python3's
+// sqlite3 module (SQLite 3.40.1), from that version's DDL (migrations 1 and 2 verbatim)
+// plus a session "s-000001", its capture at pose 3, the SUCCEEDED job "j-000001" and its
+// result, stored twice (results.result_data and results.result_json); then VACUUM. The
+// test works on a copy in its own directory: the committed file is never modified.
 TEST(SqliteStore, OpensAVersion2DatabaseAndReadsItsResult) {
   TempDir dir;
   const std::string path = dir.File("calib.db");
-  const std::string dump = testutil::ReadTextFile(CALIB_STORAGE_TESTDATA_DIR "/calib_v2.sql");
-  ASSERT_THAT(dump, HasSubstr("result_json TEXT NOT NULL DEFAULT ''"));
-  ASSERT_EQ(RawExec(path, dump), "");
+  std::error_code ec;
+  std::filesystem::copy_file(CALIB_STORAGE_TESTDATA_DIR "/calib_v2.db", path, ec);
+  ASSERT_FALSE(ec) << ec.message();
   ASSERT_EQ(RawQueryInt(path, "SELECT MAX(version) FROM schema_version"), 2);
+  ASSERT_EQ(RawQueryText(path,
+                         "SELECT dflt_value FROM pragma_table_info('results') "
+                         "WHERE name = 'result_json' AND type = 'TEXT' AND \"notnull\" = 1"),
+            "''");
 
   auto store = OpenOrDie(path);
   ASSERT_NE(store, nullptr);

@@ -5,9 +5,7 @@
 
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <random>
-#include <sstream>
 #include <string>
 
 #include "gtest/gtest.h"
@@ -101,13 +99,6 @@ std::string RawQueryText(const std::string& db_path, const std::string& sql) {
 
 int CountRows(const std::string& db_path, const std::string& table) {
   return static_cast<int>(RawQueryInt(db_path, "SELECT COUNT(*) FROM " + table));
-}
-
-std::string ReadTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 }  // namespace calib::storage::testutil

@@ -31,8 +31,6 @@ int64_t RawQueryInt(const std::string& db_path, const std::string& sql);
 std::string RawQueryText(const std::string& db_path, const std::string& sql);
 // SELECT COUNT(*) FROM `table`.
 int CountRows(const std::string& db_path, const std::string& table);
-// The text of a whole file (empty when it cannot be read).
-std::string ReadTextFile(const std::string& path);
 
 }  // namespace calib::storage::testutil
 
