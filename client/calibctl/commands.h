@@ -6,7 +6,9 @@
 #define CALIB_CLIENT_CALIBCTL_COMMANDS_H_
 
 #include <functional>
+#include <memory>
 #include <string>
+#include <utility>
 
 #include "CLI/CLI.hpp"
 #include "absl/status/status.h"
@@ -34,6 +36,25 @@ int UsageError(const std::string& message);
 template <typename Body>
 void BindAction(CLI::App* cmd, Context& ctx, Body body) {
   cmd->callback([&ctx, body] { ctx.action = body; });
+}
+
+// A subcommand and its options struct (shared with the subcommand's action).
+template <typename Args>
+struct Subcommand {
+  CLI::App* cmd;
+  std::shared_ptr<Args> args;
+};
+
+// Adds subcommand `name` (`description` in --help) with a fresh, default `Args` and the
+// required positional argument `positional` (`positional_help`) stored in `args->*field`.
+template <typename Args, typename T>
+Subcommand<Args> AddSubcommand(CLI::App& app, const std::string& name,
+                               const std::string& description, const std::string& positional,
+                               T Args::*field, const std::string& positional_help) {
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(name, description);
+  cmd->add_option(positional, (*args).*field, positional_help)->required();
+  return {cmd, std::move(args)};
 }
 
 // Offline.

@@ -81,10 +81,9 @@ int RunEstimate(const EstimateArgs& args) {
 }  // namespace
 
 void AddEstimateCommand(CLI::App& app, Context& ctx) {
-  auto args = std::make_shared<EstimateArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "estimate", "estimate the jig apex of a scan file, offline (no server needed)");
-  cmd->add_option("FILE", args->file, "scan file: .ply, .pcd, .xyz/.txt")->required();
+  const auto [cmd, args] = AddSubcommand(
+      app, "estimate", "estimate the jig apex of a scan file, offline (no server needed)", "FILE",
+      &EstimateArgs::file, "scan file: .ply, .pcd, .xyz/.txt");
   cmd->add_flag("--json", args->json,
                 "print the calib.v1.FeatureResult as JSON (apex_mm, face_normals, figures)");
   cmd->add_option("--strategy", args->strategy, "refined | paper")->capture_default_str();

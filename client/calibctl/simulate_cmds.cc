@@ -140,10 +140,9 @@ void AddSimOptions(CLI::App* cmd, SimArgs& a) {
 }  // namespace
 
 void AddSimulateCommands(CLI::App& app, Context& ctx) {
-  auto a = std::make_shared<SimArgs>();
-  CLI::App* sim = app.add_subcommand(
-      "simulate", "write the dataset of a virtual RB5-850 cell (rendered scans + truth)");
-  sim->add_option("OUTDIR", a->out_dir, "output directory")->required();
+  const auto [sim, a] = AddSubcommand(
+      app, "simulate", "write the dataset of a virtual RB5-850 cell (rendered scans + truth)",
+      "OUTDIR", &SimArgs::out_dir, "output directory");
   AddSimOptions(sim, *a);
   BindAction(sim, ctx, [&ctx, a] { return RunSimulate(*a, ctx); });
 

@@ -106,10 +106,9 @@ struct UploadOptions {
 }  // namespace
 
 void AddUploadCommand(CLI::App& app, Context& ctx) {
-  auto a = std::make_shared<UploadOptions>();
-  CLI::App* up = app.add_subcommand(
-      "upload", "upload a whole dataset directory (poses.csv + scans, or points.csv)");
-  up->add_option("DIR", a->file, "dataset directory")->required();
+  const auto [up, a] = AddSubcommand(
+      app, "upload", "upload a whole dataset directory (poses.csv + scans, or points.csv)", "DIR",
+      &UploadOptions::file, "dataset directory");
   up->add_option("-s,--session", a->session, "session id (default: create one)");
   up->add_option("--robot", a->robot, "robot model of a new session")->capture_default_str();
   up->add_option("--name", a->name, "display name of a new session");
@@ -127,8 +126,7 @@ void AddUploadCommand(CLI::App& app, Context& ctx) {
     std::string session_id = a->session;
     if (session_id.empty()) {
       absl::StatusOr<v1::Session> s =
-          c.CreateSession(a->robot,
-                          a->name.empty() ? a->file : a->name,
+          c.CreateSession(a->robot, a->name.empty() ? a->file : a->name,
                           a->leg_length_mm > 0 ? a->leg_length_mm : 0.0);
       if (!s.ok()) return Fail(s.status());
       session_id = s->session_id();
