@@ -5,25 +5,12 @@
 
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <random>
-#include <sstream>
 #include <string>
 
 #include "gtest/gtest.h"
 
 namespace calib::storage::testutil {
-
-TempDir::TempDir() {
-  std::string pattern = (std::filesystem::temp_directory_path() / "calib_storage_XXXXXX").string();
-  if (::mkdtemp(pattern.data()) == nullptr) ADD_FAILURE() << "mkdtemp failed for " << pattern;
-  path_ = pattern;
-}
-
-TempDir::~TempDir() {
-  std::error_code ignored;
-  std::filesystem::remove_all(path_, ignored);
-}
 
 SessionRecord NewSession() {
   SessionRecord s;
@@ -112,13 +99,6 @@ std::string RawQueryText(const std::string& db_path, const std::string& sql) {
 
 int CountRows(const std::string& db_path, const std::string& table) {
   return static_cast<int>(RawQueryInt(db_path, "SELECT COUNT(*) FROM " + table));
-}
-
-std::string ReadTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 }  // namespace calib::storage::testutil

@@ -8,23 +8,12 @@
 #include <string>
 
 #include "calib/storage/records.h"
+#include "support/temp_dir.h"
 
 namespace calib::storage::testutil {
 
-// A fresh directory (mkdtemp under the system temp dir), removed with its contents.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const std::string& path() const { return path_; }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
+// The per-test temporary directory of all tests (tests/support/temp_dir.h).
+using ::calib::testing::TempDir;
 
 // A valid session (rb5-850, 6 joints, 50 mm jig).
 SessionRecord NewSession();
@@ -42,8 +31,6 @@ int64_t RawQueryInt(const std::string& db_path, const std::string& sql);
 std::string RawQueryText(const std::string& db_path, const std::string& sql);
 // SELECT COUNT(*) FROM `table`.
 int CountRows(const std::string& db_path, const std::string& table);
-// The text of a whole file (empty when it cannot be read).
-std::string ReadTextFile(const std::string& path);
 
 }  // namespace calib::storage::testutil
 
