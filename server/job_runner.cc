@@ -49,28 +49,45 @@ bool JobRunner::shutting_down() {
   return stopping_;
 }
 
+absl::StatusOr<bool> JobRunner::RecoverOne(const storage::JobRecord& j) {
+  const char* const from = storage::JobStateName(j.state);
+  if (j.cancel_requested) {
+    // CancelJob answered before the server stopped: the cancel stands.
+    RETURN_IF_ERROR(store_->FinishJob(
+        j.job_id, storage::JobState::kCancelled,
+        absl::CancelledError("cancelled by CancelJob (the server restarted before the job "
+                             "stopped)"),
+        std::nullopt));
+    spdlog::info("job {} {} -> CANCELLED (cancel requested before the restart)", j.job_id, from);
+    return false;
+  }
+  if (j.state == storage::JobState::kQueued) {
+    spdlog::info("job {} QUEUED (picked up after a restart)", j.job_id);
+    return true;
+  }
+  if (j.attempt >= config_.max_job_attempts) {
+    const absl::Status err = absl::AbortedError(absl::StrFormat(
+        "the server stopped while the job was running, %d time(s) (max_job_attempts "
+        "%d): submit it again; if it keeps failing, check the server log",
+        j.attempt, config_.max_job_attempts));
+    RETURN_IF_ERROR(store_->FinishJob(j.job_id, storage::JobState::kFailed, err, std::nullopt));
+    spdlog::warn("job {} RUNNING -> FAILED (interrupted {} times)", j.job_id, j.attempt);
+    return false;
+  }
+  RETURN_IF_ERROR(store_->RequeueJob(j.job_id, "re-queued after a server restart"));
+  spdlog::info("job {} RUNNING -> QUEUED (interrupted by a restart, attempt {})", j.job_id,
+               j.attempt);
+  return true;
+}
+
 absl::StatusOr<int> JobRunner::Recover() {
   ASSIGN_OR_RETURN(
       const std::vector<storage::JobRecord> jobs,
       store_->ListJobsInState({storage::JobState::kQueued, storage::JobState::kRunning}));
   int requeued = 0;
   for (const storage::JobRecord& j : jobs) {
-    if (j.state == storage::JobState::kRunning) {
-      if (j.attempt >= config_.max_job_attempts) {
-        const absl::Status err = absl::AbortedError(absl::StrFormat(
-            "the server stopped while the job was running, %d time(s) (max_job_attempts "
-            "%d): submit it again; if it keeps failing, check the server log",
-            j.attempt, config_.max_job_attempts));
-        RETURN_IF_ERROR(store_->FinishJob(j.job_id, storage::JobState::kFailed, err, std::nullopt));
-        spdlog::warn("job {} RUNNING -> FAILED (interrupted {} times)", j.job_id, j.attempt);
-        continue;
-      }
-      RETURN_IF_ERROR(store_->RequeueJob(j.job_id, "re-queued after a server restart"));
-      spdlog::info("job {} RUNNING -> QUEUED (interrupted by a restart, attempt {})", j.job_id,
-                   j.attempt);
-    } else {
-      spdlog::info("job {} QUEUED (picked up after a restart)", j.job_id);
-    }
+    ASSIGN_OR_RETURN(const bool queue, RecoverOne(j));
+    if (!queue) continue;
     absl::MutexLock lock(&mu_);
     queue_.push_back(j.job_id);
     ++requeued;

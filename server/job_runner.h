@@ -6,7 +6,9 @@
 //   - QUEUED jobs are queued again, oldest first;
 //   - RUNNING jobs were interrupted (crash, kill -9): re-queued when they have been started
 //     fewer than max_job_attempts times, otherwise FAILED with ABORTED. No job stays
-//     RUNNING across a restart.
+//     RUNNING across a restart;
+//   - a QUEUED or RUNNING job whose cancel was requested (CancelJob answered, then the
+//     server died before the job stopped) ends CANCELLED: it is not run again.
 // Shutdown(grace): no new job starts; running jobs get `grace` to finish, then they are
 // interrupted and put back to QUEUED (they run again after the next start).
 #ifndef CALIB_SERVER_JOB_RUNNER_H_
@@ -43,7 +45,8 @@ class JobRunner {
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
 
-  // Restart recovery (see above). Returns the number of jobs re-queued.
+  // Restart recovery (see above). Returns the number of jobs queued again. Errors: the
+  // store's (the recovery stops at the first job it cannot record).
   absl::StatusOr<int> Recover();
   void Start();
   // Queues a job already stored as QUEUED.
@@ -62,6 +65,8 @@ class JobRunner {
 
  private:
   enum class StopReason { kNone, kCancel, kDeadline, kShutdown };
+  // Recovery of one QUEUED/RUNNING job: true when it is to be queued again.
+  absl::StatusOr<bool> RecoverOne(const storage::JobRecord& job);
   void WorkerLoop();
   void RunJob(const std::string& job_id);
   void Bump();

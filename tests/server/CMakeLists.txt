@@ -13,3 +13,4 @@ calib_add_test(NAME server_ingest_test SOURCES ingest_test.cc
 calib_add_test(NAME server_test SOURCES server_test.cc
                LIBS calib_server_lib calib_server_test_util calib::base_grpc calib::sim calib::kinematics
                     calib::calibration)
+calib_add_test(NAME server_job_runner_test SOURCES job_runner_test.cc LIBS calib_server_core)
