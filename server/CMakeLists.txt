@@ -12,6 +12,7 @@ find_package(yaml-cpp REQUIRED)
 add_library(calib_server_core STATIC
   config.cc
   convert.cc
+  data_dir_lock.cc
   ingest/ingest.cc
   ingest/upload_assembler.cc
   job_runner.cc
@@ -21,7 +22,7 @@ target_include_directories(calib_server_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calib_server_core
   PUBLIC calib::base calib::proto calib::storage calib::feature calib::cloud calib::kinematics
          calib::calibration spdlog::spdlog absl::status absl::statusor absl::strings
-         absl::str_format absl::span absl::synchronization absl::time
+         absl::str_format absl::span absl::synchronization absl::time absl::cord
   PRIVATE CLI11::CLI11 yaml-cpp)
 calib_set_warnings(calib_server_core)
 

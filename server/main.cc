@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "server/config.h"
+#include "server/data_dir_lock.h"
 #include "server/server.h"
 
 int main(int argc, char** argv) {
@@ -43,6 +44,10 @@ int main(int argc, char** argv) {
 
   absl::StatusOr<std::unique_ptr<calib::server::CalibServer>> server =
       calib::server::CalibServer::Start(config);
+  if (calib::server::IsDataDirInUse(server.status())) {
+    spdlog::error("cannot start: {}", std::string(server.status().message()));
+    return 2;
+  }
   if (!server.ok()) {
     spdlog::error("cannot start: {}", server.status().ToString());
     return 1;

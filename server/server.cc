@@ -19,6 +19,7 @@
 #include "absl/time/clock.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/store.h"
+#include "server/data_dir_lock.h"
 #include "server/job_runner.h"
 #include "server/robot_registry.h"
 #include "server/rpc_log.h"
@@ -32,6 +33,8 @@ constexpr char kCalibrationServiceName[] = "calib.v1.CalibrationService";
 }  // namespace
 
 struct CalibServer::Impl {
+  // First member: released last, after the store is closed.
+  std::unique_ptr<DataDirLock> lock;
   ServerConfig config;
   std::unique_ptr<storage::Store> store;
   std::unique_ptr<RobotRegistry> robots;
@@ -69,6 +72,7 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
     return absl::FailedPreconditionError(
         absl::StrCat("cannot create data directory '", config.data_dir, "': ", ec.message()));
   }
+  ASSIGN_OR_RETURN(impl->lock, DataDirLock::Acquire(config.data_dir));
   const std::string db_path = (std::filesystem::path(config.data_dir) / "calib.db").string();
   ASSIGN_OR_RETURN(impl->store, storage::Store::Open(db_path));
   impl->robots = std::make_unique<RobotRegistry>(impl->store.get());

@@ -28,10 +28,12 @@ struct ServerHooks {
 
 class CalibServer {
  public:
-  // Creates data_dir, opens (and migrates) data_dir/calib.db, recovers interrupted jobs,
-  // starts the workers and listens on bind:port (port 0: a free port, see port()).
-  // Errors: Internal/FailedPrecondition from the store, Unavailable when the port cannot
-  // be bound.
+  // Creates data_dir, locks it (data_dir/LOCK, see data_dir_lock.h), opens (and
+  // migrates) data_dir/calib.db, recovers interrupted jobs, starts the workers and listens
+  // on bind:port (port 0: a free port, see port()).
+  // Errors: FailedPrecondition when another server holds the data directory
+  // (IsDataDirInUse() is true for it), Internal/FailedPrecondition from the store,
+  // Unavailable when the port cannot be bound.
   // `hooks` are for tests only.
   static absl::StatusOr<std::unique_ptr<CalibServer>> Start(const ServerConfig& config,
                                                             ServerHooks hooks = {});

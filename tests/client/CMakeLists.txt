@@ -28,6 +28,13 @@ if(TARGET calibd)
     CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>"
     CELL_CONTROLLER_PATH="$<TARGET_FILE:cell_controller>")
   add_dependencies(client_integration_test calibd calibctl cell_controller)
+
+  calib_add_test(NAME client_calibd_process_test
+    SOURCES calibd_process_test.cc
+    LIBS calib::client calib_test_process calib::sim)
+  target_compile_definitions(client_calibd_process_test PRIVATE
+    CALIBD_PATH="$<TARGET_FILE:calibd>")
+  add_dependencies(client_calibd_process_test calibd)
 endif()
 
 # The installed package (find_package(calib) -> calib::client) builds a consumer.

@@ -46,6 +46,7 @@ class CalibdProcess {
   // SIGKILL and wait.
   void Kill9();
   bool running() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
   const std::string& address() const { return address_; }
   const std::string& log_path() const { return log_path_; }
   std::string ReadLog() const;

@@ -14,3 +14,5 @@ calib_add_test(NAME server_test SOURCES server_test.cc
                LIBS calib_server_lib calib_server_test_util calib::base_grpc calib::sim calib::kinematics
                     calib::calibration)
 calib_add_test(NAME server_job_runner_test SOURCES job_runner_test.cc LIBS calib_server_core)
+calib_add_test(NAME server_data_dir_lock_test SOURCES data_dir_lock_test.cc
+               LIBS calib_server_core calib_server_test_util)

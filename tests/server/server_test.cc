@@ -38,6 +38,7 @@
 #include "gmock/gmock.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "gtest/gtest.h"
+#include "server/data_dir_lock.h"
 #include "test_util.h"
 
 namespace calib::server {
@@ -350,6 +351,19 @@ TEST_F(ServerTest, ASecondServerOnTheSamePortIsRefused) {
   absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(other);
   EXPECT_EQ(s.status().code(), absl::StatusCode::kUnavailable);
   EXPECT_THAT(s.status().message(), HasSubstr("cannot listen"));
+}
+
+TEST_F(ServerTest, ASecondServerOnTheSameDataDirIsRefused) {
+  ServerConfig other = config_;  // same data_dir, another free port
+  absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(other);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_TRUE(IsDataDirInUse(s.status()));
+  EXPECT_THAT(s.status().message(), HasSubstr(config_.data_dir));
+  // Once the first has stopped, the directory is free again.
+  StopServer();
+  s = CalibServer::Start(other);
+  EXPECT_TRUE(s.ok()) << s.status();
 }
 
 TEST_F(ServerTest, RobotModels) {
