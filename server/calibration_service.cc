@@ -1,6 +1,5 @@
 // calib.v1.CalibrationService: calibration jobs with long-running-operation semantics
 // (submit returns the QUEUED job at once; the JobRunner runs it; watch, cancel, result).
-#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -97,11 +96,8 @@ class CalibrationService final : public v1::CalibrationService::Service {
     ASSIGN_OR_RETURN(const storage::SessionRecord session,
                      LoadSession(*ctx_->store, req.session_id()));
     ASSIGN_OR_RETURN(const calibration::CalibrationOptions options, OptionsFromProto(req));
-    if (!std::isfinite(req.deadline_seconds()) || req.deadline_seconds() < 0) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("deadline_seconds %g must be >= 0 (0 = server default %g s)",
-                          req.deadline_seconds(), ctx_->config.job_timeout_seconds));
-    }
+    RETURN_IF_ERROR(CheckJobDeadline(req.deadline_seconds(), ctx_->config.job_timeout_seconds,
+                                     ctx_->config.max_job_deadline_seconds));
     if (ctx_->runner->shutting_down()) {
       return absl::UnavailableError("the server is shutting down: submit again after it restarts");
     }
@@ -112,6 +108,7 @@ class CalibrationService final : public v1::CalibrationService::Service {
           session.session_id, session.accepted_capture_count,
           session.capture_count - session.accepted_capture_count, kMinCapturesForCalibration));
     }
+    RETURN_IF_ERROR(CheckKFolds(options.k_folds, session));
     storage::JobRecord rec;
     rec.session_id = req.session_id();
     rec.display_name = req.display_name();

@@ -83,6 +83,7 @@ const ConfigKey kTopLevelKeys[] = {
     {"max_sessions", &ServerConfig::max_sessions},
     {"drain_seconds", &ServerConfig::drain_seconds},
     {"job_timeout_seconds", &ServerConfig::job_timeout_seconds},
+    {"max_job_deadline_seconds", &ServerConfig::max_job_deadline_seconds},
     {"max_job_attempts", &ServerConfig::max_job_attempts},
     {"log_level", &ServerConfig::log_level},
 };
@@ -144,6 +145,16 @@ absl::Status ServerConfig::Validate() const {
   if (!(job_timeout_seconds > 0 && job_timeout_seconds <= 7 * 86400)) {
     return absl::InvalidArgumentError(
         absl::StrFormat("job_timeout_seconds %g is not in (0, 604800]", job_timeout_seconds));
+  }
+  if (!(max_job_deadline_seconds > 0 && max_job_deadline_seconds <= 7 * 86400)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "max_job_deadline_seconds %g is not in (0, 604800]", max_job_deadline_seconds));
+  }
+  if (job_timeout_seconds > max_job_deadline_seconds) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "job_timeout_seconds %g (the default job deadline) exceeds max_job_deadline_seconds %g: "
+        "lower it or raise the maximum",
+        job_timeout_seconds, max_job_deadline_seconds));
   }
   if (max_job_attempts < 1 || max_job_attempts > 100) {
     return absl::InvalidArgumentError(
@@ -232,6 +243,7 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   std::optional<int> workers;
   std::optional<int64_t> max_scan_points;
   std::optional<double> drain_seconds;
+  std::optional<double> max_job_deadline_seconds;
   std::optional<std::string> log_level;
   app.add_option("--port", port, "TCP port (default 50051; 0 = any free port) [CALIBD_PORT]");
   app.add_option("--bind", bind, "bind address (default 0.0.0.0) [CALIBD_BIND]");
@@ -244,6 +256,9 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   app.add_option("--drain-seconds", drain_seconds,
                  "on SIGTERM/SIGINT, how long in-flight calls may finish (default 10) "
                  "[CALIBD_DRAIN_SECONDS]");
+  app.add_option("--max-job-deadline-seconds", max_job_deadline_seconds,
+                 "largest deadline_seconds a calibration job may ask for (default 86400) "
+                 "[CALIBD_MAX_JOB_DEADLINE_SECONDS]");
   app.add_option("--log-level", log_level,
                  "trace|debug|info|warn|error|off (default info) [CALIBD_LOG_LEVEL]");
   app.set_version_flag("--version", "calibd 0.1.0");
@@ -279,6 +294,7 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_WORKERS", c.workers));
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_MAX_SCAN_POINTS", c.max_scan_points));
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_DRAIN_SECONDS", c.drain_seconds));
+  RETURN_IF_ERROR(EnvNumber(env, "CALIBD_MAX_JOB_DEADLINE_SECONDS", c.max_job_deadline_seconds));
   EnvString(env, "CALIBD_LOG_LEVEL", c.log_level);
   // Flags over everything.
   if (port) c.port = *port;
@@ -287,6 +303,7 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   if (workers) c.workers = *workers;
   if (max_scan_points) c.max_scan_points = *max_scan_points;
   if (drain_seconds) c.drain_seconds = *drain_seconds;
+  if (max_job_deadline_seconds) c.max_job_deadline_seconds = *max_job_deadline_seconds;
   if (log_level) c.log_level = *log_level;
   RETURN_IF_ERROR(c.Validate());
   return out;

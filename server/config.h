@@ -25,8 +25,10 @@ struct ServerConfig {
   int max_sessions = 1000;
   double drain_seconds = 10;
   double job_timeout_seconds = 600;  // default per-job deadline
-  int max_job_attempts = 2;          // restarts of an interrupted job before FAILED
-  std::string log_level = "info";    // trace, debug, info, warn, error, off
+  // Largest deadline_seconds a SubmitCalibration may ask for (and >= job_timeout_seconds).
+  double max_job_deadline_seconds = 86400;
+  int max_job_attempts = 2;        // restarts of an interrupted job before FAILED
+  std::string log_level = "info";  // trace, debug, info, warn, error, off
   // Feature estimation (calib::feature::ApexOptions subset).
   std::string feature_strategy = "refined";
   uint64_t feature_seed = 1;
@@ -42,9 +44,9 @@ EnvLookup ProcessEnv();
 
 // Applies a YAML config file's keys onto `config`. Keys (all optional): port, bind,
 // data_dir, workers, max_scan_points, max_chunk_bytes, max_sessions, drain_seconds,
-// job_timeout_seconds, max_job_attempts, log_level, feature: {strategy, seed,
-// default_jig_leg_length_mm}. Unknown keys are InvalidArgument (a typo must not be
-// silently ignored); NotFound when the file is missing.
+// job_timeout_seconds, max_job_deadline_seconds, max_job_attempts, log_level, feature: {strategy,
+// seed, default_jig_leg_length_mm}. Unknown keys are InvalidArgument (a typo must not be silently
+// ignored); NotFound when the file is missing.
 absl::Status ApplyConfigFile(const std::string& path, ServerConfig& config);
 absl::Status ApplyConfigYaml(const std::string& yaml_text, const std::string& origin,
                              ServerConfig& config);

@@ -68,4 +68,28 @@ absl::Status CheckPoseFree(storage::Store& store, const std::string& session_id,
   return absl::OkStatus();
 }
 
+absl::Status CheckJobDeadline(double deadline_seconds, double default_s, double max_s) {
+  if (!std::isfinite(deadline_seconds) || deadline_seconds < 0) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "deadline_seconds %g must be >= 0 (0 = server default %g s)", deadline_seconds, default_s));
+  }
+  if (deadline_seconds > max_s) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "deadline_seconds %g exceeds this server's limit of %g s (max_job_deadline_seconds): "
+        "ask for at most %g, or 0 for the default %g s",
+        deadline_seconds, max_s, max_s, default_s));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckKFolds(int k_folds, const storage::SessionRecord& session) {
+  const int usable = session.accepted_capture_count - 1;  // all but the reference pose
+  if (k_folds < 2 || k_folds <= usable) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrFormat(
+      "k_folds %d exceeds the %d non-reference poses of session '%s' (%d accepted captures, "
+      "one is the reference): use k_folds <= %d, 0 for no cross-validation, or upload more "
+      "poses",
+      k_folds, usable, session.session_id, session.accepted_capture_count, usable));
+}
+
 }  // namespace calib::server

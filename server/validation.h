@@ -38,6 +38,17 @@ absl::Status CheckJoints(const google::protobuf::RepeatedField<double>& joints_d
 // AlreadyExists when it has an accepted capture.
 absl::Status CheckPoseFree(storage::Store& store, const std::string& session_id, int pose_id);
 
+// The deadline_seconds of a SubmitCalibration: 0 (the server's default, `default_s`) or a
+// finite number of seconds in (0, max_s]. InvalidArgument naming the field, the value and
+// the limit (NaN, infinite, negative, over `max_s`: max_job_deadline_seconds).
+absl::Status CheckJobDeadline(double deadline_seconds, double default_s, double max_s);
+
+// k-fold cross-validation of a job over `session`'s accepted captures: k_folds 0 or 1 is
+// off; otherwise every fold needs at least one held-out pose, and the reference pose is
+// never held out, so k_folds <= accepted captures - 1. InvalidArgument with the numbers
+// (caught at submit, not after the main fit).
+absl::Status CheckKFolds(int k_folds, const storage::SessionRecord& session);
+
 }  // namespace calib::server
 
 #endif  // CALIB_SERVER_VALIDATION_H_

@@ -16,3 +16,5 @@ calib_add_test(NAME server_test SOURCES server_test.cc
 calib_add_test(NAME server_job_runner_test SOURCES job_runner_test.cc LIBS calib_server_core)
 calib_add_test(NAME server_data_dir_lock_test SOURCES data_dir_lock_test.cc
                LIBS calib_server_core calib_server_test_util)
+calib_add_test(NAME server_job_control_test SOURCES job_control_test.cc
+               LIBS calib_server_lib calib_server_test_util calib::sim)

@@ -1,5 +1,6 @@
 #include "server/config.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -108,7 +109,8 @@ TEST(Config, ErrorsNameTheProblem) {
   EXPECT_EQ(typo.message(),
             "cfg.yaml: unknown key 'prot' (line 1); known: port, bind, data_dir, workers, "
             "max_scan_points, max_chunk_bytes, max_sessions, drain_seconds, "
-            "job_timeout_seconds, max_job_attempts, log_level, feature");
+            "job_timeout_seconds, max_job_deadline_seconds, max_job_attempts, log_level, "
+            "feature");
   EXPECT_EQ(feature_typo.message(),
             "cfg.yaml: unknown key 'feature.sead' (line 2); known: strategy, seed, "
             "default_jig_leg_length_mm");
@@ -119,6 +121,7 @@ TEST(Config, EveryFileKeySetsItsField) {
   ASSERT_TRUE(ApplyConfigYaml("port: 1\nbind: ::1\ndata_dir: /d\nworkers: 3\n"
                               "max_scan_points: 1234\nmax_chunk_bytes: 4096\nmax_sessions: 9\n"
                               "drain_seconds: 1.5\njob_timeout_seconds: 60\n"
+                              "max_job_deadline_seconds: 120\n"
                               "max_job_attempts: 4\nlog_level: warn\n"
                               "feature:\n  strategy: paper\n  seed: 77\n"
                               "  default_jig_leg_length_mm: 42.5\n",
@@ -133,6 +136,7 @@ TEST(Config, EveryFileKeySetsItsField) {
   EXPECT_EQ(c.max_sessions, 9);
   EXPECT_DOUBLE_EQ(c.drain_seconds, 1.5);
   EXPECT_DOUBLE_EQ(c.job_timeout_seconds, 60);
+  EXPECT_DOUBLE_EQ(c.max_job_deadline_seconds, 120);
   EXPECT_EQ(c.max_job_attempts, 4);
   EXPECT_EQ(c.log_level, "warn");
   EXPECT_EQ(c.feature_strategy, "paper");
@@ -149,6 +153,38 @@ TEST(Config, EveryFileKeySetsItsField) {
   ASSERT_TRUE(ok.ok()) << ok.status();
   EXPECT_DOUBLE_EQ(ok->config.drain_seconds, 2.25);
   EXPECT_EQ(ok->config.max_scan_points, 4000);
+}
+
+TEST(Config, MaxJobDeadlineFromFlagEnvAndItsBounds) {
+  auto defaults = ParseCommandLine({"calibd"}, FakeEnv({}));
+  ASSERT_TRUE(defaults.ok()) << defaults.status();
+  EXPECT_DOUBLE_EQ(defaults->config.max_job_deadline_seconds, 86400);
+  auto env = ParseCommandLine({"calibd"}, FakeEnv({{"CALIBD_MAX_JOB_DEADLINE_SECONDS", "3600"}}));
+  ASSERT_TRUE(env.ok()) << env.status();
+  EXPECT_DOUBLE_EQ(env->config.max_job_deadline_seconds, 3600);
+  auto flag = ParseCommandLine({"calibd", "--max-job-deadline-seconds", "900"},
+                               FakeEnv({{"CALIBD_MAX_JOB_DEADLINE_SECONDS", "3600"}}));
+  ASSERT_TRUE(flag.ok()) << flag.status();
+  EXPECT_DOUBLE_EQ(flag->config.max_job_deadline_seconds, 900);
+  // At the upper bound, one over it, zero, NaN.
+  ServerConfig c;
+  c.max_job_deadline_seconds = 604800;
+  EXPECT_TRUE(c.Validate().ok());
+  c.max_job_deadline_seconds = 604801;
+  EXPECT_THAT(c.Validate().message(), HasSubstr("max_job_deadline_seconds 604801"));
+  c.max_job_deadline_seconds = 0;
+  EXPECT_EQ(c.Validate().code(), absl::StatusCode::kInvalidArgument);
+  c.max_job_deadline_seconds = std::nan("");
+  EXPECT_EQ(c.Validate().code(), absl::StatusCode::kInvalidArgument);
+  // The default deadline may not exceed the maximum (equal is fine).
+  c.max_job_deadline_seconds = 600;
+  c.job_timeout_seconds = 600;
+  EXPECT_TRUE(c.Validate().ok());
+  auto below = ParseCommandLine({"calibd", "--max-job-deadline-seconds", "599"}, FakeEnv({}));
+  EXPECT_EQ(below.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(below.status().message(),
+              HasSubstr("job_timeout_seconds 600 (the default job deadline) exceeds "
+                        "max_job_deadline_seconds 599"));
 }
 
 TEST(Config, HelpExitsCleanly) {

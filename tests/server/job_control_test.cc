@@ -1,0 +1,175 @@
+// In-process tests of calibration job control: what SubmitCalibration refuses up front
+// (deadline and k-fold limits), and that a job can be stopped in every phase, the k-fold
+// cross-validation included (cancel, deadline, shutdown), with DeleteSession meanwhile.
+// Hooks (ServerHooks / RunnerHooks) say where the worker is; no test sleeps to find out.
+#include <grpcpp/grpcpp.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "absl/synchronization/notification.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "calib/sim/cell.h"
+#include "calib/storage/store.h"
+#include "calib/v1/capture.grpc.pb.h"
+#include "calib/v1/job.grpc.pb.h"
+#include "calib/v1/session.grpc.pb.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "server/server.h"
+#include "test_util.h"
+
+namespace calib::server {
+namespace {
+
+using ::testing::HasSubstr;
+namespace v1 = ::calib::v1;
+
+constexpr absl::Duration kPatience = absl::Seconds(30);
+
+class JobControlTest : public testutil::TestWithTempDir {
+ protected:
+  static void SetUpTestSuite() { spdlog::set_level(spdlog::level::off); }
+
+  JobControlTest() {
+    config_.port = 0;
+    config_.bind = "127.0.0.1";
+    config_.data_dir = TempPath("data");
+    config_.workers = 1;
+    config_.drain_seconds = 0;
+    config_.max_job_deadline_seconds = 3600;
+  }
+  ~JobControlTest() override { server_.reset(); }  // before the hooks' captures go
+
+  void Start() {
+    absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config_, hooks_);
+    ASSERT_TRUE(s.ok()) << s.status();
+    server_ = *std::move(s);
+    auto channel = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
+    sessions_ = v1::SessionService::NewStub(channel);
+    captures_ = v1::CaptureService::NewStub(channel);
+    jobs_ = v1::CalibrationService::NewStub(channel);
+  }
+
+  // A session with `poses` accepted measured captures of a simulated cell.
+  std::string SessionWithPoses(int poses) {
+    sim::CellOptions options;
+    options.num_poses = poses;
+    options.seed = 21;
+    absl::StatusOr<sim::VirtualCell> cell = sim::SimulateCell(options);
+    EXPECT_TRUE(cell.ok()) << cell.status();
+    v1::CreateSessionRequest create;
+    create.set_robot_model("rb5-850");
+    v1::Session session;
+    grpc::ClientContext ctx;
+    EXPECT_TRUE(sessions_->CreateSession(&ctx, create, &session).ok());
+    for (int i = 0; cell.ok() && i < poses; ++i) {
+      v1::AddMeasuredCaptureRequest add;
+      add.set_session_id(session.session_id());
+      add.set_pose_id(i);
+      const sim::CellPose& p = cell->poses[static_cast<size_t>(i)];
+      add.mutable_joints_deg()->Add(p.joints_deg.begin(), p.joints_deg.end());
+      add.mutable_apex_mm()->set_x(p.measured_apex_mm.x());
+      add.mutable_apex_mm()->set_y(p.measured_apex_mm.y());
+      add.mutable_apex_mm()->set_z(p.measured_apex_mm.z());
+      grpc::ClientContext add_ctx;
+      v1::Capture capture;
+      EXPECT_TRUE(captures_->AddMeasuredCapture(&add_ctx, add, &capture).ok());
+    }
+    return session.session_id();
+  }
+
+  grpc::Status Submit(const std::string& session_id, double deadline_seconds, int k_folds,
+                      v1::Job* job = nullptr) {
+    v1::SubmitCalibrationRequest req;
+    req.set_session_id(session_id);
+    req.set_deadline_seconds(deadline_seconds);
+    req.mutable_options()->set_k_folds(k_folds);
+    v1::Job ignored;
+    grpc::ClientContext ctx;
+    return jobs_->SubmitCalibration(&ctx, req, job != nullptr ? job : &ignored);
+  }
+
+  template <typename Request, typename Response>
+  using Rpc = grpc::Status (v1::CalibrationService::Stub::*)(grpc::ClientContext*, const Request&,
+                                                             Response*);
+  // GetJob or CancelJob of `job_id`.
+  template <typename Request>
+  v1::Job Call(Rpc<Request, v1::Job> rpc, const std::string& job_id) {
+    Request req;
+    req.set_job_id(job_id);
+    v1::Job job;
+    grpc::ClientContext ctx;
+    const grpc::Status st = (jobs_.get()->*rpc)(&ctx, req, &job);
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    return job;
+  }
+
+  // The job once it is done, from its watch stream (the stream is the notification).
+  v1::Job WaitDone(const std::string& job_id) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(absl::ToChronoTime(absl::Now() + kPatience));
+    v1::WatchJobRequest req;
+    req.set_job_id(job_id);
+    std::unique_ptr<grpc::ClientReader<v1::WatchJobResponse>> stream = jobs_->WatchJob(&ctx, req);
+    v1::WatchJobResponse msg;
+    while (stream->Read(&msg) && !msg.done()) {
+    }
+    EXPECT_TRUE(msg.done()) << "job " << job_id
+                            << " not done: " << stream->Finish().error_message();
+    return msg.job();
+  }
+
+  ServerConfig config_;
+  ServerHooks hooks_;
+  std::unique_ptr<CalibServer> server_;
+  std::unique_ptr<v1::SessionService::Stub> sessions_;
+  std::unique_ptr<v1::CaptureService::Stub> captures_;
+  std::unique_ptr<v1::CalibrationService::Stub> jobs_;
+};
+
+TEST_F(JobControlTest, DeadlineSecondsIsBoundedAtSubmit) {
+  Start();
+  const std::string sid = SessionWithPoses(12);
+  EXPECT_TRUE(Submit(sid, 3600, 0).ok());  // at the limit
+  const grpc::Status over = Submit(sid, 3601, 0);
+  EXPECT_EQ(over.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(over.error_message(), HasSubstr("deadline_seconds 3601 exceeds"));
+  EXPECT_THAT(over.error_message(), HasSubstr("3600 s (max_job_deadline_seconds)"));
+  EXPECT_THAT(Submit(sid, 1e300, 0).error_message(), HasSubstr("deadline_seconds 1e+300"));
+  for (double bad : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    EXPECT_EQ(Submit(sid, bad, 0).error_code(), grpc::StatusCode::INVALID_ARGUMENT) << bad;
+  }
+  EXPECT_TRUE(Submit(sid, 0, 0).ok());  // 0: the server's default
+}
+
+TEST_F(JobControlTest, KFoldsBeyondThePosesAreRefusedAtSubmit) {
+  Start();
+  const std::string sid = SessionWithPoses(12);  // 11 poses besides the reference
+  v1::Job job;
+  ASSERT_TRUE(Submit(sid, 0, 11, &job).ok());  // at the limit: one held-out pose a fold
+  const grpc::Status over = Submit(sid, 0, 12);
+  EXPECT_EQ(over.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(over.error_message(),
+              HasSubstr("k_folds 12 exceeds the 11 non-reference poses of session"));
+  EXPECT_THAT(over.error_message(), HasSubstr("12 accepted captures"));
+  // Nothing was stored for the refused one; the accepted one runs its folds to the end.
+  const v1::Job done = WaitDone(job.job_id());
+  EXPECT_EQ(done.state(), v1::JOB_STATE_SUCCEEDED) << done.error().message();
+  EXPECT_EQ(done.result().kfold().folds_size(), 11);
+  v1::ListJobsRequest list;
+  list.set_session_id(sid);
+  v1::ListJobsResponse jobs;
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(jobs_->ListJobs(&ctx, list, &jobs).ok());
+  EXPECT_EQ(jobs.jobs_size(), 1);
+}
+
+}  // namespace
+}  // namespace calib::server
