@@ -244,10 +244,23 @@ void JobRunner::RunJob(const std::string& job_id) {
     return stop != StopReason::kNone;
   };
   const int max_iterations = options->max_iterations;
+  calibration::IterationRecord main_fit;  // the main fit's last iteration
+  // Every iteration of every phase checks the stop conditions; the progress (iteration,
+  // RMS) is the main fit's, the stage names the k-fold fold being fitted.
   auto progress = [&](const calibration::IterationRecord& it) {
-    (void)store_->UpdateJobProgress(job_id, it.iteration, max_iterations, it.rms_mm, "identifying");
-    Bump();
-    if (hooks_.on_progress) hooks_.on_progress(job_id, it.iteration);
+    if (it.fold == 0) {
+      main_fit = it;
+      (void)store_->UpdateJobProgress(job_id, it.iteration, max_iterations, it.rms_mm,
+                                      "identifying");
+      Bump();
+      if (hooks_.on_progress) hooks_.on_progress(job_id, it.iteration);
+    } else if (it.iteration == 0) {
+      (void)store_->UpdateJobProgress(
+          job_id, main_fit.iteration, max_iterations, main_fit.rms_mm,
+          absl::StrFormat("cross-validating: fold %d of %d", it.fold, options->k_folds));
+      Bump();
+      if (hooks_.on_fold) hooks_.on_fold(job_id, it.fold);
+    }
     return !should_stop();
   };
   absl::StatusOr<calibration::CalibrationResult> result;

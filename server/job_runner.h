@@ -1,6 +1,7 @@
 // The calibration job runner: a fixed pool of worker threads taking QUEUED jobs from the
 // store, running calib::calibration::Calibrate with progress written back to the store,
-// and honouring cancellation, per-job deadlines and server shutdown.
+// and honouring cancellation, per-job deadlines and server shutdown in every phase of the
+// job (the main fit and each k-fold fold: the checks run at every solver iteration).
 //
 // Restart semantics (Recover(), called once before Start()):
 //   - QUEUED jobs are queued again, oldest first;
@@ -33,8 +34,12 @@ namespace calib::server {
 
 // Test hooks (empty in production).
 struct RunnerHooks {
-  // Called on the worker thread at every solver iteration, before the stop checks.
+  // Called on the worker thread at every solver iteration of the main fit, before the stop
+  // checks.
   std::function<void(const std::string& job_id, int iteration)> on_progress;
+  // Called on the worker thread when k-fold fold `fold` (1..k_folds) starts its fit, before
+  // the stop checks (which run at every iteration of every fold too).
+  std::function<void(const std::string& job_id, int fold)> on_fold;
 };
 
 class JobRunner {

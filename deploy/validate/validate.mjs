@@ -28,7 +28,8 @@ const READINESS_SERVICE = "calib.v1.CalibrationService";
 const CONFIG_KEYS = {
   port: "number", bind: "string", data_dir: "string", workers: "number",
   max_scan_points: "number", max_chunk_bytes: "number", max_sessions: "number",
-  drain_seconds: "number", job_timeout_seconds: "number", max_job_attempts: "number",
+  drain_seconds: "number", job_timeout_seconds: "number", max_job_deadline_seconds: "number",
+  max_job_attempts: "number",
   log_level: "string", feature: "object",
 };
 const FEATURE_KEYS = { strategy: "string", seed: "number", default_jig_leg_length_mm: "number" };

@@ -283,6 +283,47 @@ TEST(Progress, CallbackSeesEveryIterationAndCanCancel) {
   EXPECT_EQ(calls, 2);
 }
 
+TEST(Progress, TheKFoldFitsReportToTheCallbackAndCanBeCancelled) {
+  const sim::VirtualCell cell = PaperCell(10, 0.02, 30);
+  const auto obs = ToObservations(cell);
+  CalibrationOptions o;
+  o.k_folds = 3;
+  std::vector<IterationRecord> seen;
+  auto r = Calibrate(cell.nominal, obs, o, [&](const IterationRecord& rec) {
+    seen.push_back(rec);
+    return true;
+  });
+  ASSERT_TRUE(r.ok()) << r.status();
+  // The main fit first (fold 0, as the history), then folds 1..3 in order, each from its
+  // own iteration 0.
+  ASSERT_GT(seen.size(), r->history.size());
+  std::vector<int> fold_starts;
+  for (size_t i = 0; i < seen.size(); ++i) {
+    if (i < r->history.size()) {
+      EXPECT_EQ(seen[i].fold, 0);
+      EXPECT_EQ(seen[i].rms_mm, r->history[i].rms_mm);
+      continue;
+    }
+    EXPECT_GE(seen[i].fold, seen[i - 1].fold);
+    if (seen[i].iteration == 0) fold_starts.push_back(seen[i].fold);
+  }
+  EXPECT_EQ(fold_starts, (std::vector<int>{1, 2, 3}));
+  // The callback changes nothing: the same folds as without one.
+  auto plain = Calibrate(cell.nominal, obs, o);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(r->kfold->mean_test_rms_after_mm, plain->kfold->mean_test_rms_after_mm);
+
+  // Stopping in fold 2: Cancelled, fold 3 never starts.
+  int last_fold = 0;
+  auto c = Calibrate(cell.nominal, obs, o, [&](const IterationRecord& rec) {
+    last_fold = rec.fold;
+    return rec.fold < 2;
+  });
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kCancelled);
+  EXPECT_NE(c.status().message().find("fold 2 of 3"), absl::string_view::npos) << c.status();
+  EXPECT_EQ(last_fold, 2);
+}
+
 TEST(Convergence, IterationLimitIsAFlagNotAnError) {
   const sim::VirtualCell cell = PaperCell(9, 0.02, 30);
   CalibrationOptions o;

@@ -45,7 +45,20 @@ class JobControlTest : public testutil::TestWithTempDir {
     config_.drain_seconds = 0;
     config_.max_job_deadline_seconds = 3600;
   }
-  ~JobControlTest() override { server_.reset(); }  // before the hooks' captures go
+  ~JobControlTest() override {
+    if (!release_.HasBeenNotified()) release_.Notify();  // never leave a worker waiting
+    server_.reset();                                     // before the hooks' captures go
+  }
+
+  // The worker stops in the hook at the start of k-fold fold 1 (in_folds_) until the test
+  // lets it go on (release_).
+  void HoldTheFirstFold() {
+    hooks_.runner.on_fold = [this](const std::string&, int fold) {
+      if (fold != 1) return;
+      in_folds_.Notify();
+      release_.WaitForNotification();
+    };
+  }
 
   void Start() {
     absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config_, hooks_);
@@ -128,6 +141,8 @@ class JobControlTest : public testutil::TestWithTempDir {
 
   ServerConfig config_;
   ServerHooks hooks_;
+  absl::Notification in_folds_;
+  absl::Notification release_;
   std::unique_ptr<CalibServer> server_;
   std::unique_ptr<v1::SessionService::Stub> sessions_;
   std::unique_ptr<v1::CaptureService::Stub> captures_;
@@ -169,6 +184,84 @@ TEST_F(JobControlTest, KFoldsBeyondThePosesAreRefusedAtSubmit) {
   grpc::ClientContext ctx;
   ASSERT_TRUE(jobs_->ListJobs(&ctx, list, &jobs).ok());
   EXPECT_EQ(jobs.jobs_size(), 1);
+}
+
+grpc::Status DeleteSession(v1::SessionService::Stub& stub, const std::string& session_id) {
+  v1::DeleteSessionRequest req;
+  req.set_session_id(session_id);
+  v1::DeleteSessionResponse resp;
+  grpc::ClientContext ctx;
+  return stub.DeleteSession(&ctx, req, &resp);
+}
+
+using Stub = v1::CalibrationService::Stub;
+
+TEST_F(JobControlTest, CancelDuringTheKFoldsStopsTheJob) {
+  HoldTheFirstFold();
+  Start();
+  const std::string sid = SessionWithPoses(40);
+  v1::Job job;
+  ASSERT_TRUE(Submit(sid, 0, 20, &job).ok());
+  ASSERT_TRUE(in_folds_.WaitForNotificationWithTimeout(kPatience))
+      << "the k-fold fits never reported to the runner";
+  const v1::Job running = Call<v1::GetJobRequest>(&Stub::GetJob, job.job_id());
+  EXPECT_EQ(running.state(), v1::JOB_STATE_RUNNING);
+  EXPECT_EQ(running.progress().stage(), "cross-validating: fold 1 of 20");
+  // While the job runs its session cannot be deleted (docs/server.md).
+  const grpc::Status busy = DeleteSession(*sessions_, sid);
+  EXPECT_EQ(busy.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(busy.error_message(), HasSubstr("CancelJob"));
+
+  EXPECT_EQ(Call<v1::CancelJobRequest>(&Stub::CancelJob, job.job_id()).state(),
+            v1::JOB_STATE_RUNNING);
+  release_.Notify();
+  const v1::Job done = WaitDone(job.job_id());
+  EXPECT_EQ(done.state(), v1::JOB_STATE_CANCELLED);
+  EXPECT_EQ(done.error().code(), static_cast<int>(grpc::StatusCode::CANCELLED));
+  EXPECT_FALSE(done.has_result());
+  EXPECT_EQ(done.attempt(), 1);
+  EXPECT_TRUE(DeleteSession(*sessions_, sid).ok());
+}
+
+TEST_F(JobControlTest, TheDeadlineStopsTheKFolds) {
+  bool reached_folds = false;
+  hooks_.runner.on_fold = [&](const std::string&, int fold) {
+    if (fold != 1) return;
+    reached_folds = true;
+    absl::SleepFor(absl::Milliseconds(2200));  // wall time past the job's 2 s deadline
+  };
+  Start();
+  const std::string sid = SessionWithPoses(40);
+  v1::Job job;
+  ASSERT_TRUE(Submit(sid, 2, 20, &job).ok());
+  const v1::Job done = WaitDone(job.job_id());
+  EXPECT_TRUE(reached_folds);
+  EXPECT_EQ(done.state(), v1::JOB_STATE_FAILED);
+  EXPECT_EQ(done.error().code(), static_cast<int>(grpc::StatusCode::DEADLINE_EXCEEDED));
+  EXPECT_THAT(done.error().message(), HasSubstr("deadline of 2 s"));
+}
+
+TEST_F(JobControlTest, AShutdownDuringTheKFoldsRequeuesTheJob) {
+  HoldTheFirstFold();
+  hooks_.on_drain_started = [this] {
+    if (!release_.HasBeenNotified()) release_.Notify();
+  };
+  Start();
+  const std::string sid = SessionWithPoses(40);
+  v1::Job job;
+  ASSERT_TRUE(Submit(sid, 0, 20, &job).ok());
+  ASSERT_TRUE(in_folds_.WaitForNotificationWithTimeout(kPatience))
+      << "the k-fold fits never reported to the runner";
+  server_->Shutdown(0);  // SIGTERM with no grace: running jobs are interrupted at once
+  server_.reset();
+  // As docs/server.md says: back to QUEUED, to run again after the next start.
+  absl::StatusOr<std::unique_ptr<storage::Store>> store =
+      storage::Store::Open(config_.data_dir + "/calib.db");
+  ASSERT_TRUE(store.ok()) << store.status();
+  absl::StatusOr<storage::JobRecord> after = (*store)->GetJob(job.job_id());
+  ASSERT_TRUE(after.ok()) << after.status();
+  EXPECT_EQ(after->state, storage::JobState::kQueued) << storage::JobStateName(after->state);
+  EXPECT_EQ(after->attempt, 1);
 }
 
 }  // namespace

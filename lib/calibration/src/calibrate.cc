@@ -674,10 +674,24 @@ absl::StatusOr<CalibrationResult> Calibrate(const kinematics::RobotModel& nomina
       }
       std::sort(s.test.begin(), s.test.end());
       std::sort(s.train.begin() + 1, s.train.end());
-      auto fold = internal::RunOnce(nominal, observations, options, s, nullptr);
+      ProgressCallback fold_progress;
+      if (progress) {
+        fold_progress = [&progress, f](const IterationRecord& rec) {
+          IterationRecord in_fold = rec;
+          in_fold.fold = f + 1;
+          return progress(in_fold);
+        };
+      }
+      auto fold = internal::RunOnce(nominal, observations, options, s, fold_progress);
       if (!fold.ok()) {
         return absl::Status(fold.status().code(),
                             absl::StrCat("k-fold fold ", f + 1, ": ", fold.status().message()));
+      }
+      if (fold->cancelled) {
+        return absl::CancelledError(
+            absl::StrCat("calibration cancelled by the caller in k-fold "
+                         "fold ",
+                         f + 1, " of ", options.k_folds));
       }
       FoldResult fr;
       fr.test_pose_ids = fold->result.diagnostics.test_pose_ids;

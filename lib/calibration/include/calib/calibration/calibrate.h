@@ -55,7 +55,9 @@ struct Observation {
   std::optional<Eigen::Matrix3d> orientation;
 };
 
-// Called after every iteration (iteration 0 = nominal). Return false to stop: Calibrate then
+// Called after every iteration (iteration 0 = nominal) of the main fit (record.fold 0) and
+// then of each k-fold fold's fit (record.fold 1..k_folds, iterations counted from 0 in
+// each fold), so that a caller can stop any phase. Return false to stop: Calibrate then
 // returns Cancelled. May be empty.
 using ProgressCallback = std::function<bool(const IterationRecord&)>;
 

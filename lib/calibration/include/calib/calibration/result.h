@@ -49,6 +49,9 @@ struct ValidationStats {
 // One solver iteration (also what the progress callback receives). Iteration 0 is the
 // nominal model.
 struct IterationRecord {
+  // 0: the main fit; f in [1, k_folds]: the fit of k-fold fold f (progress callback only;
+  // the history holds the main fit).
+  int fold = 0;
   int iteration = 0;
   double rms_mm = 0.0;       // RMS of the fitted residuals (training) [mm]
   double test_rms_mm = 0.0;  // RMS of the held-out reference distances [mm] (0: no test)
