@@ -222,7 +222,7 @@ JobData RealRunJob() {
     c.mutable_apex_mm()->set_y(apex->apex_mm.y());
     c.mutable_apex_mm()->set_z(apex->apex_mm.z());
     server::FeatureToProto(*apex, ms, c.mutable_feature());
-    obs.push_back({std::to_string(k), p.joints_deg, apex->apex_mm, apex->rotation});
+    obs.push_back({static_cast<int32_t>(k), p.joints_deg, apex->apex_mm, apex->rotation});
   }
   // A scan of a flat plate: the estimator rejects it, with its reason.
   cloud::PointCloud plate;
