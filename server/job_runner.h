@@ -1,12 +1,15 @@
 // The calibration job runner: a fixed pool of worker threads taking QUEUED jobs from the
 // store, running calib::calibration::Calibrate with progress written back to the store,
-// and honouring cancellation, per-job deadlines and server shutdown.
+// and honouring cancellation, per-job deadlines and server shutdown in every phase of the
+// job (the main fit and each k-fold fold: the checks run at every solver iteration).
 //
 // Restart semantics (Recover(), called once before Start()):
 //   - QUEUED jobs are queued again, oldest first;
 //   - RUNNING jobs were interrupted (crash, kill -9): re-queued when they have been started
 //     fewer than max_job_attempts times, otherwise FAILED with ABORTED. No job stays
-//     RUNNING across a restart.
+//     RUNNING across a restart;
+//   - a QUEUED or RUNNING job whose cancel was requested (CancelJob answered, then the
+//     server died before the job stopped) ends CANCELLED: it is not run again.
 // Shutdown(grace): no new job starts; running jobs get `grace` to finish, then they are
 // interrupted and put back to QUEUED (they run again after the next start).
 #ifndef CALIB_SERVER_JOB_RUNNER_H_
@@ -31,8 +34,12 @@ namespace calib::server {
 
 // Test hooks (empty in production).
 struct RunnerHooks {
-  // Called on the worker thread at every solver iteration, before the stop checks.
+  // Called on the worker thread at every solver iteration of the main fit, before the stop
+  // checks.
   std::function<void(const std::string& job_id, int iteration)> on_progress;
+  // Called on the worker thread when k-fold fold `fold` (1..k_folds) starts its fit, before
+  // the stop checks (which run at every iteration of every fold too).
+  std::function<void(const std::string& job_id, int fold)> on_fold;
 };
 
 class JobRunner {
@@ -43,7 +50,8 @@ class JobRunner {
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
 
-  // Restart recovery (see above). Returns the number of jobs re-queued.
+  // Restart recovery (see above). Returns the number of jobs queued again. Errors: the
+  // store's (the recovery stops at the first job it cannot record).
   absl::StatusOr<int> Recover();
   void Start();
   // Queues a job already stored as QUEUED.
@@ -62,6 +70,8 @@ class JobRunner {
 
  private:
   enum class StopReason { kNone, kCancel, kDeadline, kShutdown };
+  // Recovery of one QUEUED/RUNNING job: true when it is to be queued again.
+  absl::StatusOr<bool> RecoverOne(const storage::JobRecord& job);
   void WorkerLoop();
   void RunJob(const std::string& job_id);
   void Bump();

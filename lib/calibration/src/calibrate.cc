@@ -154,17 +154,31 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
 
 absl::StatusOr<KFoldStats> KFold(const kinematics::RobotModel& nominal,
                                  const std::vector<Observation>& observations,
-                                 const CalibrationOptions& options, int reference) {
+                                 const CalibrationOptions& options, int reference,
+                                 const ProgressCallback& progress) {
   ASSIGN_OR_RETURN(const std::vector<Split> splits,
                    KFoldSplits(static_cast<int>(observations.size()), reference, options.k_folds,
                                options.split.seed));
   KFoldStats kf;
   kf.k = options.k_folds;
   for (size_t f = 0; f < splits.size(); ++f) {
-    absl::StatusOr<FitAll> fold = RunOnce(nominal, observations, options, splits[f], nullptr);
+    // The caller sees every fold's iterations too (record.fold = f + 1) and may stop there.
+    ProgressCallback fold_progress;
+    if (progress) {
+      fold_progress = [&progress, f](const IterationRecord& rec) {
+        IterationRecord in_fold = rec;
+        in_fold.fold = static_cast<int>(f) + 1;
+        return progress(in_fold);
+      };
+    }
+    absl::StatusOr<FitAll> fold = RunOnce(nominal, observations, options, splits[f], fold_progress);
     if (!fold.ok()) {
       return absl::Status(fold.status().code(),
                           absl::StrCat("k-fold fold ", f + 1, ": ", fold.status().message()));
+    }
+    if (fold->cancelled) {
+      return absl::CancelledError(absl::StrCat(
+          "calibration cancelled by the caller in k-fold fold ", f + 1, " of ", options.k_folds));
     }
     FoldResult fr;
     fr.test_pose_ids = fold->result.diagnostics.test_pose_ids;
@@ -192,7 +206,7 @@ absl::StatusOr<CalibrationResult> Calibrate(const kinematics::RobotModel& nomina
   CalibrationResult result = std::move(main.result);
   if (options.k_folds >= 2) {
     ASSIGN_OR_RETURN(result.kfold,
-                     internal::KFold(nominal, observations, options, split.reference));
+                     internal::KFold(nominal, observations, options, split.reference, progress));
   }
   return result;
 }
