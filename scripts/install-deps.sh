@@ -12,6 +12,8 @@ PACKAGES=(
   libeigen3-dev libpcl-dev libceres-dev
   # RPC
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
+  # TLS and token hashing (server/auth: OpenSSL EVP); openssl makes the tests' throwaway CA
+  libssl-dev openssl
   # errors, logging, CLI, config, storage
   libabsl-dev libspdlog-dev libfmt-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libsqlite3-dev zlib1g-dev

@@ -4,6 +4,8 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
+add_subdirectory(auth)
+
 add_library(calib_server_lib STATIC
   config.cc
   convert.cc
