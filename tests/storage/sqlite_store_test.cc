@@ -80,6 +80,35 @@ TEST(SqliteStore, MigratesAnOldDatabaseKeepingItsData) {
             2);
 }
 
+// Sessions of a database from before schema v4 keep working and have no owner; new ones
+// get theirs.
+TEST(SqliteStore, MigratesVersion3SessionsToOwnerless) {
+  TempDir dir;
+  const std::string path = dir.File("calib.db");
+  std::string old_id;
+  {
+    OpenOptions v3;
+    v3.target_schema_version = 3;
+    auto store = OpenOrDie(path, v3);
+    ASSERT_NE(store, nullptr);
+    old_id = store->CreateSession(NewSession())->session_id;
+    EXPECT_EQ(store->GetSession(old_id)->owner, "");
+  }
+  ASSERT_EQ(RawQueryInt(path,
+                        "SELECT COUNT(*) FROM pragma_table_info('sessions') "
+                        "WHERE name = 'owner'"),
+            0);
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(*store->SchemaVersion(), 4);
+  EXPECT_EQ(store->GetSession(old_id)->owner, "");
+  SessionRecord owned = NewSession();
+  owned.owner = "cell-07";
+  const std::string new_id = store->CreateSession(owned)->session_id;
+  EXPECT_EQ(RawQueryInt(path, "SELECT COUNT(*) FROM sessions WHERE owner = 'cell-07'"), 1);
+  EXPECT_EQ(store->GetSession(new_id)->owner, "cell-07");
+}
+
 // A database written by the code of schema version 2 (built here from that version's own
 // DDL, not by this code), with the result stored twice (result_data and result_json).
 TEST(SqliteStore, OpensAVersion2DatabaseAndReadsItsResult) {

@@ -279,6 +279,41 @@ TEST_P(StoreContractTest, DuplicateCaptureChangesNothing) {
   EXPECT_EQ(store->GetSession(sid)->accepted_capture_count, 2);
 }
 
+// The owner (the creating token's name) is stored with the session, read back by Get and
+// List, and stays empty for a session created without one; a session with an owner is
+// one write (a failing statement leaves no session).
+TEST_P(StoreContractTest, SessionOwnerRoundTrips) {
+  Store* store = store_.get();
+  SessionRecord owned = NewSession();
+  owned.owner = "cell-07";
+  auto a = store->CreateSession(owned);
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->owner, "cell-07");
+  auto b = store->CreateSession(NewSession());
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_EQ(store->GetSession(a->session_id)->owner, "cell-07");
+  EXPECT_EQ(store->GetSession(b->session_id)->owner, "");
+  auto page = store->ListSessions(10, "");
+  ASSERT_TRUE(page.ok()) << page.status();
+  ASSERT_EQ(page->items.size(), 2u);
+  EXPECT_EQ(page->items[0].owner, "");  // newest first
+  EXPECT_EQ(page->items[1].owner, "cell-07");
+
+  owned.owner = "cell-08";
+  int failures = 0;
+  for (int k = 0; k < 10; ++k) {
+    store->FailNextWriteForTesting(k);
+    auto c = store->CreateSession(owned);
+    if (c.ok()) {
+      EXPECT_EQ(store->GetSession(c->session_id)->owner, "cell-08");
+      break;
+    }
+    ++failures;
+    EXPECT_EQ(store->ListSessions(10, "")->items.size(), 2u) << k;
+  }
+  EXPECT_GE(failures, 1);
+}
+
 // Whatever statement of a write fails, the write leaves nothing; the first call that
 // gets through stores everything.
 TEST_P(StoreContractTest, WriteFailingAtAnyStatementLeavesNothing) {

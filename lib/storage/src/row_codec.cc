@@ -125,12 +125,12 @@ const Table<CaptureRecord> kCaptureTable{"captures", kCaptureColumns};
 const Table<JobRecord> kJobTable{"jobs", kJobColumns};
 const Table<ResultRecord> kResultTable{"results", kResultColumns};
 
-std::string SessionSelect() {
+std::string SessionSelect(int schema_version) {
   return absl::StrCat(
       "SELECT s.seq, ", ColumnList(kSessionTable, "s."),
       ", (SELECT COUNT(*) FROM captures c WHERE c.session_id = s.session_id), "
-      "(SELECT COUNT(*) FROM captures c WHERE c.session_id = s.session_id AND c.state = 1) "
-      "FROM sessions s");
+      "(SELECT COUNT(*) FROM captures c WHERE c.session_id = s.session_id AND c.state = 1), ",
+      schema_version >= 4 ? "s.owner" : "''", " FROM sessions s");
 }
 
 absl::StatusOr<SessionRecord> ReadSessionRow(const Stmt& s) {
@@ -138,6 +138,7 @@ absl::StatusOr<SessionRecord> ReadSessionRow(const Stmt& s) {
   const int counts = 1 + static_cast<int>(kSessionTable.columns.size());
   r.capture_count = static_cast<int>(s.Int(counts));
   r.accepted_capture_count = static_cast<int>(s.Int(counts + 1));
+  r.owner = s.Text(counts + 2);
   return r;
 }
 

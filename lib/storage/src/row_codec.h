@@ -18,6 +18,7 @@
 #include "absl/strings/string_view.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
+#include "calib/storage/store.h"
 #include "sqlite_util.h"
 
 namespace calib::storage {
@@ -172,11 +173,12 @@ absl::Status InsertNumbered(Connection& db, const Table<R>& table, absl::string_
 
 // The row readers of each listing (the SELECTs that feed them are built from the same
 // tables: "seq, <columns>" for jobs; sessions add two capture counts at the end).
-absl::StatusOr<SessionRecord> ReadSessionRow(const Stmt& s);  // s.seq, columns, counts
+absl::StatusOr<SessionRecord> ReadSessionRow(const Stmt& s);  // s.seq, columns, counts, owner
 absl::StatusOr<JobRecord> ReadJobRow(const Stmt& s);          // seq, columns
-std::string SessionSelect();                                  // "SELECT ... FROM sessions s"
-std::string JobSelect();                                      // "SELECT ... FROM jobs"
-std::string CaptureSelect();                                  // "SELECT ... FROM captures"
+// "SELECT ... FROM sessions s"; the owner column (schema v4) reads as '' in older schemas.
+std::string SessionSelect(int schema_version = kLatestSchemaVersion);
+std::string JobSelect();      // "SELECT ... FROM jobs"
+std::string CaptureSelect();  // "SELECT ... FROM captures"
 
 // --- Listings ----------------------------------------------------------------------
 

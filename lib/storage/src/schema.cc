@@ -94,6 +94,11 @@ CREATE INDEX jobs_by_session ON jobs(session_id, seq);
     R"sql(
 ALTER TABLE results DROP COLUMN result_json;
 )sql",
+    // 4: the name of the token that created a session (calibd --auth-tokens; '' without
+    // authentication): a `cell` token may use only its own sessions.
+    R"sql(
+ALTER TABLE sessions ADD COLUMN owner TEXT NOT NULL DEFAULT '';
+)sql",
 };
 static_assert(std::size(kMigrations) == kLatestSchemaVersion, "one migration per schema version");
 

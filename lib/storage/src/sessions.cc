@@ -47,7 +47,13 @@ absl::StatusOr<SessionRecord> SqliteStore::CreateSession(const SessionRecord& se
   out.accepted_capture_count = 0;
   const absl::Status written = db_->Write([&]() -> absl::Status {
     RETURN_IF_ERROR(CheckSessionLimit(*db_, max_sessions));
-    return InsertNumbered(*db_, kSessionTable, "s-", &SessionRecord::session_id, out);
+    RETURN_IF_ERROR(InsertNumbered(*db_, kSessionTable, "s-", &SessionRecord::session_id, out));
+    // The owner (schema v4) is written only when there is one: a database opened at an
+    // older schema version (tests) takes ownerless sessions.
+    if (out.owner.empty()) return absl::OkStatus();
+    ASSIGN_OR_RETURN(Stmt o, db_->Prepare("UPDATE sessions SET owner = ? WHERE session_id = ?"));
+    o.Bind(1, out.owner).Bind(2, out.session_id);
+    return o.Run();
   });
   RETURN_IF_ERROR(written);
   return out;
@@ -55,7 +61,8 @@ absl::StatusOr<SessionRecord> SqliteStore::CreateSession(const SessionRecord& se
 
 absl::StatusOr<SessionRecord> SqliteStore::GetSession(const std::string& session_id) {
   absl::MutexLock lock(&mu_);
-  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(SessionSelect(), " WHERE s.session_id = ?")));
+  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(SessionSelect(options_.target_schema_version),
+                                                     " WHERE s.session_id = ?")));
   s.Bind(1, session_id);
   ASSIGN_OR_RETURN(const bool found, s.Step());
   if (!found) {
@@ -70,8 +77,9 @@ absl::StatusOr<Page<SessionRecord>> SqliteStore::ListSessions(int page_size,
   ASSIGN_OR_RETURN(const int64_t before,
                    PageCursor(page_size, page_token, std::numeric_limits<int64_t>::max()));
   absl::MutexLock lock(&mu_);
-  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(
-                               SessionSelect(), " WHERE s.seq < ? ORDER BY s.seq DESC LIMIT ?")));
+  ASSIGN_OR_RETURN(Stmt s,
+                   db_->Prepare(absl::StrCat(SessionSelect(options_.target_schema_version),
+                                             " WHERE s.seq < ? ORDER BY s.seq DESC LIMIT ?")));
   s.Bind(1, before).Bind(2, page_size + 1);
   return ReadPage<SessionRecord>(s, page_size, /*key_column=*/0, ReadSessionRow);
 }

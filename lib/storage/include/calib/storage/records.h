@@ -35,6 +35,9 @@ struct SessionRecord {
   int joint_count = 0;           // joints per pose; > 0
   double jig_leg_length_mm = 0;  // leg length of the cube-corner jig
   int64_t create_time_ms = 0;    // assigned by CreateSession
+  // Name of the token that created the session (calibd's --auth-tokens); "" when it was
+  // created without authentication. Set on create, never changed.
+  std::string owner;
 
   // Filled by reads (ignored on input): all captures, and the accepted ones.
   int capture_count = 0;

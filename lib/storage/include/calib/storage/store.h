@@ -39,7 +39,7 @@ namespace calib::storage {
 
 // The newest schema version this library writes. Version history: 1 the initial tables,
 // 2 job indexes, 3 results without the second (JSON) copy of the result.
-inline constexpr int kLatestSchemaVersion = 3;
+inline constexpr int kLatestSchemaVersion = 4;
 
 // How to open a store.
 struct OpenOptions {
