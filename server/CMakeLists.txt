@@ -28,6 +28,9 @@ target_link_libraries(calib_server_core
 calib_set_warnings(calib_server_core)
 
 add_library(calib_server_lib STATIC
+  access.cc
+  auth/auth_interceptor.cc
+  auth/server_security.cc
   calibration_service.cc
   capture_service.cc
   robot_service.cc
@@ -35,7 +38,8 @@ add_library(calib_server_lib STATIC
   server.cc
   session_service.cc)
 target_link_libraries(calib_server_lib
-  PUBLIC calib_server_core calib::base_grpc gRPC::grpc++ gRPC::grpc++_reflection)
+  PUBLIC calib_server_core calib_server_auth calib::base_grpc gRPC::grpc++
+         gRPC::grpc++_reflection)
 calib_set_warnings(calib_server_lib)
 
 add_executable(calibd main.cc)

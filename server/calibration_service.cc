@@ -5,12 +5,14 @@
 #include <memory>
 #include <string>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/time.h"
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
 #include "calib/v1/job.grpc.pb.h"
+#include "server/access.h"
 #include "server/convert.h"
 #include "server/services.h"
 #include "server/validation.h"
@@ -49,30 +51,42 @@ class CalibrationService final : public v1::CalibrationService::Service {
  public:
   explicit CalibrationService(ServiceContext* ctx) : ctx_(ctx) {}
 
-  grpc::Status SubmitCalibration(grpc::ServerContext*, const v1::SubmitCalibrationRequest* req,
-                                 v1::Job* resp) override {
+  grpc::Status SubmitCalibration(grpc::ServerContext* context,
+                                 const v1::SubmitCalibrationRequest* req, v1::Job* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     absl::StatusOr<storage::JobRecord> job = Submit(*req);
     if (job.ok()) JobToProto(*job, nullptr, resp);
     return base::ToGrpcStatus(job.status());
   }
 
-  grpc::Status GetJob(grpc::ServerContext*, const v1::GetJobRequest* req, v1::Job* resp) override {
+  grpc::Status GetJob(grpc::ServerContext* context, const v1::GetJobRequest* req,
+                      v1::Job* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
     absl::Status s = RequireNonEmpty(req->job_id(), "job_id");
     if (s.ok()) s = FillJob(*ctx_->store, ctx_->store->GetJob(req->job_id()), resp);
     return base::ToGrpcStatus(s);
   }
 
-  grpc::Status ListJobs(grpc::ServerContext*, const v1::ListJobsRequest* req,
+  // A cell token's list holds only the jobs of its own sessions (a page may then be short).
+  grpc::Status ListJobs(grpc::ServerContext* context, const v1::ListJobsRequest* req,
                         v1::ListJobsResponse* resp) override {
+    absl::StatusOr<auth::Caller> caller = CallerForSession(*ctx_, context, req->session_id());
+    CALIB_RETURN_IF_REFUSED(caller.status());
     absl::StatusOr<int> size = PageSize(req->page_size(), 50);
     if (!size.ok()) return base::ToGrpcStatus(size.status());
+    absl::flat_hash_map<std::string, bool> visible;  // session id -> caller may see it
     return base::ToGrpcStatus(
         FillPage(ctx_->store->ListJobs(req->session_id(), *size, req->page_token()), resp,
-                 [&](const storage::JobRecord& j) { JobToProto(j, nullptr, resp->add_jobs()); }));
+                 [&](const storage::JobRecord& j) {
+                   if (SeesSession(*caller, j.session_id, visible)) {
+                     JobToProto(j, nullptr, resp->add_jobs());
+                   }
+                 }));
   }
 
-  grpc::Status CancelJob(grpc::ServerContext*, const v1::CancelJobRequest* req,
+  grpc::Status CancelJob(grpc::ServerContext* context, const v1::CancelJobRequest* req,
                          v1::Job* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
     absl::Status s = RequireNonEmpty(req->job_id(), "job_id");
     if (s.ok()) s = FillJob(*ctx_->store, ctx_->runner->Cancel(req->job_id()), resp);
     return base::ToGrpcStatus(s);
@@ -82,17 +96,32 @@ class CalibrationService final : public v1::CalibrationService::Service {
   // the whole job. UNAVAILABLE when the server shuts down, CANCELLED when the watcher left.
   grpc::Status WatchJob(grpc::ServerContext* context, const v1::WatchJobRequest* req,
                         grpc::ServerWriter<v1::WatchJobResponse>* writer) override {
+    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
     return base::ToGrpcStatus(Watch(*context, req->job_id(), *writer));
   }
 
-  grpc::Status GetJobResult(grpc::ServerContext*, const v1::GetJobResultRequest* req,
+  grpc::Status GetJobResult(grpc::ServerContext* context, const v1::GetJobResultRequest* req,
                             v1::CalibrationResult* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
     absl::StatusOr<v1::CalibrationResult> result = Result(req->job_id());
     if (result.ok()) *resp = *std::move(result);
     return base::ToGrpcStatus(result.status());
   }
 
  private:
+  // Whether `caller` may see session `session_id` (memoized in `visible`; a session that
+  // cannot be read is not visible).
+  bool SeesSession(const auth::Caller& caller, const std::string& session_id,
+                   absl::flat_hash_map<std::string, bool>& visible) {
+    if (auth::SeesAllSessions(caller.role)) return true;
+    const auto [it, inserted] = visible.try_emplace(session_id, false);
+    if (inserted) {
+      absl::StatusOr<storage::SessionRecord> s = ctx_->store->GetSession(session_id);
+      it->second = s.ok() && caller.MaySeeSession(s->owner);
+    }
+    return it->second;
+  }
+
   absl::StatusOr<storage::JobRecord> Submit(const v1::SubmitCalibrationRequest& req) {
     ASSIGN_OR_RETURN(const storage::SessionRecord session,
                      LoadSession(*ctx_->store, req.session_id()));

@@ -6,6 +6,7 @@
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
 #include "calib/v1/capture.grpc.pb.h"
+#include "server/access.h"
 #include "server/convert.h"
 #include "server/ingest/ingest.h"
 #include "server/services.h"
@@ -37,21 +38,25 @@ class CaptureService final : public v1::CaptureService::Service {
     return AnswerCapture(stored, resp->mutable_capture());
   }
 
-  grpc::Status AddMeasuredCapture(grpc::ServerContext*, const v1::AddMeasuredCaptureRequest* req,
+  grpc::Status AddMeasuredCapture(grpc::ServerContext* context,
+                                  const v1::AddMeasuredCaptureRequest* req,
                                   v1::Capture* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     return AnswerCapture(IngestMeasured(ingest_, *req), resp);
   }
 
-  grpc::Status GetCapture(grpc::ServerContext*, const v1::GetCaptureRequest* req,
+  grpc::Status GetCapture(grpc::ServerContext* context, const v1::GetCaptureRequest* req,
                           v1::Capture* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     if (absl::Status s = RequireNonEmpty(req->session_id(), "session_id"); !s.ok()) {
       return base::ToGrpcStatus(s);
     }
     return AnswerCapture(ctx_->store->GetCapture(req->session_id(), req->pose_id()), resp);
   }
 
-  grpc::Status ListCaptures(grpc::ServerContext*, const v1::ListCapturesRequest* req,
+  grpc::Status ListCaptures(grpc::ServerContext* context, const v1::ListCapturesRequest* req,
                             v1::ListCapturesResponse* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     absl::StatusOr<int> size = PageSize(req->page_size(), 100);
     absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
     if (s.ok()) s = size.status();
@@ -61,15 +66,18 @@ class CaptureService final : public v1::CaptureService::Service {
         [&](const storage::CaptureRecord& c) { CaptureToProto(c, resp->add_captures()); }));
   }
 
-  grpc::Status DeleteCapture(grpc::ServerContext*, const v1::DeleteCaptureRequest* req,
+  grpc::Status DeleteCapture(grpc::ServerContext* context, const v1::DeleteCaptureRequest* req,
                              v1::DeleteCaptureResponse*) override {
+    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
     if (s.ok()) s = ctx_->store->DeleteCapture(req->session_id(), req->pose_id());
     return base::ToGrpcStatus(s);
   }
 
-  grpc::Status ReprocessCapture(grpc::ServerContext*, const v1::ReprocessCaptureRequest* req,
+  grpc::Status ReprocessCapture(grpc::ServerContext* context,
+                                const v1::ReprocessCaptureRequest* req,
                                 v1::Capture* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     return AnswerCapture(server::ReprocessCapture(ingest_, req->session_id(), req->pose_id()),
                          resp);
   }
@@ -77,9 +85,13 @@ class CaptureService final : public v1::CaptureService::Service {
  private:
   absl::StatusOr<storage::CaptureRecord> ReceiveUpload(
       grpc::ServerContext* context, grpc::ServerReader<v1::UploadCaptureRequest>* reader) {
+    // Refused before the first message is read; a cell token's upload is refused after
+    // the header (whose session it names), before any chunk.
+    ASSIGN_OR_RETURN(const auth::Caller caller, CallerOf(*ctx_, context));
     v1::UploadCaptureRequest msg;
     const bool got_first = reader->Read(&msg);
     ASSIGN_OR_RETURN(ScanUpload upload, BeginScanUpload(ingest_, got_first ? &msg : nullptr));
+    RETURN_IF_ERROR(CheckSessionAccess(*ctx_, context, caller, upload.session));
     while (reader->Read(&msg)) RETURN_IF_ERROR(upload.assembler.Add(msg));
     if (context->IsCancelled()) {
       return absl::CancelledError("the upload was cancelled by the client; nothing was stored");

@@ -7,6 +7,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -17,6 +18,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
 #include "calib/base/status_macros.h"
 
@@ -67,7 +69,8 @@ void EnvString(const EnvLookup& env, const char* name, std::string& out) {
 // the ServerConfig field it sets.
 using ConfigField =
     std::variant<int ServerConfig::*, int64_t ServerConfig::*, uint64_t ServerConfig::*,
-                 double ServerConfig::*, std::string ServerConfig::*>;
+                 double ServerConfig::*, std::string ServerConfig::*,
+                 std::vector<std::string> ServerConfig::*>;
 struct ConfigKey {
   const char* name;
   ConfigField field;
@@ -85,6 +88,30 @@ const ConfigKey kTopLevelKeys[] = {
     {"job_timeout_seconds", &ServerConfig::job_timeout_seconds},
     {"max_job_attempts", &ServerConfig::max_job_attempts},
     {"log_level", &ServerConfig::log_level},
+    {"tls_cert", &ServerConfig::tls_cert_file},
+    {"tls_key", &ServerConfig::tls_key_file},
+    {"tls_client_ca", &ServerConfig::tls_client_ca_file},
+    {"auth_tokens", &ServerConfig::auth_tokens_file},
+    {"auth_open_methods", &ServerConfig::auth_open_methods},
+};
+
+// The security flags: each a file name (or list) with its environment variable.
+struct SecurityFlag {
+  const char* flag;
+  const char* env;
+  std::string ServerConfig::*field;
+  const char* help;
+};
+const SecurityFlag kSecurityFlags[] = {
+    {"--tls-cert", "CALIBD_TLS_CERT", &ServerConfig::tls_cert_file,
+     "PEM certificate (chain) of the server; with --tls-key: serve TLS only"},
+    {"--tls-key", "CALIBD_TLS_KEY", &ServerConfig::tls_key_file,
+     "PEM private key of --tls-cert (unencrypted)"},
+    {"--tls-client-ca", "CALIBD_TLS_CLIENT_CA", &ServerConfig::tls_client_ca_file,
+     "PEM CA certificate(s): require client certificates signed by it (mutual TLS)"},
+    {"--auth-tokens", "CALIBD_AUTH_TOKENS", &ServerConfig::auth_tokens_file,
+     "YAML token file (name, role, sha256 per token): require 'authorization: Bearer TOKEN'; "
+     "re-read on SIGHUP"},
 };
 const ConfigKey kFeatureKeys[] = {
     {"strategy", &ServerConfig::feature_strategy},
@@ -158,6 +185,14 @@ absl::Status ServerConfig::Validate() const {
   if (feature_strategy != "refined" && feature_strategy != "paper") {
     return absl::InvalidArgumentError(
         absl::StrCat("feature.strategy '", feature_strategy, "' is not 'refined' or 'paper'"));
+  }
+  if (tls_cert_file.empty() != tls_key_file.empty()) {
+    return absl::InvalidArgumentError(
+        "tls_cert and tls_key go together: give both (TLS) or neither (plaintext)");
+  }
+  if (!tls_client_ca_file.empty() && tls_cert_file.empty()) {
+    return absl::InvalidArgumentError(
+        "tls_client_ca (mutual TLS) needs TLS: give tls_cert and tls_key too");
   }
   if (!(default_jig_leg_length_mm > 1 && default_jig_leg_length_mm < 1000)) {
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -246,6 +281,16 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
                  "[CALIBD_DRAIN_SECONDS]");
   app.add_option("--log-level", log_level,
                  "trace|debug|info|warn|error|off (default info) [CALIBD_LOG_LEVEL]");
+  std::optional<std::string> security[std::size(kSecurityFlags)];
+  for (std::size_t i = 0; i < std::size(kSecurityFlags); ++i) {
+    app.add_option(kSecurityFlags[i].flag, security[i],
+                   absl::StrCat(kSecurityFlags[i].help, " [", kSecurityFlags[i].env, "]"));
+  }
+  std::optional<std::vector<std::string>> open_methods;
+  app.add_option("--auth-open-methods", open_methods,
+                 "comma-separated services or service/methods that need no token (default: "
+                 "health and reflection; \"\" = none) [CALIBD_AUTH_OPEN_METHODS]")
+      ->delimiter(',');
   app.set_version_flag("--version", "calibd 0.1.0");
 
   std::vector<std::string> rev(args.rbegin(), args.rend());
@@ -280,6 +325,10 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_MAX_SCAN_POINTS", c.max_scan_points));
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_DRAIN_SECONDS", c.drain_seconds));
   EnvString(env, "CALIBD_LOG_LEVEL", c.log_level);
+  for (const SecurityFlag& f : kSecurityFlags) EnvString(env, f.env, c.*f.field);
+  if (std::optional<std::string> v = env("CALIBD_AUTH_OPEN_METHODS"); v.has_value()) {
+    c.auth_open_methods = absl::StrSplit(*v, ',', absl::SkipEmpty());
+  }
   // Flags over everything.
   if (port) c.port = *port;
   if (bind) c.bind = *bind;
@@ -288,6 +337,15 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   if (max_scan_points) c.max_scan_points = *max_scan_points;
   if (drain_seconds) c.drain_seconds = *drain_seconds;
   if (log_level) c.log_level = *log_level;
+  for (std::size_t i = 0; i < std::size(kSecurityFlags); ++i) {
+    if (security[i]) c.*kSecurityFlags[i].field = *security[i];
+  }
+  if (open_methods) {
+    c.auth_open_methods.clear();
+    for (const std::string& m : *open_methods) {
+      if (!m.empty()) c.auth_open_methods.push_back(m);
+    }
+  }
   RETURN_IF_ERROR(c.Validate());
   return out;
 }

@@ -31,6 +31,17 @@ struct ServerConfig {
   std::string feature_strategy = "refined";
   uint64_t feature_seed = 1;
   double default_jig_leg_length_mm = 50.0;
+  // Security (docs/server.md "Security"). TLS when tls_cert_file and tls_key_file are set
+  // (PEM); clients must present a certificate signed by tls_client_ca_file when set
+  // (mutual TLS). Token authentication when auth_tokens_file is set (server/auth/
+  // token_file.h); auth_open_methods need no token (services or service/method names).
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  std::string tls_client_ca_file;
+  std::string auth_tokens_file;
+  std::vector<std::string> auth_open_methods = {"grpc.health.v1.Health",
+                                                "grpc.reflection.v1alpha.ServerReflection",
+                                                "grpc.reflection.v1.ServerReflection"};
 
   // InvalidArgument naming the field and its accepted range.
   absl::Status Validate() const;
@@ -42,7 +53,8 @@ EnvLookup ProcessEnv();
 
 // Applies a YAML config file's keys onto `config`. Keys (all optional): port, bind,
 // data_dir, workers, max_scan_points, max_chunk_bytes, max_sessions, drain_seconds,
-// job_timeout_seconds, max_job_attempts, log_level, feature: {strategy, seed,
+// job_timeout_seconds, max_job_attempts, log_level, tls_cert, tls_key, tls_client_ca,
+// auth_tokens, auth_open_methods (a list), feature: {strategy, seed,
 // default_jig_leg_length_mm}. Unknown keys are InvalidArgument (a typo must not be
 // silently ignored); NotFound when the file is missing.
 absl::Status ApplyConfigFile(const std::string& path, ServerConfig& config);

@@ -13,12 +13,13 @@
 #include "server/server.h"
 
 int main(int argc, char** argv) {
-  // SIGTERM/SIGINT are taken synchronously by this thread (blocked everywhere else: every
+  // SIGTERM/SIGINT/SIGHUP are taken synchronously by this thread (blocked everywhere else: every
   // thread created later inherits the mask).
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
 
@@ -52,7 +53,16 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
 
   int sig = 0;
-  sigwait(&signals, &sig);
+  // SIGHUP re-reads the token file (a bad file keeps the old tokens); SIGTERM/SIGINT stop.
+  while (sigwait(&signals, &sig) == 0 && sig == SIGHUP) {
+    absl::StatusOr<std::size_t> tokens = (*server)->ReloadTokens();
+    if (tokens.ok()) {
+      spdlog::info("SIGHUP: reloaded {} token(s) from {}", *tokens, config.auth_tokens_file);
+    } else {
+      spdlog::error("SIGHUP: tokens not reloaded, the old ones stay: {}",
+                    tokens.status().ToString());
+    }
+  }
   spdlog::info("received {}", sig == SIGTERM ? "SIGTERM" : "SIGINT");
   (*server)->Shutdown(config.drain_seconds);
   return 0;

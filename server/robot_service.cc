@@ -5,6 +5,7 @@
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
 #include "calib/v1/robot.grpc.pb.h"
+#include "server/access.h"
 #include "server/convert.h"
 #include "server/services.h"
 #include "server/validation.h"
@@ -23,8 +24,9 @@ class RobotService final : public v1::RobotService::Service {
  public:
   explicit RobotService(ServiceContext* ctx) : ctx_(ctx) {}
 
-  grpc::Status ListRobotModels(grpc::ServerContext*, const v1::ListRobotModelsRequest*,
+  grpc::Status ListRobotModels(grpc::ServerContext* context, const v1::ListRobotModelsRequest*,
                                v1::ListRobotModelsResponse* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerOf(*ctx_, context).status());
     absl::StatusOr<std::vector<RegisteredModel>> all = ctx_->robots->List();
     if (all.ok()) {
       for (const RegisteredModel& m : *all) (void)AnswerModel(m, resp->add_robot_models());
@@ -32,8 +34,9 @@ class RobotService final : public v1::RobotService::Service {
     return base::ToGrpcStatus(all.status());
   }
 
-  grpc::Status GetRobotModel(grpc::ServerContext*, const v1::GetRobotModelRequest* req,
+  grpc::Status GetRobotModel(grpc::ServerContext* context, const v1::GetRobotModelRequest* req,
                              v1::RobotModel* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerOf(*ctx_, context).status());
     if (absl::Status s = RequireNonEmpty(req->name(), "name", "ListRobotModels lists the names");
         !s.ok()) {
       return base::ToGrpcStatus(s);
@@ -41,8 +44,10 @@ class RobotService final : public v1::RobotService::Service {
     return AnswerModel(ctx_->robots->Get(req->name()), resp);
   }
 
-  grpc::Status CreateRobotModel(grpc::ServerContext*, const v1::CreateRobotModelRequest* req,
+  grpc::Status CreateRobotModel(grpc::ServerContext* context,
+                                const v1::CreateRobotModelRequest* req,
                                 v1::RobotModel* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerOf(*ctx_, context).status());
     return AnswerModel(ctx_->robots->Create(req->name(), req->model_text()), resp);
   }
 

@@ -19,6 +19,8 @@
 #include "absl/time/clock.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/store.h"
+#include "server/auth/auth_interceptor.h"
+#include "server/auth/server_security.h"
 #include "server/job_runner.h"
 #include "server/robot_registry.h"
 #include "server/rpc_log.h"
@@ -36,6 +38,8 @@ struct CalibServer::Impl {
   std::unique_ptr<storage::Store> store;
   std::unique_ptr<RobotRegistry> robots;
   std::unique_ptr<JobRunner> runner;
+  auth::ServerSecurity security;
+  std::unique_ptr<auth::AuthGate> auth_gate;
   ServiceContext context;
   std::vector<std::unique_ptr<grpc::Service>> services;
   std::unique_ptr<grpc::Server> server;
@@ -62,6 +66,8 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   RETURN_IF_ERROR(config.Validate());
   auto impl = std::make_unique<Impl>();
   impl->config = config;
+  ASSIGN_OR_RETURN(impl->security, auth::SetUpSecurity(config));
+  impl->auth_gate = std::make_unique<auth::AuthGate>(impl->security.authorizer.get());
 
   std::error_code ec;
   std::filesystem::create_directories(config.data_dir, ec);
@@ -81,6 +87,7 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   impl->context.robots = impl->robots.get();
   impl->context.runner = impl->runner.get();
   impl->context.config = config;
+  impl->context.auth = impl->auth_gate.get();
   impl->context.on_upload_finished = std::move(hooks.on_upload_finished);
   impl->services.push_back(NewRobotService(&impl->context));
   impl->services.push_back(NewSessionService(&impl->context));
@@ -94,17 +101,26 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
       absl::StrCat(config.bind.find(':') != std::string::npos ? absl::StrCat("[", config.bind, "]")
                                                               : config.bind,
                    ":", config.port);
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &impl->port);
+  builder.AddListeningPort(listen, impl->security.credentials, &impl->port);
   // Chunks above max_chunk_bytes get our RESOURCE_EXHAUSTED with a message; gRPC's own
   // limit stays at 4 MiB.
   builder.SetMaxReceiveMessageSize(4 << 20);
   // gRPC sets SO_REUSEPORT by default: a second calibd on the same port would silently
   // share it (and the requests). Refuse instead.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // Keepalive: ping an idle client every 60 s and drop it when 20 s pass without an
+  // answer (a half-open connection does not hold a call forever); accept the clients'
+  // own pings (calib::client pings every 30 s, also without calls) down to every 10 s.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 60'000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20'000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10'000);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
   for (const std::unique_ptr<grpc::Service>& service : impl->services) {
     builder.RegisterService(service.get());
   }
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> creators;
+  creators.push_back(impl->auth_gate->NewInterceptorFactory());
   creators.push_back(NewRpcLogInterceptorFactory());
   builder.experimental().SetInterceptorCreators(std::move(creators));
   impl->server = builder.BuildAndStart();
@@ -119,6 +135,11 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
     health->SetServingStatus(kCalibrationServiceName, true);
   }
   impl->runner->Start();
+  for (const std::string& warning : impl->security.warnings) spdlog::warn("{}", warning);
+  if (impl->security.authorizer->enabled()) {
+    spdlog::info("token authentication on: {} token(s) from {}",
+                 impl->security.authorizer->token_count(), config.auth_tokens_file);
+  }
   spdlog::info("calibd listening on {}:{} (data {}, schema v{}, {} workers, {} job(s) recovered)",
                config.bind, impl->port, db_path, storage::kLatestSchemaVersion, config.workers,
                recovered);
@@ -155,5 +176,12 @@ void CalibServer::Shutdown(double drain_seconds) {
 }
 
 void CalibServer::Wait() { impl_->done.WaitForNotification(); }
+
+absl::StatusOr<std::size_t> CalibServer::ReloadTokens() {
+  if (!impl_->security.authorizer->enabled()) {
+    return absl::FailedPreconditionError("token authentication is off (no --auth-tokens)");
+  }
+  return impl_->security.authorizer->ReloadTokens(impl_->config.auth_tokens_file);
+}
 
 }  // namespace calib::server

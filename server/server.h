@@ -3,6 +3,7 @@
 #ifndef CALIB_SERVER_SERVER_H_
 #define CALIB_SERVER_SERVER_H_
 
+#include <cstddef>
 #include <functional>
 #include <memory>
 #include <string>
@@ -47,6 +48,12 @@ class CalibServer {
   void Shutdown(double drain_seconds);
   // Blocks until Shutdown() completed.
   void Wait();
+
+  // Re-reads the --auth-tokens file (calibd does on SIGHUP): the new tokens apply to calls
+  // that start afterwards. On any error (NotFound, InvalidArgument naming the file and
+  // entry) the old tokens stay. FailedPrecondition when authentication is off. Returns
+  // the number of tokens.
+  absl::StatusOr<std::size_t> ReloadTokens();
 
  private:
   struct Impl;

@@ -15,11 +15,17 @@
 
 namespace calib::server {
 
+namespace auth {
+class AuthGate;
+}  // namespace auth
+
 struct ServiceContext {
   storage::Store* store = nullptr;
   RobotRegistry* robots = nullptr;
   JobRunner* runner = nullptr;
   ServerConfig config;
+  // Who calls (server/access.h); null: authentication off.
+  const auth::AuthGate* auth = nullptr;
   // Test hook (empty in production): called with the outcome of every UploadCapture call,
   // on the call's thread, before the status is sent to the client.
   std::function<void(const absl::Status&)> on_upload_finished;

@@ -5,6 +5,7 @@
 #include "calib/base/status_macros.h"
 #include "calib/feature/jig.h"
 #include "calib/v1/session.grpc.pb.h"
+#include "server/access.h"
 #include "server/convert.h"
 #include "server/services.h"
 #include "server/validation.h"
@@ -18,27 +19,36 @@ class SessionService final : public v1::SessionService::Service {
  public:
   explicit SessionService(ServiceContext* ctx) : ctx_(ctx) {}
 
-  grpc::Status CreateSession(grpc::ServerContext*, const v1::CreateSessionRequest* req,
+  grpc::Status CreateSession(grpc::ServerContext* context, const v1::CreateSessionRequest* req,
                              v1::Session* resp) override {
-    return AnswerSession(Create(*req), resp);
+    absl::StatusOr<auth::Caller> caller = CallerOf(*ctx_, context);
+    CALIB_RETURN_IF_REFUSED(caller.status());
+    return AnswerSession(Create(*req, caller->name), resp);
   }
 
-  grpc::Status GetSession(grpc::ServerContext*, const v1::GetSessionRequest* req,
+  grpc::Status GetSession(grpc::ServerContext* context, const v1::GetSessionRequest* req,
                           v1::Session* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     return AnswerSession(LoadSession(*ctx_->store, req->session_id()), resp);
   }
 
-  grpc::Status ListSessions(grpc::ServerContext*, const v1::ListSessionsRequest* req,
+  // A cell token's list holds only its own sessions (a page may then be short).
+  grpc::Status ListSessions(grpc::ServerContext* context, const v1::ListSessionsRequest* req,
                             v1::ListSessionsResponse* resp) override {
+    absl::StatusOr<auth::Caller> caller = CallerOf(*ctx_, context);
+    CALIB_RETURN_IF_REFUSED(caller.status());
     absl::StatusOr<int> size = PageSize(req->page_size(), 50);
     if (!size.ok()) return base::ToGrpcStatus(size.status());
-    return base::ToGrpcStatus(FillPage(
-        ctx_->store->ListSessions(*size, req->page_token()), resp,
-        [&](const storage::SessionRecord& s) { SessionToProto(s, resp->add_sessions()); }));
+    return base::ToGrpcStatus(FillPage(ctx_->store->ListSessions(*size, req->page_token()), resp,
+                                       [&](const storage::SessionRecord& s) {
+                                         if (caller->MaySeeSession(s.owner))
+                                           SessionToProto(s, resp->add_sessions());
+                                       }));
   }
 
-  grpc::Status DeleteSession(grpc::ServerContext*, const v1::DeleteSessionRequest* req,
+  grpc::Status DeleteSession(grpc::ServerContext* context, const v1::DeleteSessionRequest* req,
                              v1::DeleteSessionResponse*) override {
+    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
     if (s.ok()) s = ctx_->store->DeleteSession(req->session_id());
     return base::ToGrpcStatus(s);
@@ -51,7 +61,9 @@ class SessionService final : public v1::SessionService::Service {
     return base::ToGrpcStatus(s.status());
   }
 
-  absl::StatusOr<storage::SessionRecord> Create(const v1::CreateSessionRequest& req) {
+  // `owner`: the creating token's name ("" without authentication).
+  absl::StatusOr<storage::SessionRecord> Create(const v1::CreateSessionRequest& req,
+                                                const std::string& owner) {
     if (req.robot_model().empty()) {
       return absl::InvalidArgumentError(
           "robot_model is empty: name a robot model (ListRobotModels), e.g. rb5-850");
@@ -66,6 +78,7 @@ class SessionService final : public v1::SessionService::Service {
     rec.robot_model = req.robot_model();
     rec.joint_count = model.model.num_joints();
     rec.jig_leg_length_mm = jig.leg_length_mm;
+    rec.owner = owner;
     return ctx_->store->CreateSession(rec, ctx_->config.max_sessions);
   }
 

@@ -8,6 +8,7 @@ add_library(calib_server_auth STATIC
   authorizer.cc
   policy.cc
   sha256.cc
+  tls_files.cc
   token_file.cc)
 target_include_directories(calib_server_auth PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calib_server_auth

@@ -41,20 +41,27 @@ Authorizer::Authorizer(TokenSet tokens, std::vector<std::string> open_methods)
       open_methods_(std::move(open_methods)),
       tokens_(std::make_shared<const TokenSet>(std::move(tokens))) {}
 
-absl::StatusOr<Caller> Authorizer::Authorize(absl::string_view method,
-                                             std::optional<absl::string_view> authorization) const {
-  if (!enabled_) return Caller{};
+std::optional<Caller> Authorizer::Identify(std::optional<absl::string_view> authorization) const {
+  if (!enabled_ || !authorization.has_value()) return std::nullopt;
+  const std::optional<absl::string_view> token = BearerToken(*authorization);
+  if (!token.has_value()) return std::nullopt;
   std::shared_ptr<const TokenSet> tokens;
   {
     absl::MutexLock lock(&mu_);
     tokens = tokens_;
   }
-  const std::optional<absl::string_view> token =
-      authorization.has_value() ? BearerToken(*authorization) : std::nullopt;
-  const TokenEntry* entry = token.has_value() ? tokens->Find(*token) : nullptr;
+  const TokenEntry* entry = tokens->Find(*token);
+  if (entry == nullptr) return std::nullopt;
+  return Caller{entry->name, entry->role, true};
+}
+
+absl::StatusOr<Caller> Authorizer::Authorize(absl::string_view method,
+                                             std::optional<absl::string_view> authorization) const {
+  if (!enabled_) return Caller{};
+  const std::optional<Caller> known = Identify(authorization);
   if (IsOpenMethod(method, open_methods_)) {
     // Open to anyone; a known token still names the caller (e.g. as a session's owner).
-    return entry == nullptr ? Caller{} : Caller{entry->name, Role::kAdmin, true};
+    return known.has_value() ? Caller{known->name, Role::kAdmin, true} : Caller{};
   }
   if (!authorization.has_value()) {
     return absl::UnauthenticatedError(absl::StrCat(
@@ -62,24 +69,24 @@ absl::StatusOr<Caller> Authorizer::Authorize(absl::string_view method,
         " needs a token: send the metadata 'authorization: Bearer TOKEN' (calibctl --token "
         "TOKEN or CALIB_TOKEN)"));
   }
-  if (!token.has_value()) {
+  if (!BearerToken(*authorization).has_value()) {
     return absl::UnauthenticatedError(
         "the 'authorization' metadata is not 'Bearer TOKEN' (calibctl --token TOKEN or "
         "CALIB_TOKEN)");
   }
-  if (entry == nullptr) {
+  if (!known.has_value()) {
     return absl::UnauthenticatedError(
         "the token is not known to this server: check calibctl --token / CALIB_TOKEN against "
         "the server's --auth-tokens file");
   }
   const MethodRule rule = RuleFor(method);
-  if (entry->role < rule.min_role) {
+  if (known->role < rule.min_role) {
     return absl::PermissionDeniedError(
-        absl::StrCat("token '", base::QuoteForMessage(entry->name), "' has role ",
-                     RoleName(entry->role), ", which may not call ", ShortMethod(method),
+        absl::StrCat("token '", base::QuoteForMessage(known->name), "' has role ",
+                     RoleName(known->role), ", which may not call ", ShortMethod(method),
                      " (needs role ", RoleName(rule.min_role), " or above)"));
   }
-  return Caller{entry->name, entry->role, true};
+  return *known;
 }
 
 void Authorizer::ReplaceTokens(TokenSet tokens) {

@@ -51,6 +51,10 @@ class Authorizer {
   absl::StatusOr<Caller> Authorize(absl::string_view method,
                                    std::optional<absl::string_view> authorization) const;
 
+  // The caller named by a known token in `authorization`, whatever the method (for the
+  // audit line of a refused call); nullopt when there is none or authentication is off.
+  std::optional<Caller> Identify(std::optional<absl::string_view> authorization) const;
+
   // Replaces the token set (e.g. on SIGHUP). Calls in flight keep their Caller.
   void ReplaceTokens(TokenSet tokens);
   // Loads `path` and replaces the tokens; on any error the old tokens stay and the error
