@@ -21,6 +21,11 @@ inline constexpr int kExitUsage = 2;  // bad command line
 struct Context {
   std::string server = "127.0.0.1:50051";  // --server / CALIB_SERVER
   double timeout_s = 30.0;                 // per-call deadline of unary calls
+  std::string tls_ca;                      // --tls-ca / CALIB_TLS_CA: TLS, this CA
+  std::string tls_cert;                    // --tls-cert / CALIB_TLS_CERT (mutual TLS)
+  std::string tls_key;                     // --tls-key / CALIB_TLS_KEY
+  std::string tls_server_name;             // --tls-server-name
+  std::string token;                       // --token / CALIB_TOKEN
   bool quiet = false;                      // no progress output on stderr
   std::function<int()> action;             // set by the chosen subcommand
 };

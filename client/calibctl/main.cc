@@ -35,6 +35,20 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_flag("-q,--quiet", ctx.quiet, "no progress output on stderr");
+  app.add_option("--tls-ca", ctx.tls_ca,
+                 "PEM file of the CA that signed calibd's certificate: connect with TLS")
+      ->envname("CALIB_TLS_CA");
+  app.add_option("--tls-cert", ctx.tls_cert,
+                 "PEM certificate of this client, for a calibd that requires one (mutual TLS)")
+      ->envname("CALIB_TLS_CERT");
+  app.add_option("--tls-key", ctx.tls_key, "PEM private key of --tls-cert")
+      ->envname("CALIB_TLS_KEY");
+  app.add_option("--tls-server-name", ctx.tls_server_name,
+                 "name to check in calibd's certificate (default: the host of --server)");
+  app.add_option("--token", ctx.token,
+                 "token for calibd's --auth-tokens (sent as 'authorization: Bearer TOKEN'); "
+                 "prefer the environment variable: a flag shows in `ps`")
+      ->envname("CALIB_TOKEN");
 
   calibctl::AddEstimateCommand(app, ctx);
   calibctl::AddHealthCommand(app, ctx);

@@ -11,6 +11,11 @@ absl::StatusOr<calib::client::Client> ConnectClient(const Context& ctx) {
   calib::client::ConnectionOptions options;
   options.call_timeout = absl::Seconds(ctx.timeout_s);
   options.connect_timeout = std::min(absl::Seconds(ctx.timeout_s), absl::Seconds(10));
+  options.tls_ca_file = ctx.tls_ca;
+  options.tls_client_cert_file = ctx.tls_cert;
+  options.tls_client_key_file = ctx.tls_key;
+  options.tls_server_name = ctx.tls_server_name;
+  options.token = ctx.token;
   return calib::client::Client::Connect(ctx.server, options);
 }
 

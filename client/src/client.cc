@@ -85,6 +85,28 @@ absl::Status ConnectionOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat(
         "connect_timeout is ", absl::FormatDuration(connect_timeout), ", must be in [0, 24h]"));
   }
+  if (keepalive_time < absl::Seconds(10) || keepalive_time > absl::Hours(24)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("keepalive_time is ", absl::FormatDuration(keepalive_time),
+                     ", must be in [10s, 24h] (calibd refuses more frequent pings)"));
+  }
+  if (keepalive_timeout <= absl::ZeroDuration() || keepalive_timeout > absl::Hours(1)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "keepalive_timeout is ", absl::FormatDuration(keepalive_timeout), ", must be in (0, 1h]"));
+  }
+  if (tls_client_cert_file.empty() != tls_client_key_file.empty()) {
+    return absl::InvalidArgumentError(
+        "tls_client_cert_file and tls_client_key_file go together: give both or neither");
+  }
+  // Metadata values are visible ASCII (RFC 7230 field content); a newline would end the
+  // header.
+  for (const char c : token) {
+    if (c < 0x21 || c > 0x7e) {
+      return absl::InvalidArgumentError(
+          "token has a space, control or non-ASCII character: a token is printable ASCII "
+          "without spaces (e.g. openssl rand -hex 32)");
+    }
+  }
   if (chunk_bytes == 0 || chunk_bytes >= kMaxChunkBytes) {
     return absl::InvalidArgumentError(
         absl::StrCat("chunk_bytes is ", chunk_bytes,
@@ -92,6 +114,10 @@ absl::Status ConnectionOptions::Validate() const {
                      "limit is 1 MiB by default, e.g. use 262144"));
   }
   return absl::OkStatus();
+}
+
+bool ConnectionOptions::tls() const {
+  return use_tls || !tls_ca_file.empty() || !tls_ca_pem.empty() || !tls_client_cert_file.empty();
 }
 
 const char* HealthStateName(HealthState state) {
@@ -266,15 +292,16 @@ absl::StatusOr<v1::Job> Client::CancelJob(const std::string& job_id) {
 
 absl::StatusOr<v1::Job> Client::Watch(
     const std::string& job_id, const std::function<bool(const v1::JobProgress&)>& on_progress) {
-  return WatchUntil(job_id, on_progress, absl::InfiniteFuture());
+  bool stopped = false;
+  return WatchUntil(job_id, on_progress, absl::InfiniteFuture(), stopped);
 }
 
 absl::StatusOr<v1::Job> Client::WatchUntil(
     const std::string& job_id, const std::function<bool(const v1::JobProgress&)>& on_progress,
-    absl::Time deadline) {
+    absl::Time deadline, bool& stopped) {
   const auto request = ForJob<v1::WatchJobRequest>(job_id);
   bool have_final = false;
-  bool stopped = false;
+  stopped = false;
   v1::Job final_job;
   const absl::Status status =
       connection_->WatchJob(request, deadline, [&](const v1::WatchJobResponse& message) {
@@ -302,18 +329,17 @@ absl::StatusOr<v1::Job> Client::WatchUntil(
 
 namespace {
 
-// Transport trouble that Wait retries: a server restart (UNAVAILABLE), a stream the server
-// dropped while draining (UNAVAILABLE / CANCELLED / ABORTED), a broken call. Not the
-// CANCELLED of a caller that stopped watching.
-bool IsTransient(const absl::Status& status) {
-  switch (status.code()) {
+// Transport trouble that Wait retries, by code only: a server restart (UNAVAILABLE), a
+// stream the server dropped while draining (UNAVAILABLE / CANCELLED / ABORTED), a broken
+// call. (A caller that stopped watching is told apart by WatchUntil, not by a message.)
+bool IsTransient(absl::StatusCode code) {
+  switch (code) {
     case absl::StatusCode::kUnavailable:
     case absl::StatusCode::kAborted:
     case absl::StatusCode::kInternal:
     case absl::StatusCode::kUnknown:
-      return true;
     case absl::StatusCode::kCancelled:
-      return status.message().find("stopped watching") == std::string_view::npos;
+      return true;
     default:
       return false;
   }
@@ -327,13 +353,14 @@ absl::StatusOr<v1::Job> Client::Wait(const std::string& job_id,
   const absl::Time deadline = absl::Now() + options.timeout;
   absl::Status last = absl::OkStatus();  // the last transient error
   while (true) {
-    absl::StatusOr<v1::Job> job = WatchUntil(job_id, on_progress, deadline);
-    if (job.ok()) return job;
+    bool stopped = false;
+    absl::StatusOr<v1::Job> job = WatchUntil(job_id, on_progress, deadline, stopped);
+    if (job.ok() || stopped) return job;
     // The stream outlived the whole wait: give up below.
     if (job.status().code() == absl::StatusCode::kDeadlineExceeded && absl::Now() >= deadline) {
       break;
     }
-    if (!IsTransient(job.status())) return job.status();
+    if (!IsTransient(job.status().code())) return job.status();
     last = job.status();
     if (absl::Now() + options.retry_interval > deadline) break;
     absl::SleepFor(options.retry_interval);

@@ -2,7 +2,10 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <fstream>
 #include <memory>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -10,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
+#include "calib/base/text.h"
 #include "calib/client/client.h"
 #include "calib/v1/capture.grpc.pb.h"
 #include "calib/v1/job.grpc.pb.h"
@@ -53,6 +57,17 @@ class GrpcConnection final : public Connection {
         health_(grpc::health::v1::Health::NewStub(channel_)) {}
 
   std::shared_ptr<grpc::Channel> channel() const { return channel_; }
+  bool tls() const { return options_.tls(); }
+
+  // One health check with a short deadline, for the status gRPC gives a call that cannot
+  // connect.
+  absl::Status Probe(absl::Duration timeout) {
+    grpc::health::v1::HealthCheckRequest request;
+    grpc::health::v1::HealthCheckResponse response;
+    grpc::ClientContext context;
+    Prepare(context, DeadlineIn(timeout));
+    return FromGrpcStatus(health_->Check(&context, request, &response));
+  }
 
   absl::StatusOr<v1::ListRobotModelsResponse> ListRobotModels(
       const v1::ListRobotModelsRequest& request) override {
@@ -83,7 +98,7 @@ class GrpcConnection final : public Connection {
   absl::StatusOr<v1::UploadCaptureResponse> UploadCapture(
       const std::function<bool(v1::UploadCaptureRequest& message)>& next) override {
     grpc::ClientContext context;
-    context.set_deadline(DeadlineIn(options_.upload_timeout));
+    Prepare(context, DeadlineIn(options_.upload_timeout));
     v1::UploadCaptureResponse response;
     std::unique_ptr<grpc::ClientWriter<v1::UploadCaptureRequest>> writer =
         Stub<CaptureStub>().UploadCapture(&context, &response);
@@ -130,6 +145,7 @@ class GrpcConnection final : public Connection {
       const v1::WatchJobRequest& request, absl::Time deadline,
       const std::function<bool(const v1::WatchJobResponse& message)>& on_message) override {
     grpc::ClientContext context;
+    Prepare(context, std::nullopt);
     if (deadline != absl::InfiniteFuture()) context.set_deadline(absl::ToChronoTime(deadline));
     std::unique_ptr<grpc::ClientReader<v1::WatchJobResponse>> reader =
         Stub<JobStub>().WatchJob(&context, request);
@@ -156,7 +172,7 @@ class GrpcConnection final : public Connection {
     request.set_service(service);
     grpc::health::v1::HealthCheckResponse response;
     grpc::ClientContext context;
-    context.set_deadline(DeadlineIn(options_.call_timeout));
+    Prepare(context, DeadlineIn(options_.call_timeout));
     const grpc::Status status = health_->Check(&context, request, &response);
     if (status.error_code() == grpc::StatusCode::NOT_FOUND) return HealthState::kServiceUnknown;
     RETURN_IF_ERROR(FromGrpcStatus(status));
@@ -164,6 +180,15 @@ class GrpcConnection final : public Connection {
   }
 
  private:
+  // Every call: its deadline (none: nullopt) and the token.
+  void Prepare(grpc::ClientContext& context,
+               std::optional<std::chrono::system_clock::time_point> deadline) const {
+    if (deadline.has_value()) context.set_deadline(*deadline);
+    if (!options_.token.empty()) {
+      context.AddMetadata("authorization", absl::StrCat("Bearer ", options_.token));
+    }
+  }
+
   template <typename S>
   S& Stub() {
     return *std::get<std::unique_ptr<S>>(stubs_);
@@ -175,7 +200,7 @@ class GrpcConnection final : public Connection {
                                                            Response*),
                                  const Request& request) {
     grpc::ClientContext context;
-    context.set_deadline(DeadlineIn(options_.call_timeout));
+    Prepare(context, DeadlineIn(options_.call_timeout));
     Response response;
     RETURN_IF_ERROR(FromGrpcStatus((Stub<S>().*method)(&context, request, &response)));
     return response;
@@ -189,6 +214,34 @@ class GrpcConnection final : public Connection {
   std::unique_ptr<grpc::health::v1::Health::Stub> health_;
 };
 
+absl::StatusOr<std::string> ReadPemFile(const std::string& field, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return absl::NotFoundError(absl::StrCat(field, " '", path, "' cannot be read"));
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Plaintext, or TLS with the CA and client certificate of `options`.
+absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentials(
+    const ConnectionOptions& options) {
+  if (!options.tls()) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = options.tls_ca_pem;
+  if (ssl.pem_root_certs.empty() && !options.tls_ca_file.empty()) {
+    ASSIGN_OR_RETURN(ssl.pem_root_certs, ReadPemFile("tls_ca_file", options.tls_ca_file));
+  }
+  if (!options.tls_client_cert_file.empty()) {
+    ASSIGN_OR_RETURN(ssl.pem_cert_chain,
+                     ReadPemFile("tls_client_cert_file", options.tls_client_cert_file));
+    ASSIGN_OR_RETURN(ssl.pem_private_key,
+                     ReadPemFile("tls_client_key_file", options.tls_client_key_file));
+  }
+  return grpc::SslCredentials(ssl);
+}
+
 }  // namespace
 
 absl::StatusOr<std::shared_ptr<Connection>> MakeConnection(const std::string& address,
@@ -198,6 +251,8 @@ absl::StatusOr<std::shared_ptr<Connection>> MakeConnection(const std::string& ad
         "server address is empty: give HOST:PORT, e.g. 127.0.0.1:50051");
   }
   RETURN_IF_ERROR(options.Validate());
+  ASSIGN_OR_RETURN(const std::shared_ptr<grpc::ChannelCredentials> credentials,
+                   ChannelCredentials(options));
   grpc::ChannelArguments args;
   // Uploads send chunks well below this; results can be large.
   args.SetMaxReceiveMessageSize(64 * 1024 * 1024);
@@ -206,8 +261,18 @@ absl::StatusOr<std::shared_ptr<Connection>> MakeConnection(const std::string& ad
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
   args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
-  std::shared_ptr<grpc::Channel> channel =
-      grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  // Keepalive (ConnectionOptions): ping idle connections, between calls too, without a
+  // limit on pings without data.
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS,
+              static_cast<int>(absl::ToInt64Milliseconds(options.keepalive_time)));
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
+              static_cast<int>(absl::ToInt64Milliseconds(options.keepalive_timeout)));
+  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+  if (!options.tls_server_name.empty()) {
+    args.SetSslTargetNameOverride(options.tls_server_name);
+  }
+  std::shared_ptr<grpc::Channel> channel = grpc::CreateCustomChannel(address, credentials, args);
   if (!channel) return absl::InvalidArgumentError(absl::StrCat("bad address '", address, "'"));
   return std::shared_ptr<Connection>(std::make_shared<GrpcConnection>(channel, options));
 }
@@ -220,10 +285,20 @@ absl::Status WaitForConnected(Connection& connection, absl::Duration timeout,
   if (grpc_connection->channel()->WaitForConnected(DeadlineIn(timeout))) {
     return absl::OkStatus();
   }
-  return absl::UnavailableError(
-      absl::StrCat("cannot reach calibd at ", address, " within ", absl::FormatDuration(timeout),
-                   ": is it running? Start it with `calibd --port N` or set --server / "
-                   "CALIB_SERVER to its HOST:PORT"));
+  // gRPC's own account of the last connection attempt (refused, TLS handshake, ...).
+  const absl::Status probe = grpc_connection->Probe(absl::Seconds(2));
+  const std::string detail =
+      probe.ok() ? "" : absl::StrCat(" (", base::QuoteForMessage(probe.message(), 300), ")");
+  return absl::UnavailableError(absl::StrCat(
+      "cannot reach calibd at ", address, " within ", absl::FormatDuration(timeout), detail,
+      ": is it running? Start it with `calibd --port N` or set --server / CALIB_SERVER to its "
+      "HOST:PORT. ",
+      grpc_connection->tls()
+          ? "This client uses TLS: the server must serve TLS with a certificate signed by the "
+            "CA given (--tls-ca / CALIB_TLS_CA) for the name in the address (or "
+            "tls_server_name), and accept this client's certificate when it requires one"
+          : "This client uses plaintext: if calibd serves TLS, give the CA that signed its "
+            "certificate (--tls-ca / CALIB_TLS_CA)"));
 }
 
 }  // namespace calib::client

@@ -105,6 +105,32 @@ TEST(ClientOptions, ValidateNamesTheField) {
   EXPECT_EQ(MakeConnection("", {}).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+TEST(ClientOptions, SecurityAndKeepaliveFieldsAreValidated) {
+  ConnectionOptions o;
+  EXPECT_FALSE(o.tls());
+  o.token = "abc\nforged: header";
+  EXPECT_NE(o.Validate().message().find("token"), std::string::npos);
+  o.token = "with space";
+  EXPECT_EQ(o.Validate().code(), absl::StatusCode::kInvalidArgument);
+  o.token = "0123abcdef-_.~+/=";
+  EXPECT_TRUE(o.Validate().ok()) << o.Validate();
+  o.tls_client_cert_file = "client.pem";
+  EXPECT_NE(o.Validate().message().find("tls_client_key_file"), std::string::npos);
+  EXPECT_TRUE(o.tls());
+  o = ConnectionOptions{};
+  o.tls_ca_pem = "-----BEGIN CERTIFICATE-----";
+  EXPECT_TRUE(o.tls());
+  o = ConnectionOptions{};
+  o.keepalive_time = absl::Seconds(1);  // calibd would answer with GOAWAY (too many pings)
+  EXPECT_NE(o.Validate().message().find("keepalive_time"), std::string::npos);
+  o = ConnectionOptions{};
+  o.keepalive_timeout = absl::ZeroDuration();
+  EXPECT_NE(o.Validate().message().find("keepalive_timeout"), std::string::npos);
+  o = ConnectionOptions{};
+  o.tls_ca_file = "/nonexistent/ca.pem";
+  EXPECT_EQ(MakeConnection("127.0.0.1:1", o).status().code(), absl::StatusCode::kNotFound);
+}
+
 // A request matcher: the page token and size the client asked with.
 template <typename Request>
 auto Page(const std::string& token) {
@@ -288,6 +314,36 @@ TEST(ClientWatch, StoppingEarlyIsCancelledAndDoesNotRetry) {
   absl::StatusOr<v1::Job> job =
       client.Wait("j-1", [](const v1::JobProgress& p) { return p.iteration() < 2; });
   EXPECT_EQ(job.status().code(), absl::StatusCode::kCancelled);
+}
+
+// Wait decides on status codes, never on message text (issue 8 defect 5): a CANCELLED
+// stream from the server is retried whatever its message says, even the words the client
+// uses for a caller that stopped watching.
+TEST(ClientWait, RetriesAServerCancelledStreamWhateverItsMessage) {
+  auto mock = NewMock();
+  {
+    InSequence order;
+    EXPECT_CALL(*mock, WatchJob(_, _, _))
+        .WillOnce(StreamThen({Progress(1)},
+                             absl::CancelledError("stopped watching: the server is draining")));
+    EXPECT_CALL(*mock, WatchJob(_, _, _)).WillOnce(StreamThen({Done()}, absl::OkStatus()));
+  }
+  Client client(mock);
+  WaitOptions wait;
+  wait.retry_interval = absl::Milliseconds(1);
+  absl::StatusOr<v1::Job> job = client.Wait("j-1", {}, wait);
+  EXPECT_TRUE(job.ok()) << job.status();
+}
+
+// Authentication and permission errors are final: retrying cannot fix a token.
+TEST(ClientWait, DoesNotRetryUnauthenticatedOrPermissionDenied) {
+  for (const absl::Status& refusal :
+       {absl::UnauthenticatedError("needs a token"), absl::PermissionDeniedError("role cell")}) {
+    auto mock = NewMock();
+    EXPECT_CALL(*mock, WatchJob(_, _, _)).WillOnce(Return(refusal));
+    Client client(mock);
+    EXPECT_EQ(client.Wait("j-1").status(), refusal);
+  }
 }
 
 TEST(ClientNames, EnumNamesAreShortAndLowerCase) {

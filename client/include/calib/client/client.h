@@ -66,6 +66,33 @@ struct ConnectionOptions {
   // straddle two chunks.
   std::size_t chunk_bytes = 256 * 1024;
 
+  // --- Security (docs/client.md "TLS and tokens") ----------------------------------
+  // TLS: the channel uses TLS when `use_tls` is set or a CA is given, and checks the
+  // server's certificate against the CA(s) of tls_ca_pem (PEM text), else of the file
+  // tls_ca_file, else the system's roots. Without any of them: plaintext (as before).
+  bool use_tls = false;
+  std::string tls_ca_file;
+  std::string tls_ca_pem;
+  // Mutual TLS: the client's certificate (chain) and unencrypted private key, PEM files.
+  // Both or neither; they imply TLS.
+  std::string tls_client_cert_file;
+  std::string tls_client_key_file;
+  // The name checked against the server's certificate when it differs from the host of
+  // the address (e.g. connecting by IP to a certificate issued for "calibd.factory").
+  std::string tls_server_name;
+  // Token authentication: sent as the metadata "authorization: Bearer TOKEN" on every
+  // call (over plaintext too: use TLS on a network). Empty: no token.
+  std::string token;
+  // Keepalive: a ping after this long without traffic (also between calls), and the
+  // connection is dropped when the ping is not answered within keepalive_timeout, so a
+  // call on a half-open connection fails with UNAVAILABLE instead of hanging. calibd
+  // accepts pings down to every 10 s.
+  absl::Duration keepalive_time = absl::Seconds(30);
+  absl::Duration keepalive_timeout = absl::Seconds(10);
+
+  // Whether the channel uses TLS (use_tls, a CA or a client certificate).
+  bool tls() const;
+
   // InvalidArgument naming the offending field.
   absl::Status Validate() const;
 };
@@ -122,9 +149,9 @@ class Connection {
   virtual absl::StatusOr<HealthState> CheckHealth(const std::string& service) = 0;
 };
 
-// The gRPC connection to calibd at `address` ("host:port", insecure channel; TLS is not
-// supported yet). Does not contact the server: use Client::Connect to wait for it.
-// InvalidArgument for an empty address or bad options.
+// The gRPC connection to calibd at `address` ("host:port"), plaintext or TLS as `options`
+// say. Does not contact the server: use Client::Connect to wait for it. InvalidArgument
+// for an empty address or bad options; NotFound when a TLS file cannot be read.
 absl::StatusOr<std::shared_ptr<Connection>> MakeConnection(const std::string& address,
                                                            const ConnectionOptions& options = {});
 
@@ -145,7 +172,8 @@ class Client {
   explicit Client(std::shared_ptr<Connection> connection, ConnectionOptions options = {});
 
   // MakeConnection + wait up to options.connect_timeout for the server to answer.
-  // UNAVAILABLE ("cannot reach calibd at 127.0.0.1:50051 within 10 s: is it running? ...")
+  // UNAVAILABLE ("cannot reach calibd at 127.0.0.1:50051 within 10 s: is it running? ...",
+  // with gRPC's last connection error, e.g. a TLS handshake failure, and what to check)
   // when it does not.
   static absl::StatusOr<Client> Connect(const std::string& address,
                                         const ConnectionOptions& options = {});
@@ -223,10 +251,11 @@ class Client {
   Connection& connection() const { return *connection_; }
 
  private:
-  // Watch with the stream ending at `deadline` (DEADLINE_EXCEEDED).
+  // Watch with the stream ending at `deadline` (DEADLINE_EXCEEDED). `stopped` tells
+  // whether on_progress ended the watch (CANCELLED, not to be retried).
   absl::StatusOr<v1::Job> WatchUntil(const std::string& job_id,
                                      const std::function<bool(const v1::JobProgress&)>& on_progress,
-                                     absl::Time deadline);
+                                     absl::Time deadline, bool& stopped);
 
   std::shared_ptr<Connection> connection_;
   ConnectionOptions options_;
