@@ -6,6 +6,7 @@ find_package(yaml-cpp REQUIRED)
 
 add_library(calib_server_auth STATIC
   authorizer.cc
+  exposure.cc
   policy.cc
   sha256.cc
   tls_files.cc

@@ -11,24 +11,6 @@
 
 namespace calib::server::auth {
 
-std::vector<std::string> ExposureWarnings(const std::string& bind, bool tls, bool auth) {
-  std::vector<std::string> warnings;
-  if (IsLoopbackBind(bind)) return warnings;
-  if (!tls) {
-    warnings.push_back(
-        absl::StrCat("calibd listens on ", bind,
-                     " without TLS: calls, scans and tokens cross the network in plain text (give "
-                     "--tls-cert and --tls-key, or --bind 127.0.0.1)"));
-  }
-  if (!auth) {
-    warnings.push_back(absl::StrCat(
-        "calibd listens on ", bind,
-        " without authentication: anyone who reaches the port may register robots, delete "
-        "sessions and run calibrations (give --auth-tokens FILE)"));
-  }
-  return warnings;
-}
-
 absl::StatusOr<ServerSecurity> SetUpSecurity(const ServerConfig& config) {
   ServerSecurity out;
   const bool tls = !config.tls_cert_file.empty();

@@ -12,6 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "server/auth/authorizer.h"
+#include "server/auth/exposure.h"
 #include "server/config.h"
 
 namespace calib::server::auth {
@@ -26,10 +27,6 @@ struct ServerSecurity {
 // Reads the TLS files (LoadTlsMaterial) and the token file (LoadTokenFile); their errors
 // name the file (NotFound, InvalidArgument).
 absl::StatusOr<ServerSecurity> SetUpSecurity(const ServerConfig& config);
-
-// The warnings for a server bound to `bind`: one when it is not loopback (IsLoopbackBind)
-// and has no TLS, one when it is not loopback and has no token authentication.
-std::vector<std::string> ExposureWarnings(const std::string& bind, bool tls, bool auth);
 
 }  // namespace calib::server::auth
 

@@ -9,7 +9,6 @@
 #include <memory>
 #include <sstream>
 
-#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "calib/base/status_macros.h"
 
@@ -82,10 +81,6 @@ absl::StatusOr<TlsMaterial> LoadTlsMaterial(const std::string& cert_file,
     RETURN_IF_ERROR(FirstCertificate(m.client_ca_pem, "--tls-client-ca", client_ca_file).status());
   }
   return m;
-}
-
-bool IsLoopbackBind(const std::string& bind) {
-  return absl::StartsWith(bind, "127.") || bind == "::1" || bind == "[::1]" || bind == "localhost";
 }
 
 }  // namespace calib::server::auth

@@ -24,10 +24,6 @@ absl::StatusOr<TlsMaterial> LoadTlsMaterial(const std::string& cert_file,
                                             const std::string& key_file,
                                             const std::string& client_ca_file);
 
-// Whether `bind` (calibd's --bind) only accepts local connections: 127.0.0.0/8, ::1,
-// "localhost".
-bool IsLoopbackBind(const std::string& bind);
-
 }  // namespace calib::server::auth
 
 #endif  // CALIB_SERVER_AUTH_TLS_FILES_H_

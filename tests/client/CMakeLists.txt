@@ -8,7 +8,7 @@ find_package(nlohmann_json CONFIG REQUIRED)
 
 calib_add_test(NAME client_test SOURCES client_test.cc LIBS calib::client)
 
-add_library(calib_test_process STATIC process.cc)
+add_library(calib_test_process STATIC process.cc test_pki.cc)
 target_link_libraries(calib_test_process PUBLIC absl::status absl::statusor absl::strings)
 calib_set_warnings(calib_test_process)
 
