@@ -28,6 +28,14 @@ if(TARGET calibd)
     CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>"
     CELL_CONTROLLER_PATH="$<TARGET_FILE:cell_controller>")
   add_dependencies(client_integration_test calibd calibctl cell_controller)
+
+  # TLS, mutual TLS, token roles, SIGHUP reload and audit, end to end (openssl at test time).
+  calib_add_test(NAME client_security_test
+    SOURCES security_test.cc
+    LIBS calib::client calib_test_process calib::kinematics)
+  target_compile_definitions(client_security_test PRIVATE
+    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
+  add_dependencies(client_security_test calibd calibctl)
 endif()
 
 # The installed package (find_package(calib) -> calib::client) builds a consumer.

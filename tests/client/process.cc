@@ -176,6 +176,25 @@ void CalibdProcess::Kill9() {
 
 std::string CalibdProcess::ReadLog() const { return Slurp(log_path_); }
 
+void CalibdProcess::Signal(int sig) {
+  if (pid_ > 0) kill(pid_, sig);
+}
+
+bool CalibdProcess::WaitForLog(const std::string& text, int count,
+                               std::chrono::milliseconds timeout) const {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (true) {
+    const std::string log = Slurp(log_path_);
+    int found = 0;
+    for (std::size_t at = log.find(text); at != std::string::npos; at = log.find(text, at + 1)) {
+      ++found;
+    }
+    if (found >= count) return true;
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 RunResult RunProcess(const std::string& binary, const std::vector<std::string>& args_in,
                      const std::map<std::string, std::string>& env, double timeout_s) {
   RunResult result;

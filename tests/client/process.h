@@ -45,6 +45,12 @@ class CalibdProcess {
   absl::StatusOr<int> Stop(std::chrono::seconds timeout = std::chrono::seconds(60));
   // SIGKILL and wait.
   void Kill9();
+  // Sends `sig` (e.g. SIGHUP) without waiting.
+  void Signal(int sig);
+  // Waits until the log holds `text` `count` times (checking every 20 ms, at most
+  // `timeout`); false when it does not.
+  bool WaitForLog(const std::string& text, int count = 1,
+                  std::chrono::milliseconds timeout = std::chrono::seconds(30)) const;
   bool running() const { return pid_ > 0; }
   const std::string& address() const { return address_; }
   const std::string& log_path() const { return log_path_; }
