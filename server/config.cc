@@ -286,8 +286,8 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
     app.add_option(kSecurityFlags[i].flag, security[i],
                    absl::StrCat(kSecurityFlags[i].help, " [", kSecurityFlags[i].env, "]"));
   }
-  std::optional<std::vector<std::string>> open_methods;
-  app.add_option("--auth-open-methods", open_methods,
+  std::vector<std::string> open_methods;
+  CLI::Option* open_methods_flag = app.add_option("--auth-open-methods", open_methods,
                  "comma-separated services or service/methods that need no token (default: "
                  "health and reflection; \"\" = none) [CALIBD_AUTH_OPEN_METHODS]")
       ->delimiter(',');
@@ -340,9 +340,9 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   for (std::size_t i = 0; i < std::size(kSecurityFlags); ++i) {
     if (security[i]) c.*kSecurityFlags[i].field = *security[i];
   }
-  if (open_methods) {
+  if (open_methods_flag->count() > 0) {
     c.auth_open_methods.clear();
-    for (const std::string& m : *open_methods) {
+    for (const std::string& m : open_methods) {
       if (!m.empty()) c.auth_open_methods.push_back(m);
     }
   }

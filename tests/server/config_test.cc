@@ -108,7 +108,8 @@ TEST(Config, ErrorsNameTheProblem) {
   EXPECT_EQ(typo.message(),
             "cfg.yaml: unknown key 'prot' (line 1); known: port, bind, data_dir, workers, "
             "max_scan_points, max_chunk_bytes, max_sessions, drain_seconds, "
-            "job_timeout_seconds, max_job_attempts, log_level, feature");
+            "job_timeout_seconds, max_job_attempts, log_level, tls_cert, tls_key, tls_client_ca, "
+            "auth_tokens, auth_open_methods, feature");
   EXPECT_EQ(feature_typo.message(),
             "cfg.yaml: unknown key 'feature.sead' (line 2); known: strategy, seed, "
             "default_jig_leg_length_mm");
@@ -149,6 +150,58 @@ TEST(Config, EveryFileKeySetsItsField) {
   ASSERT_TRUE(ok.ok()) << ok.status();
   EXPECT_DOUBLE_EQ(ok->config.drain_seconds, 2.25);
   EXPECT_EQ(ok->config.max_scan_points, 4000);
+}
+
+// The security keys: YAML (a list for auth_open_methods), env and flags, in the usual
+// precedence; TLS files go together.
+TEST_F(ConfigFileTest, SecurityKeysFromFileEnvAndFlags) {
+  const std::string file = WriteFile("calibd.yaml",
+                                     "tls_cert: /f/cert.pem\ntls_key: /f/key.pem\n"
+                                     "tls_client_ca: /f/ca.pem\nauth_tokens: /f/tokens.yaml\n"
+                                     "auth_open_methods: [grpc.health.v1.Health]\n");
+  auto a = ParseCommandLine({"calibd", "--config", file}, FakeEnv({}));
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->config.tls_cert_file, "/f/cert.pem");
+  EXPECT_EQ(a->config.tls_key_file, "/f/key.pem");
+  EXPECT_EQ(a->config.tls_client_ca_file, "/f/ca.pem");
+  EXPECT_EQ(a->config.auth_tokens_file, "/f/tokens.yaml");
+  EXPECT_EQ(a->config.auth_open_methods, std::vector<std::string>{"grpc.health.v1.Health"});
+
+  auto b = ParseCommandLine({"calibd", "--config", file},
+                            FakeEnv({{"CALIBD_TLS_CERT", "/e/cert.pem"},
+                                     {"CALIBD_TLS_KEY", "/e/key.pem"},
+                                     {"CALIBD_TLS_CLIENT_CA", "/e/ca.pem"},
+                                     {"CALIBD_AUTH_TOKENS", "/e/tokens.yaml"},
+                                     {"CALIBD_AUTH_OPEN_METHODS", "a.B,c.D/E"}}));
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_EQ(b->config.tls_cert_file, "/e/cert.pem");
+  EXPECT_EQ(b->config.tls_key_file, "/e/key.pem");
+  EXPECT_EQ(b->config.tls_client_ca_file, "/e/ca.pem");
+  EXPECT_EQ(b->config.auth_tokens_file, "/e/tokens.yaml");
+  EXPECT_EQ(b->config.auth_open_methods, (std::vector<std::string>{"a.B", "c.D/E"}));
+
+  auto c = ParseCommandLine(
+      {"calibd", "--config", file, "--tls-cert", "/c/cert.pem", "--tls-key", "/c/key.pem",
+       "--tls-client-ca", "/c/ca.pem", "--auth-tokens", "/c/t.yaml", "--auth-open-methods", ""},
+      FakeEnv({{"CALIBD_TLS_CERT", "/e/cert.pem"}}));
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->config.tls_cert_file, "/c/cert.pem");
+  EXPECT_EQ(c->config.tls_key_file, "/c/key.pem");
+  EXPECT_EQ(c->config.tls_client_ca_file, "/c/ca.pem");
+  EXPECT_EQ(c->config.auth_tokens_file, "/c/t.yaml");
+  EXPECT_TRUE(c->config.auth_open_methods.empty());  // "" = nothing open
+
+  auto d = ParseCommandLine({"calibd"}, FakeEnv({}));
+  ASSERT_TRUE(d.ok());
+  EXPECT_TRUE(d->config.tls_cert_file.empty());
+  EXPECT_TRUE(d->config.auth_tokens_file.empty());
+  EXPECT_EQ(d->config.auth_open_methods.size(), 3u);  // health and both reflections
+
+  auto half = ParseCommandLine({"calibd", "--tls-cert", "/c/cert.pem"}, FakeEnv({}));
+  EXPECT_EQ(half.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(half.status().message(), HasSubstr("tls_cert and tls_key go together"));
+  auto mutual_only = ParseCommandLine({"calibd", "--tls-client-ca", "/c/ca.pem"}, FakeEnv({}));
+  EXPECT_THAT(mutual_only.status().message(), HasSubstr("tls_client_ca (mutual TLS) needs TLS"));
 }
 
 TEST(Config, HelpExitsCleanly) {
