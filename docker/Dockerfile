@@ -81,6 +81,8 @@ USER 10001:10001
 WORKDIR /data
 
 # Asks the gRPC health service (overall status "") through calibctl; exit 0 only when SERVING.
+# With TLS, set CALIB_TLS_CA (and CALIB_TLS_SERVER_NAME) in the container's environment:
+# calibctl reads them (health needs no token).
 # (No --start-period: dockerfilelint 1.8 rejects hyphenated options; 5 x 10 s covers startup.)
 HEALTHCHECK --interval=10s --timeout=5s --retries=5 \
     CMD calibctl --server "127.0.0.1:${CALIBD_PORT:-50051}" health || exit 1

@@ -44,7 +44,8 @@ int main(int argc, char** argv) {
   app.add_option("--tls-key", ctx.tls_key, "PEM private key of --tls-cert")
       ->envname("CALIB_TLS_KEY");
   app.add_option("--tls-server-name", ctx.tls_server_name,
-                 "name to check in calibd's certificate (default: the host of --server)");
+                 "name to check in calibd's certificate (default: the host of --server)")
+      ->envname("CALIB_TLS_SERVER_NAME");
   app.add_option("--token", ctx.token,
                  "token for calibd's --auth-tokens (sent as 'authorization: Bearer TOKEN'); "
                  "prefer the environment variable: a flag shows in `ps`")

@@ -29,7 +29,8 @@ const CONFIG_KEYS = {
   port: "number", bind: "string", data_dir: "string", workers: "number",
   max_scan_points: "number", max_chunk_bytes: "number", max_sessions: "number",
   drain_seconds: "number", job_timeout_seconds: "number", max_job_attempts: "number",
-  log_level: "string", feature: "object",
+  log_level: "string", tls_cert: "string", tls_key: "string", tls_client_ca: "string",
+  auth_tokens: "string", auth_open_methods: "object", feature: "object",
 };
 const FEATURE_KEYS = { strategy: "string", seed: "number", default_jig_leg_length_mm: "number" };
 const CONTAINER = "calibd";
@@ -162,14 +163,10 @@ function podSpecOf(d) {
   return null;
 }
 
-function drainSecondsFor(podSpec, docs) {
+// The calibd config file of the pod: {cfg, from} from the ConfigMap volume mounted where
+// CALIBD_CONFIG points, {error} when it is not YAML, null when there is none.
+function calibdConfigFor(podSpec, docs) {
   const c = (podSpec.containers || []).find((x) => x.name === CONTAINER) || {};
-  const args = [...(c.command || []), ...(c.args || [])];
-  for (let i = 0; i < args.length; i++) {
-    const m = String(args[i]).match(/^--drain-seconds(?:=(\d+))?$/);
-    if (m) return { value: Number(m[1] !== undefined ? m[1] : args[i + 1]), from: "args" };
-  }
-  // Config file from a ConfigMap volume mounted where CALIBD_CONFIG points.
   const env = Object.fromEntries((c.env || []).map((e) => [e.name, e.value]));
   const cfgPath = env.CALIBD_CONFIG;
   if (!cfgPath) return null;
@@ -189,8 +186,30 @@ function drainSecondsFor(podSpec, docs) {
   } catch (e) {
     return { error: `ConfigMap ${cm.metadata.name} key ${key} is not valid YAML: ${e.message}` };
   }
-  if (cfg.drain_seconds === undefined) return null;
-  return { value: Number(cfg.drain_seconds), from: `ConfigMap ${cm.metadata.name}/${key}` };
+  return { cfg: cfg || {}, from: `ConfigMap ${cm.metadata.name}/${key}` };
+}
+
+function drainSecondsFor(podSpec, docs) {
+  const c = (podSpec.containers || []).find((x) => x.name === CONTAINER) || {};
+  const args = [...(c.command || []), ...(c.args || [])];
+  for (let i = 0; i < args.length; i++) {
+    const m = String(args[i]).match(/^--drain-seconds(?:=(\d+))?$/);
+    if (m) return { value: Number(m[1] !== undefined ? m[1] : args[i + 1]), from: "args" };
+  }
+  const config = calibdConfigFor(podSpec, docs);
+  if (!config || config.error) return config;
+  if (config.cfg.drain_seconds === undefined) return null;
+  return { value: Number(config.cfg.drain_seconds), from: config.from };
+}
+
+// Whether calibd serves TLS: --tls-cert in the args or tls_cert in its config file.
+function servesTls(podSpec, docs) {
+  const c = (podSpec.containers || []).find((x) => x.name === CONTAINER) || {};
+  const args = [...(c.command || []), ...(c.args || [])].map(String);
+  if (args.some((a) => a === "--tls-cert" || a.startsWith("--tls-cert="))) return true;
+  if ((c.env || []).some((e) => e.name === "CALIBD_TLS_CERT" && e.value)) return true;
+  const config = calibdConfigFor(podSpec, docs);
+  return Boolean(config && config.cfg && config.cfg.tls_cert);
 }
 
 function configErrors(d) {
@@ -250,8 +269,23 @@ function policyErrors(d, docs) {
   if (csc.allowPrivilegeEscalation !== false) {
     errs.push("policy: container securityContext.allowPrivilegeEscalation must be false");
   }
+  // Without TLS: native gRPC probes. With TLS (kubelet's gRPC probes cannot do TLS): an
+  // exec probe `calibctl --tls-ca CA ... health [--service S]` (docs/deploy.md).
+  const tls = servesTls(spec, docs);
   const probe = (name, want) => {
     const p = c[name];
+    if (tls) {
+      const cmd = (p && p.exec && p.exec.command) || [];
+      if (!p || p.grpc || !cmd.length || !String(cmd[0]).endsWith("calibctl") || !cmd.includes("health")) {
+        errs.push(`policy: calibd serves TLS: ${name} must be an exec probe 'calibctl --tls-ca CA health' (kubelet's gRPC probes cannot do TLS)`);
+        return;
+      }
+      if (!cmd.includes("--tls-ca")) errs.push(`policy: ${name} exec probe needs --tls-ca (calibd serves TLS)`);
+      const at = cmd.indexOf("--service");
+      const svc = at >= 0 ? String(cmd[at + 1]) : "";
+      if (svc !== want) errs.push(`policy: ${name} exec probe must check health --service "${want}", got "${svc}"`);
+      return;
+    }
     if (!p || !p.grpc) {
       errs.push(`policy: ${name} must be a native gRPC probe (grpc: {port, service: "${want}"})`);
       return;

@@ -7,3 +7,9 @@ max_scan_points: 4000000
 # Must stay below terminationGracePeriodSeconds (patch: 90 s).
 drain_seconds: 60
 log_level: info
+# TLS and per-cell tokens from the Secrets calibd-tls and calibd-tokens (created out of
+# band, docs/deploy.md "TLS and tokens"; statefulset-patch.yaml mounts them). Tokens are
+# re-read on SIGHUP; health and reflection stay open (the probes present no token).
+tls_cert: /etc/calib-secrets/tls/tls.crt
+tls_key: /etc/calib-secrets/tls/tls.key
+auth_tokens: /etc/calib-secrets/tokens/tokens.yaml
