@@ -1,5 +1,8 @@
 #include "server/access.h"
 
+#include <functional>
+#include <string>
+
 #include "calib/base/status_macros.h"
 #include "server/auth/auth_interceptor.h"
 
@@ -18,23 +21,39 @@ absl::Status CheckSessionAccess(const ServiceContext& ctx, const grpc::ServerCon
                                   ctx.auth != nullptr ? ctx.auth->MethodOf(call) : "");
 }
 
-absl::StatusOr<auth::Caller> CallerForSession(const ServiceContext& ctx,
-                                              const grpc::ServerContextBase* call,
-                                              const std::string& session_id) {
+namespace {
+
+// The caller, when it may use the session that `session_of(id)` names (looked up only for
+// callers limited to their own sessions, and only for a non-empty id).
+absl::StatusOr<auth::Caller> CallerForSessionOf(
+    const ServiceContext& ctx, const grpc::ServerContextBase* call, const std::string& id,
+    const std::function<absl::StatusOr<std::string>(const std::string&)>& session_of) {
   ASSIGN_OR_RETURN(auth::Caller caller, CallerOf(ctx, call));
-  if (auth::SeesAllSessions(caller.role) || session_id.empty()) return caller;
+  if (auth::SeesAllSessions(caller.role) || id.empty()) return caller;
+  ASSIGN_OR_RETURN(const std::string session_id, session_of(id));
   ASSIGN_OR_RETURN(const storage::SessionRecord session, ctx.store->GetSession(session_id));
   RETURN_IF_ERROR(CheckSessionAccess(ctx, call, caller, session));
   return caller;
 }
 
+}  // namespace
+
+absl::StatusOr<auth::Caller> CallerForSession(const ServiceContext& ctx,
+                                              const grpc::ServerContextBase* call,
+                                              const std::string& session_id) {
+  return CallerForSessionOf(
+      ctx, call, session_id,
+      [](const std::string& id) -> absl::StatusOr<std::string> { return id; });
+}
+
 absl::StatusOr<auth::Caller> CallerForJob(const ServiceContext& ctx,
                                           const grpc::ServerContextBase* call,
                                           const std::string& job_id) {
-  ASSIGN_OR_RETURN(auth::Caller caller, CallerOf(ctx, call));
-  if (auth::SeesAllSessions(caller.role) || job_id.empty()) return caller;
-  ASSIGN_OR_RETURN(const storage::JobRecord job, ctx.store->GetJob(job_id));
-  return CallerForSession(ctx, call, job.session_id);
+  return CallerForSessionOf(ctx, call, job_id,
+                            [&](const std::string& id) -> absl::StatusOr<std::string> {
+                              ASSIGN_OR_RETURN(const storage::JobRecord job, ctx.store->GetJob(id));
+                              return job.session_id;
+                            });
 }
 
 }  // namespace calib::server

@@ -80,20 +80,27 @@ TEST(SqliteStore, MigratesAnOldDatabaseKeepingItsData) {
             2);
 }
 
+// Opens (creating) the database at `path` at schema `version`, creates one session there
+// and returns it as read back at that version.
+absl::StatusOr<SessionRecord> SessionAtSchema(const std::string& path, int version) {
+  OpenOptions options;
+  options.target_schema_version = version;
+  absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(path, options);
+  if (!store.ok()) return store.status();
+  absl::StatusOr<SessionRecord> created = (*store)->CreateSession(NewSession());
+  if (!created.ok()) return created.status();
+  return (*store)->GetSession(created->session_id);
+}
+
 // Sessions of a database from before schema v4 keep working and have no owner; new ones
 // get theirs.
 TEST(SqliteStore, MigratesVersion3SessionsToOwnerless) {
   TempDir dir;
   const std::string path = dir.File("calib.db");
-  std::string old_id;
-  {
-    OpenOptions v3;
-    v3.target_schema_version = 3;
-    auto store = OpenOrDie(path, v3);
-    ASSERT_NE(store, nullptr);
-    old_id = store->CreateSession(NewSession())->session_id;
-    EXPECT_EQ(store->GetSession(old_id)->owner, "");
-  }
+  absl::StatusOr<SessionRecord> old_session = SessionAtSchema(path, 3);
+  ASSERT_TRUE(old_session.ok()) << old_session.status();
+  EXPECT_EQ(old_session->owner, "");
+  const std::string old_id = old_session->session_id;
   ASSERT_EQ(RawQueryInt(path,
                         "SELECT COUNT(*) FROM pragma_table_info('sessions') "
                         "WHERE name = 'owner'"),
