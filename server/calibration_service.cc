@@ -61,10 +61,8 @@ class CalibrationService final : public v1::CalibrationService::Service {
 
   grpc::Status GetJob(grpc::ServerContext* context, const v1::GetJobRequest* req,
                       v1::Job* resp) override {
-    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
-    absl::Status s = RequireNonEmpty(req->job_id(), "job_id");
-    if (s.ok()) s = FillJob(*ctx_->store, ctx_->store->GetJob(req->job_id()), resp);
-    return base::ToGrpcStatus(s);
+    return AnswerJob(context, req->job_id(), resp,
+                     [&](const std::string& id) { return ctx_->store->GetJob(id); });
   }
 
   // A cell token's list holds only the jobs of its own sessions (a page may then be short).
@@ -86,10 +84,8 @@ class CalibrationService final : public v1::CalibrationService::Service {
 
   grpc::Status CancelJob(grpc::ServerContext* context, const v1::CancelJobRequest* req,
                          v1::Job* resp) override {
-    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
-    absl::Status s = RequireNonEmpty(req->job_id(), "job_id");
-    if (s.ok()) s = FillJob(*ctx_->store, ctx_->runner->Cancel(req->job_id()), resp);
-    return base::ToGrpcStatus(s);
+    return AnswerJob(context, req->job_id(), resp,
+                     [&](const std::string& id) { return ctx_->runner->Cancel(id); });
   }
 
   // Progress messages whenever the job's progress changes, then one with done = true and
@@ -109,6 +105,16 @@ class CalibrationService final : public v1::CalibrationService::Service {
   }
 
  private:
+  // GetJob / CancelJob: the job as `act(job_id)` leaves it, for a caller that may see it.
+  template <typename Act>
+  grpc::Status AnswerJob(grpc::ServerContext* context, const std::string& job_id, v1::Job* resp,
+                         Act act) {
+    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, job_id).status());
+    absl::Status s = RequireNonEmpty(job_id, "job_id");
+    if (s.ok()) s = FillJob(*ctx_->store, act(job_id), resp);
+    return base::ToGrpcStatus(s);
+  }
+
   // Whether `caller` may see session `session_id` (memoized in `visible`; a session that
   // cannot be read is not visible).
   bool SeesSession(const auth::Caller& caller, const std::string& session_id,

@@ -34,7 +34,8 @@ struct MethodRule {
 };
 
 // Every RPC of the calib.v1 services, one row each (tests check the table against the
-// protos' service descriptors). Methods not in it and not open need kAdmin (fail closed).
+// protos' service descriptors), and gRPC's health and reflection methods (any token, when
+// they are not open). Methods not in it and not open need kAdmin (fail closed).
 absl::Span<const MethodRule> MethodRules();
 // The rule of `method` (a full name as above); for an unknown method the fail-closed rule
 // {method, kAdmin, true}.

@@ -483,6 +483,22 @@ TEST_F(SecurityTest, SighupReloadAddsAndRemovesTokensAndABadFileKeepsTheOldOnes)
   EXPECT_TRUE(new_token.CheckHealth().ok());
 }
 
+// Health is open by default; with nothing open it needs a token like everything else. (gRPC's
+// health service does not ask the gate: the interceptor's backstop refuses the call.)
+TEST_F(SecurityTest, WithNoOpenMethodsHealthNeedsAToken) {
+  Start({"--auth-tokens", tokens_file_, "--auth-open-methods", ""});
+  absl::StatusOr<Client> anonymous =
+      Client(*client::MakeConnection(server_.address(), Options("", /*tls=*/false)));
+  EXPECT_EQ(anonymous->CheckHealth().status().code(), UN);
+  absl::StatusOr<client::HealthState> known =
+      ConnectOrDie(Options(kEngineer.token, /*tls=*/false)).CheckHealth();
+  ASSERT_TRUE(known.ok()) << known.status();
+  EXPECT_EQ(*known, client::HealthState::kServing);
+  const RunResult r = Calibctl({"health"}, "", /*tls=*/false);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("UNAUTHENTICATED"));
+}
+
 TEST_F(SecurityTest, OneAuditLinePerMutatingCallWithTheTokensName) {
   Start({"--auth-tokens", tokens_file_});
   Client cell = ConnectOrDie(Options(kCell.token, /*tls=*/false));

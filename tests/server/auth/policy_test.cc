@@ -37,13 +37,26 @@ std::set<std::string> ProtoMethods() {
 }
 
 TEST(PolicyTest, TheTableHasExactlyOneRowPerRpcOfTheProtos) {
+  std::set<std::string> all;  // every row
   std::set<std::string> rows;
   for (const MethodRule& rule : MethodRules()) {
-    EXPECT_TRUE(rows.insert(std::string(rule.method)).second) << "twice: " << rule.method;
+    const std::string method(rule.method);
+    EXPECT_FALSE(all.contains(method)) << "twice: " << rule.method;
+    all.insert(method);
+    if (absl::StartsWith(method, "/calib.v1.")) rows.insert(method);
   }
   const std::set<std::string> protos = ProtoMethods();
   EXPECT_EQ(protos.size(), 19u);  // keep docs/server.md's table in step when this changes
   EXPECT_EQ(rows, protos);
+  // Besides: health and both reflection versions, readable by any token when not open.
+  for (const char* grpc_method : {"/grpc.health.v1.Health/Check", "/grpc.health.v1.Health/Watch",
+                                  "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                                  "/grpc.reflection.v1.ServerReflection/ServerReflectionInfo"}) {
+    EXPECT_TRUE(all.contains(grpc_method)) << grpc_method;
+    EXPECT_EQ(RuleFor(grpc_method).min_role, Role::kCell) << grpc_method;
+    EXPECT_FALSE(RuleFor(grpc_method).mutating) << grpc_method;
+  }
+  EXPECT_EQ(all.size(), protos.size() + 4);
 }
 
 // The verbs of the API: reads are Get/List/Watch, everything else changes state. Written
@@ -56,6 +69,7 @@ bool ReadsOnly(absl::string_view method) {
 
 TEST(PolicyTest, EveryStateChangingCallIsAuditedAndEveryReadIsOpenToCells) {
   for (const MethodRule& rule : MethodRules()) {
+    if (!absl::StartsWith(rule.method, "/calib.v1.")) continue;  // gRPC's: checked above
     EXPECT_EQ(rule.mutating, !ReadsOnly(rule.method)) << rule.method;
     if (ReadsOnly(rule.method)) {
       EXPECT_EQ(rule.min_role, Role::kCell) << rule.method;
