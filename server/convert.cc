@@ -18,11 +18,6 @@ void SetVec(const Eigen::Vector3d& v, calib::v1::Vec3* out) {
   out->set_z(v.z());
 }
 
-int PoseIdToInt(const std::string& id) {
-  int v = -1;
-  return absl::SimpleAtoi(id, &v) ? v : -1;
-}
-
 void StatsToProto(const calibration::ErrorStats& s, calib::v1::ErrorStats* out) {
   out->set_count(s.count);
   out->set_max_abs_mm(s.max_abs_mm);
@@ -190,9 +185,9 @@ absl::StatusOr<calibration::CalibrationOptions> OptionsFromProto(
   const calib::v1::Split& s = req.split();
   if (s.has_test_fraction()) o.split.test_fraction = s.test_fraction();
   if (s.has_seed()) o.split.seed = s.seed();
-  for (int id : s.train_pose_ids()) o.split.train_pose_ids.push_back(absl::StrCat(id));
-  for (int id : s.test_pose_ids()) o.split.test_pose_ids.push_back(absl::StrCat(id));
-  if (s.has_reference_pose_id()) o.split.reference_pose_id = absl::StrCat(s.reference_pose_id());
+  o.split.train_pose_ids.assign(s.train_pose_ids().begin(), s.train_pose_ids().end());
+  o.split.test_pose_ids.assign(s.test_pose_ids().begin(), s.test_pose_ids().end());
+  if (s.has_reference_pose_id()) o.split.reference_pose_id = s.reference_pose_id();
   RETURN_IF_ERROR(o.Validate());
   return o;
 }
@@ -242,9 +237,9 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
   dq->set_condition_number(d.condition_number);
   dq->set_observability_index(d.observability_index);
   dq->set_noise_sigma_mm(d.noise_sigma_mm);
-  dq->set_reference_pose_id(PoseIdToInt(d.reference_pose_id));
-  for (const std::string& id : d.train_pose_ids) dq->add_train_pose_ids(PoseIdToInt(id));
-  for (const std::string& id : d.test_pose_ids) dq->add_test_pose_ids(PoseIdToInt(id));
+  dq->set_reference_pose_id(d.reference_pose_id);
+  for (std::int32_t id : d.train_pose_ids) dq->add_train_pose_ids(id);
+  for (std::int32_t id : d.test_pose_ids) dq->add_test_pose_ids(id);
   if (d.scanner_from_base.has_value()) {
     calib::v1::RigidTransform* t = dq->mutable_scanner_from_base();
     const Eigen::Matrix3d rot = d.scanner_from_base->rotation();
@@ -261,7 +256,7 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
     k->set_k(r.kfold->k);
     for (const calibration::FoldResult& f : r.kfold->folds) {
       calib::v1::FoldResult* fq = k->add_folds();
-      for (const std::string& id : f.test_pose_ids) fq->add_test_pose_ids(PoseIdToInt(id));
+      for (std::int32_t id : f.test_pose_ids) fq->add_test_pose_ids(id);
       StatsToProto(f.test_before, fq->mutable_test_before());
       StatsToProto(f.test_after, fq->mutable_test_after());
       fq->set_converged(f.converged);

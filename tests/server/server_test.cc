@@ -749,7 +749,8 @@ TEST_F(ServerTest, CalibrationJobRunsToAResultThatMatchesTheLibrary) {
   // The same computation through the library directly (the server must not change it).
   std::vector<calibration::Observation> obs;
   for (size_t i = 0; i < poses.size(); ++i) {
-    obs.push_back({absl::StrCat(i), poses[i].joints_deg, poses[i].apex_mm, std::nullopt});
+    obs.push_back(
+        {static_cast<std::int32_t>(i), poses[i].joints_deg, poses[i].apex_mm, std::nullopt});
   }
   calibration::CalibrationOptions o;
   o.split.test_fraction = 0.2;
