@@ -8,7 +8,7 @@ find_package(nlohmann_json CONFIG REQUIRED)
 
 calib_add_test(NAME client_test SOURCES client_test.cc LIBS calib::client)
 
-add_library(calib_test_process STATIC process.cc)
+add_library(calib_test_process STATIC process.cc test_pki.cc)
 target_link_libraries(calib_test_process PUBLIC absl::status absl::statusor absl::strings
                       calib_test_support)
 calib_set_warnings(calib_test_process)
@@ -36,6 +36,13 @@ if(TARGET calibd)
   target_compile_definitions(client_calibd_process_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>")
   add_dependencies(client_calibd_process_test calibd)
+  # TLS, mutual TLS, token roles, SIGHUP reload and audit, end to end (openssl at test time).
+  calib_add_test(NAME client_security_test
+    SOURCES security_test.cc
+    LIBS calib::client calib_test_process calib::kinematics)
+  target_compile_definitions(client_security_test PRIVATE
+    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
+  add_dependencies(client_security_test calibd calibctl)
 endif()
 
 # The installed package (find_package(calib) -> calib::client) builds a consumer.

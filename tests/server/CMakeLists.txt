@@ -18,3 +18,4 @@ calib_add_test(NAME server_data_dir_lock_test SOURCES data_dir_lock_test.cc
                LIBS calib_server_core calib_server_test_util)
 calib_add_test(NAME server_job_control_test SOURCES job_control_test.cc
                LIBS calib_server_lib calib_server_test_util calib::sim)
+add_subdirectory(auth)

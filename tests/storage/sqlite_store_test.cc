@@ -81,6 +81,42 @@ TEST(SqliteStore, MigratesAnOldDatabaseKeepingItsData) {
             2);
 }
 
+// Opens (creating) the database at `path` at schema `version`, creates one session there
+// and returns it as read back at that version.
+absl::StatusOr<SessionRecord> SessionAtSchema(const std::string& path, int version) {
+  OpenOptions options;
+  options.target_schema_version = version;
+  absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(path, options);
+  if (!store.ok()) return store.status();
+  absl::StatusOr<SessionRecord> created = (*store)->CreateSession(NewSession());
+  if (!created.ok()) return created.status();
+  return (*store)->GetSession(created->session_id);
+}
+
+// Sessions of a database from before schema v4 keep working and have no owner; new ones
+// get theirs.
+TEST(SqliteStore, MigratesVersion3SessionsToOwnerless) {
+  TempDir dir;
+  const std::string path = dir.File("calib.db");
+  absl::StatusOr<SessionRecord> old_session = SessionAtSchema(path, 3);
+  ASSERT_TRUE(old_session.ok()) << old_session.status();
+  EXPECT_EQ(old_session->owner, "");
+  const std::string old_id = old_session->session_id;
+  ASSERT_EQ(RawQueryInt(path,
+                        "SELECT COUNT(*) FROM pragma_table_info('sessions') "
+                        "WHERE name = 'owner'"),
+            0);
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(*store->SchemaVersion(), 4);
+  EXPECT_EQ(store->GetSession(old_id)->owner, "");
+  SessionRecord owned = NewSession();
+  owned.owner = "cell-07";
+  const std::string new_id = store->CreateSession(owned)->session_id;
+  EXPECT_EQ(RawQueryInt(path, "SELECT COUNT(*) FROM sessions WHERE owner = 'cell-07'"), 1);
+  EXPECT_EQ(store->GetSession(new_id)->owner, "cell-07");
+}
+
 // testdata/calib_v2.db stands for a database written by the old code of schema version 2:
 // a frozen file, independent of the code under test. It was made once, with python3's
 // sqlite3 module (SQLite 3.40.1), from that version's DDL (migrations 1 and 2 verbatim)
