@@ -1,6 +1,7 @@
 // Tests of the XYZ text reader: tolerant syntax, bad lines named, max_points.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "calib/cloud/scan_io.h"
@@ -59,6 +60,30 @@ TEST(XyzTest, MaxPointsCountsPointLinesOnly) {
   ASSERT_FALSE(over.ok());
   EXPECT_NE(over.status().message().find("more than max_points = 150"), std::string::npos)
       << over.status();
+}
+
+// Numbers beyond double's range: too small reads as (signed) zero, as strtod would, too
+// large as infinity (dropped as non-finite). The expected values are worked out by hand.
+TEST(XyzTest, NumbersOutOfDoubleRange) {
+  const std::string zeros(400, '0');
+  const std::string s = "1e-400 -1E-400 2.5e-9999999999999999999999\n" +  // 0, -0, 0
+                        ("0." + zeros + "1e300 1e1 -1e-5000\n") +         // 1e-101, 10, -0
+                        ("1" + zeros + "e-800 2 3\n") +                   // 1e-400, 2, 3
+                        "1e400 1 1\n" +                                   // inf: dropped
+                        ("1 -1" + zeros + " 1\n") +                       // -1e400: dropped
+                        ("1" + zeros + "e-10 1 1\n");                     // 1e390: dropped
+  CloudReport r;
+  auto c = ParseScan(s, ScanFormat::kXyz, Few(), &r);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(r.points_in, 6u);
+  EXPECT_EQ(r.non_finite_dropped, 3u);
+  ASSERT_EQ(c->size(), 3u);
+  EXPECT_EQ(c->points[0], Eigen::Vector3f(0, 0, 0));
+  EXPECT_TRUE(std::signbit(c->points[0].y()));
+  EXPECT_FALSE(std::signbit(c->points[0].x()));
+  EXPECT_EQ(c->points[1], Eigen::Vector3f(0, 10, 0));  // 1e-101 is 0 as a float
+  EXPECT_TRUE(std::signbit(c->points[1].z()));
+  EXPECT_EQ(c->points[2], Eigen::Vector3f(0, 2, 3));
 }
 
 }  // namespace

@@ -20,7 +20,8 @@ inline bool IsSpace(char c) {
 std::string_view Strip(std::string_view s);
 
 // Parses the whole of `token` as a double: a leading '+', "nan" and "inf" are accepted; a
-// value out of double's range becomes +-infinity (so validation drops it as non-finite).
+// value too large for a double becomes +-infinity (so validation drops it as
+// non-finite), one too small (below the smallest subnormal, e.g. 1e-400) becomes +-0.
 // False when the token is empty or has anything after the number.
 bool ParseDouble(std::string_view token, double* out);
 
