@@ -129,11 +129,18 @@ using XyzFileMaker = std::string (*)(bool binary, std::size_t declared, std::siz
 
 // A header declaring N points with N - 1 rows is "truncated", with N rows reads N, with
 // N + 1 rows reads N (the rest is not read), in binary and ascii; binary data one byte
-// short of N rows is "truncated".
+// short of N rows is "truncated". A header declaring 0 points is an empty scan, with or
+// without rows after it (a fuzzer found memcpy from a null buffer there, UB that the
+// sanitizer builds of this test catch).
 inline void ExpectDeclaredCountAgainstRows(XyzFileMaker make, ScanFormat format) {
   constexpr std::size_t kN = 150;
   for (bool binary : {true, false}) {
     SCOPED_TRACE(binary ? "binary" : "ascii");
+    for (std::size_t rows : {0, 3}) {
+      auto none = ParseScan(make(binary, 0, rows), format, Few());
+      ASSERT_FALSE(none.ok()) << rows << " rows";
+      EXPECT_NE(none.status().message().find("scan is empty"), std::string::npos) << none.status();
+    }
     auto fewer = ParseScan(make(binary, kN, kN - 1), format, Few());
     ASSERT_FALSE(fewer.ok());
     EXPECT_NE(fewer.status().message().find("truncated"), std::string::npos) << fewer.status();

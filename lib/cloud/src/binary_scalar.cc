@@ -43,6 +43,9 @@ double LoadScalar(const char* p, Scalar s, bool swap) { return Info(s).load(p, s
 
 void LoadXyzRows(const char* base, std::uint64_t count, std::size_t stride, const XyzLayout& layout,
                  bool swap, std::vector<Eigen::Vector3f>* out) {
+  // No rows: nothing to copy, and `out->data()` of an empty vector may be null (memcpy
+  // from or to null is undefined even for 0 bytes).
+  if (count == 0) return;
   const std::size_t first = out->size();
   ReservePoints(out, static_cast<std::size_t>(count));
   out->resize(first + count);
