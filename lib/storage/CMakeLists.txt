@@ -18,6 +18,5 @@ add_library(calib::storage ALIAS calib_storage)
 target_include_directories(calib_storage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(calib_storage
   PUBLIC absl::status absl::statusor absl::strings
-  PRIVATE calib::base SQLite::SQLite3 ZLIB::ZLIB absl::str_format absl::time
-          absl::synchronization)
+  PRIVATE calib::base SQLite::SQLite3 ZLIB::ZLIB absl::str_format absl::time)
 calib_set_warnings(calib_storage)

@@ -1,6 +1,7 @@
 // SqliteStore: captures and their raw scans (table scans, compressed with scan_codec.h).
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -10,7 +11,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/string_view.h"
-#include "absl/synchronization/mutex.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
 #include "calib/storage/scan_codec.h"
@@ -69,7 +69,7 @@ absl::StatusOr<CaptureRecord> SqliteStore::CreateCapture(const CaptureRecord& ca
   }
   CaptureRecord out = capture;
   out.create_time_ms = NowMs();
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   const absl::Status written = db_->Write([&]() -> absl::Status {
     RETURN_IF_ERROR(RequireSession(capture.session_id));
     ASSIGN_OR_RETURN(Stmt q, db_->Prepare(absl::StrCat("SELECT state FROM captures", kWherePose)));
@@ -101,7 +101,7 @@ absl::StatusOr<CaptureRecord> SqliteStore::CreateCapture(const CaptureRecord& ca
 }
 
 absl::StatusOr<CaptureRecord> SqliteStore::GetCapture(const std::string& session_id, int pose_id) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return LoadCapture(session_id, pose_id);
 }
 
@@ -109,7 +109,7 @@ absl::StatusOr<Page<CaptureRecord>> SqliteStore::ListCaptures(const std::string&
                                                               int page_size,
                                                               const std::string& page_token) {
   ASSIGN_OR_RETURN(const int64_t after, PageCursor(page_size, page_token, -1));
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   RETURN_IF_ERROR(RequireSession(session_id));
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(
                                CaptureSelect(),
@@ -120,7 +120,7 @@ absl::StatusOr<Page<CaptureRecord>> SqliteStore::ListCaptures(const std::string&
 
 absl::StatusOr<std::vector<CaptureRecord>> SqliteStore::ListAcceptedCaptures(
     const std::string& session_id) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   RETURN_IF_ERROR(RequireSession(session_id));
   ASSIGN_OR_RETURN(
       Stmt s, db_->Prepare(absl::StrCat(CaptureSelect(),
@@ -135,7 +135,7 @@ absl::StatusOr<std::string> SqliteStore::GetCaptureScan(const std::string& sessi
   std::string data;
   int64_t raw_size = 0;
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     ASSIGN_OR_RETURN(
         Stmt s, db_->Prepare(absl::StrCat("SELECT codec, raw_size, data FROM scans", kWherePose)));
     s.Bind(1, session_id).Bind(2, pose_id);
@@ -158,7 +158,7 @@ absl::StatusOr<std::string> SqliteStore::GetCaptureScan(const std::string& sessi
 }
 
 absl::Status SqliteStore::DeleteCapture(const std::string& session_id, int pose_id) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return db_->Write([&]() -> absl::Status {
     return ChangeCapture(*db_, absl::StrCat("DELETE FROM captures", kWherePose), session_id,
                          pose_id, 1);
@@ -166,7 +166,7 @@ absl::Status SqliteStore::DeleteCapture(const std::string& session_id, int pose_
 }
 
 absl::StatusOr<CaptureRecord> SqliteStore::UpdateCaptureFeature(const CaptureRecord& update) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   const absl::Status written = db_->Write([&]() -> absl::Status {
     return ChangeCapture(
         *db_,

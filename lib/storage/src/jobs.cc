@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,7 +14,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "absl/synchronization/mutex.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
 #include "row_codec.h"
@@ -45,7 +45,7 @@ absl::StatusOr<JobRecord> SqliteStore::LoadJob(const std::string& job_id) {
 
 absl::StatusOr<JobRecord> SqliteStore::ChangeJob(
     const std::string& job_id, const std::function<absl::Status(const JobRecord&)>& change) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   const absl::Status written = db_->Write([&]() -> absl::Status {
     ASSIGN_OR_RETURN(const JobRecord job, LoadJob(job_id));
     return change(job);
@@ -55,7 +55,7 @@ absl::StatusOr<JobRecord> SqliteStore::ChangeJob(
 }
 
 absl::StatusOr<JobRecord> SqliteStore::CreateJob(const JobRecord& job) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   JobRecord out = job;
   const absl::Status written = db_->Write([&]() -> absl::Status {
     RETURN_IF_ERROR(RequireSession(job.session_id));
@@ -74,7 +74,7 @@ absl::StatusOr<JobRecord> SqliteStore::CreateJob(const JobRecord& job) {
 }
 
 absl::StatusOr<JobRecord> SqliteStore::GetJob(const std::string& job_id) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return LoadJob(job_id);
 }
 
@@ -82,7 +82,7 @@ absl::StatusOr<Page<JobRecord>> SqliteStore::ListJobs(const std::string& session
                                                       const std::string& page_token) {
   ASSIGN_OR_RETURN(const int64_t before,
                    PageCursor(page_size, page_token, std::numeric_limits<int64_t>::max()));
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   if (!session_id.empty()) RETURN_IF_ERROR(RequireSession(session_id));
   ASSIGN_OR_RETURN(Stmt s,
                    db_->Prepare(absl::StrCat(JobSelect(),
@@ -98,7 +98,7 @@ absl::StatusOr<std::vector<JobRecord>> SqliteStore::ListJobsInState(
   const std::string in = absl::StrJoin(states, ",", [](std::string* out, JobState st) {
     absl::StrAppend(out, static_cast<int>(st));
   });
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   ASSIGN_OR_RETURN(
       Stmt s, db_->Prepare(absl::StrCat(JobSelect(), " WHERE state IN (", in, ") ORDER BY seq")));
   return ReadAll<JobRecord>(s, ReadJobRow);
@@ -118,7 +118,7 @@ absl::StatusOr<JobRecord> SqliteStore::StartJob(const std::string& job_id) {
 absl::Status SqliteStore::UpdateJobProgress(const std::string& job_id, int iteration,
                                             int max_iterations, double rms_mm,
                                             const std::string& stage) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return db_->Write([&]() -> absl::Status {
     ASSIGN_OR_RETURN(Stmt s, db_->Prepare("UPDATE jobs SET iteration = ?, max_iterations = ?, "
                                           "rms_mm = ?, stage = ? WHERE job_id = ? AND state = 2"));
@@ -194,7 +194,7 @@ absl::Status SqliteStore::RequeueJob(const std::string& job_id, const std::strin
 }
 
 absl::StatusOr<ResultRecord> SqliteStore::GetResult(const std::string& job_id) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat("SELECT ", ColumnList(kResultTable),
                                                      " FROM results WHERE job_id = ?")));
   s.Bind(1, job_id);

@@ -1,11 +1,11 @@
 // SqliteStore: custom robot models.
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
-#include "absl/synchronization/mutex.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
 #include "row_codec.h"
@@ -25,7 +25,7 @@ absl::StatusOr<RobotRecord> ReadRobot(const Stmt& s) { return ReadRow(s, kRobotT
 
 absl::Status SqliteStore::CreateRobot(const RobotRecord& robot) {
   if (robot.name.empty()) return absl::InvalidArgumentError("robot model name is empty");
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return db_->Write([&]() -> absl::Status {
     ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT 1 FROM robots WHERE name = ?"));
     q.Bind(1, robot.name);
@@ -43,7 +43,7 @@ absl::Status SqliteStore::CreateRobot(const RobotRecord& robot) {
 }
 
 absl::StatusOr<RobotRecord> SqliteStore::GetRobot(const std::string& name) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(RobotSelect(), " WHERE name = ?")));
   s.Bind(1, name);
   ASSIGN_OR_RETURN(const bool found, s.Step());
@@ -52,7 +52,7 @@ absl::StatusOr<RobotRecord> SqliteStore::GetRobot(const std::string& name) {
 }
 
 absl::StatusOr<std::vector<RobotRecord>> SqliteStore::ListRobots() {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(RobotSelect(), " ORDER BY name")));
   return ReadAll<RobotRecord>(s, ReadRobot);
 }

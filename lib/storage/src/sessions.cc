@@ -1,13 +1,13 @@
 // SqliteStore: sessions (ids "s-000001" from the table's AUTOINCREMENT sequence).
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <string>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/synchronization/mutex.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
 #include "row_codec.h"
@@ -41,7 +41,7 @@ absl::StatusOr<SessionRecord> SqliteStore::CreateSession(const SessionRecord& se
     return absl::InvalidArgumentError(
         absl::StrFormat("session joint_count %d must be positive", session.joint_count));
   }
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   SessionRecord out = session;
   out.capture_count = 0;
   out.accepted_capture_count = 0;
@@ -54,7 +54,7 @@ absl::StatusOr<SessionRecord> SqliteStore::CreateSession(const SessionRecord& se
 }
 
 absl::StatusOr<SessionRecord> SqliteStore::GetSession(const std::string& session_id) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(SessionSelect(), " WHERE s.session_id = ?")));
   s.Bind(1, session_id);
   ASSIGN_OR_RETURN(const bool found, s.Step());
@@ -69,7 +69,7 @@ absl::StatusOr<Page<SessionRecord>> SqliteStore::ListSessions(int page_size,
                                                               const std::string& page_token) {
   ASSIGN_OR_RETURN(const int64_t before,
                    PageCursor(page_size, page_token, std::numeric_limits<int64_t>::max()));
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(
                                SessionSelect(), " WHERE s.seq < ? ORDER BY s.seq DESC LIMIT ?")));
   s.Bind(1, before).Bind(2, page_size + 1);
@@ -77,7 +77,7 @@ absl::StatusOr<Page<SessionRecord>> SqliteStore::ListSessions(int page_size,
 }
 
 absl::Status SqliteStore::DeleteSession(const std::string& session_id) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return db_->Write([&]() -> absl::Status {
     RETURN_IF_ERROR(RequireSession(session_id));
     ASSIGN_OR_RETURN(Stmt a, db_->Prepare("SELECT job_id FROM jobs WHERE session_id = ? AND "

@@ -4,13 +4,13 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
-#include "absl/synchronization/mutex.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/store.h"
 #include "row_codec.h"
@@ -34,12 +34,12 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path,
 }
 
 absl::StatusOr<int> SqliteStore::SchemaVersion() {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return ReadSchemaVersion(*db_);
 }
 
 void SqliteStore::FailNextWriteForTesting(int statement_index) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   db_->FailBeforeStatement(statement_index);
 }
 

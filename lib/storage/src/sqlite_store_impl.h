@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -20,7 +21,6 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "absl/synchronization/mutex.h"
 #include "calib/storage/store.h"
 #include "sqlite_util.h"
 
@@ -88,7 +88,9 @@ class SqliteStore final : public Store {
   absl::StatusOr<JobRecord> ChangeJob(const std::string& job_id,
                                       const std::function<absl::Status(const JobRecord&)>& change);
 
-  absl::Mutex mu_;
+  // std::mutex, not absl::Mutex: Debian's libabsl is not TSan-instrumented, so only
+  // pthread-based locks are seen by the TSan run (docs/engineering.md, "Sanitizers").
+  std::mutex mu_;
   std::unique_ptr<Connection> db_ ABSL_GUARDED_BY(mu_);
   const OpenOptions options_;
 };
