@@ -21,7 +21,7 @@ target_include_directories(calib_server_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calib_server_core
   PUBLIC calib::base calib::proto calib::storage calib::feature calib::cloud calib::kinematics
          calib::calibration spdlog::spdlog absl::status absl::statusor absl::strings
-         absl::str_format absl::span absl::synchronization absl::time
+         absl::str_format absl::span absl::time
   PRIVATE CLI11::CLI11 yaml-cpp)
 calib_set_warnings(calib_server_core)
 

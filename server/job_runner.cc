@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <exception>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -12,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "calib/base/status_macros.h"
+#include "calib/base/sync.h"
 #include "calib/calibration/calibrate.h"
 #include "calib/v1/job.pb.h"
 #include "server/convert.h"
@@ -25,27 +27,27 @@ JobRunner::JobRunner(storage::Store* store, const RobotRegistry* robots, const S
 JobRunner::~JobRunner() { Shutdown(absl::ZeroDuration()); }
 
 void JobRunner::Bump() {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   ++version_;
-  change_cv_.SignalAll();
+  change_cv_.notify_all();
 }
 
 uint64_t JobRunner::version() {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return version_;
 }
 
 uint64_t JobRunner::WaitForChange(uint64_t seen, absl::Duration timeout) {
-  absl::MutexLock lock(&mu_);
+  std::unique_lock<std::mutex> lock(mu_);
   const absl::Time deadline = absl::Now() + timeout;
   while (version_ == seen && !stopping_) {
-    if (change_cv_.WaitWithDeadline(&mu_, deadline)) break;
+    if (base::WaitUntil(change_cv_, lock, deadline)) break;
   }
   return version_;
 }
 
 bool JobRunner::shutting_down() {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return stopping_;
 }
 
@@ -71,7 +73,7 @@ absl::StatusOr<int> JobRunner::Recover() {
     } else {
       spdlog::info("job {} QUEUED (picked up after a restart)", j.job_id);
     }
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     queue_.push_back(j.job_id);
     ++requeued;
   }
@@ -84,9 +86,9 @@ void JobRunner::Start() {
 
 void JobRunner::Enqueue(const std::string& job_id) {
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     queue_.push_back(job_id);
-    work_cv_.Signal();
+    work_cv_.notify_one();
   }
   Bump();
 }
@@ -94,7 +96,7 @@ void JobRunner::Enqueue(const std::string& job_id) {
 absl::StatusOr<storage::JobRecord> JobRunner::Cancel(const std::string& job_id) {
   ASSIGN_OR_RETURN(storage::JobRecord job, store_->RequestCancel(job_id));
   if (job.state == storage::JobState::kRunning) {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     cancel_.insert(job_id);
   } else if (job.state == storage::JobState::kCancelled) {
     spdlog::info("job {} QUEUED -> CANCELLED", job_id);
@@ -105,13 +107,13 @@ absl::StatusOr<storage::JobRecord> JobRunner::Cancel(const std::string& job_id) 
 
 void JobRunner::Shutdown(absl::Duration grace) {
   {
-    absl::MutexLock lock(&mu_);
+    std::unique_lock<std::mutex> lock(mu_);
     stopping_ = true;
-    work_cv_.SignalAll();
-    change_cv_.SignalAll();
+    work_cv_.notify_all();
+    change_cv_.notify_all();
     const absl::Time deadline = absl::Now() + grace;
     while (running_ > 0 && absl::Now() < deadline) {
-      work_cv_.WaitWithDeadline(&mu_, deadline);
+      base::WaitUntil(work_cv_, lock, deadline);
     }
     if (running_ > 0) interrupt_ = true;
   }
@@ -125,8 +127,8 @@ void JobRunner::WorkerLoop() {
   while (true) {
     std::string job_id;
     {
-      absl::MutexLock lock(&mu_);
-      while (queue_.empty() && !stopping_) work_cv_.Wait(&mu_);
+      std::unique_lock<std::mutex> lock(mu_);
+      while (queue_.empty() && !stopping_) work_cv_.wait(lock);
       if (stopping_) return;
       job_id = queue_.front();
       queue_.pop_front();
@@ -142,10 +144,10 @@ void JobRunner::WorkerLoop() {
       spdlog::error("job {} RUNNING -> FAILED (exception: {})", job_id, e.what());
     }
     {
-      absl::MutexLock lock(&mu_);
+      std::lock_guard<std::mutex> lock(mu_);
       --running_;
       cancel_.erase(job_id);
-      work_cv_.SignalAll();
+      work_cv_.notify_all();
     }
     Bump();
   }
@@ -216,7 +218,7 @@ void JobRunner::RunJob(const std::string& job_id) {
   const absl::Time deadline = started + absl::Seconds(limit_s);
   StopReason stop = StopReason::kNone;
   auto should_stop = [&]() {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     if (cancel_.count(job_id) > 0) {
       stop = StopReason::kCancel;
     } else if (interrupt_) {

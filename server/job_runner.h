@@ -12,16 +12,18 @@
 #ifndef CALIB_SERVER_JOB_RUNNER_H_
 #define CALIB_SERVER_JOB_RUNNER_H_
 
+#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <mutex>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
-#include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "calib/storage/store.h"
 #include "server/config.h"
@@ -71,9 +73,10 @@ class JobRunner {
   ServerConfig config_;
   RunnerHooks hooks_;
 
-  absl::Mutex mu_;
-  absl::CondVar work_cv_;
-  absl::CondVar change_cv_;
+  // std, not absl, synchronisation: TSan sees it (calib/base/sync.h says why).
+  std::mutex mu_;
+  std::condition_variable work_cv_;
+  std::condition_variable change_cv_;
   std::deque<std::string> queue_ ABSL_GUARDED_BY(mu_);
   std::set<std::string> cancel_ ABSL_GUARDED_BY(mu_);
   int running_ ABSL_GUARDED_BY(mu_) = 0;

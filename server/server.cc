@@ -8,16 +8,16 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <system_error>
 #include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "absl/synchronization/mutex.h"
-#include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "calib/base/status_macros.h"
+#include "calib/base/sync.h"
 #include "calib/storage/store.h"
 #include "server/job_runner.h"
 #include "server/robot_registry.h"
@@ -40,9 +40,9 @@ struct CalibServer::Impl {
   std::vector<std::unique_ptr<grpc::Service>> services;
   std::unique_ptr<grpc::Server> server;
   int port = 0;
-  absl::Mutex mu;
+  std::mutex mu;  // std, not absl: seen by TSan (calib/base/sync.h)
   bool shut_down = false;
-  absl::Notification done;
+  base::Notification done;
   std::function<void()> on_drain_started;
 };
 
@@ -127,7 +127,7 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
 
 void CalibServer::Shutdown(double drain_seconds) {
   {
-    absl::MutexLock lock(&impl_->mu);
+    std::lock_guard<std::mutex> lock(impl_->mu);
     if (impl_->shut_down) return;
     impl_->shut_down = true;
   }

@@ -9,21 +9,23 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/strings/str_cat.h"
-#include "absl/synchronization/mutex.h"
-#include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "calib/base/grpc_status.h"
+#include "calib/base/sync.h"
 #include "calib/calibration/calibrate.h"
 #include "calib/feature/jig.h"
 #include "calib/kinematics/forward_kinematics.h"
@@ -82,22 +84,26 @@ std::vector<Pose> TruePoses(int n, double noise_mm, unsigned seed) {
 class UploadOutcomes {
  public:
   void Add(const absl::Status& status) {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     statuses_.push_back(status);
+    added_.notify_all();
   }
   // The outcome of the n-th upload (1-based), or DeadlineExceeded after `timeout`.
   absl::Status WaitFor(size_t n, absl::Duration timeout) {
-    absl::MutexLock lock(&mu_);
-    auto have = [&]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return statuses_.size() >= n; };
-    if (!mu_.AwaitWithTimeout(absl::Condition(&have), timeout)) {
-      return absl::DeadlineExceededError(absl::StrCat("the server did not finish upload ", n,
-                                                      " within ", absl::FormatDuration(timeout)));
+    std::unique_lock<std::mutex> lock(mu_);
+    const absl::Time deadline = absl::Now() + timeout;
+    while (statuses_.size() < n) {
+      if (base::WaitUntil(added_, lock, deadline) && statuses_.size() < n) {
+        return absl::DeadlineExceededError(absl::StrCat("the server did not finish upload ", n,
+                                                        " within ", absl::FormatDuration(timeout)));
+      }
     }
     return statuses_[n - 1];
   }
 
  private:
-  absl::Mutex mu_;
+  std::mutex mu_;  // std, not absl: seen by TSan (calib/base/sync.h)
+  std::condition_variable added_;
   std::vector<absl::Status> statuses_ ABSL_GUARDED_BY(mu_);
 };
 
@@ -867,8 +873,8 @@ TEST_F(ServerTest, DeadlineFailsTheJob) {
 TEST_F(ServerTest, CancelQueuedAndRunningJobs) {
   // Hold the (single) worker inside the first job's first iteration until both cancel
   // requests were made, so the test sees a running and a queued job deterministically.
-  absl::Notification in_job;
-  absl::Notification release;
+  base::Notification in_job;
+  base::Notification release;
   StopServer();
   hooks_.runner.on_progress = [&](const std::string&, int iteration) {
     if (iteration == 0 && !in_job.HasBeenNotified()) {
@@ -973,7 +979,7 @@ TEST_F(ServerTest, RestartKeepsDataAndRecoversInterruptedJobs) {
 
 TEST_F(ServerTest, ShutdownDrainsAnInFlightUpload) {
   StopServer();
-  auto drain_started = std::make_shared<absl::Notification>();
+  auto drain_started = std::make_shared<base::Notification>();
   hooks_.on_drain_started = [drain_started] {
     if (!drain_started->HasBeenNotified()) drain_started->Notify();
   };
