@@ -10,12 +10,18 @@ function(calib_set_warnings target)
   endif()
 endfunction()
 
-# calib_add_test(NAME <name> SOURCES <files...> LIBS <targets...>): one GoogleTest binary,
-# registered with CTest test by test (gtest_discover_tests).
+# calib_add_test(NAME <name> SOURCES <files...> LIBS <targets...> [LABELS <labels...>]):
+# one GoogleTest binary, registered with CTest test by test (gtest_discover_tests). LABELS
+# become CTest labels of every test of the binary (`ctest -L service`: the concurrent
+# service tests that scripts/sanitize.sh tsan runs).
 function(calib_add_test)
-  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   calib_set_warnings(${T_NAME})
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(properties TIMEOUT 600)
+  if(T_LABELS)
+    list(APPEND properties LABELS "${T_LABELS}")
+  endif()
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test suite under sanitizers, each in its own build folder.
 #   scripts/sanitize.sh asan   ASan + UBSan (gcc), the whole CTest suite   (build-asan/)
-#   scripts/sanitize.sh tsan   TSan (gcc), the server, storage and client tests (build-tsan/)
+#   scripts/sanitize.sh tsan   TSan (gcc), the service tests: server, storage, client (build-tsan/)
 # Extra arguments go to ctest (e.g. -R server). Findings abort the test (no recovery), so a
 # report fails the run. Suppressions: tests/sanitizers/*.supp (each entry says why).
 set -euo pipefail
@@ -29,8 +29,11 @@ esac
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCALIB_SANITIZE="$SAN" \
   -DCALIB_BUILD_BENCH=OFF >/dev/null
 if [ "$MODE" = tsan ]; then
-  cmake --build "$BUILD_DIR" -j "$JOBS" --target server_test storage_test client_test calibd calibctl
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -R '^(Server|Store|Storage|Client|Config|Ingest)' "$@"
+  # The tests labelled "service" (calib_add_test ... LABELS service): the ones with threads.
+  # The integration test runs calibd and calibctl (built here with TSan) as processes.
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target server_test server_ingest_test \
+    server_upload_assembler_test storage_test client_test client_integration_test
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L service "$@"
 else
   cmake --build "$BUILD_DIR" -j "$JOBS"
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" "$@"

@@ -6,7 +6,7 @@ endif()
 
 find_package(nlohmann_json CONFIG REQUIRED)
 
-calib_add_test(NAME client_test SOURCES client_test.cc LIBS calib::client)
+calib_add_test(NAME client_test SOURCES client_test.cc LIBS calib::client LABELS service)
 
 add_library(calib_test_process STATIC process.cc)
 target_link_libraries(calib_test_process PUBLIC absl::status absl::statusor absl::strings)
@@ -23,7 +23,8 @@ if(TARGET calibd)
   calib_add_test(NAME client_integration_test
     SOURCES integration_test.cc
     LIBS calib::client calib_test_process calib::sim calib::cloud
-         nlohmann_json::nlohmann_json)
+         nlohmann_json::nlohmann_json
+    LABELS service)
   target_compile_definitions(client_integration_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>"
     CELL_CONTROLLER_PATH="$<TARGET_FILE:cell_controller>")

@@ -7,9 +7,9 @@ calib_add_test(NAME server_config_test SOURCES config_test.cc
                LIBS calib_server_core calib_server_test_util)
 calib_add_test(NAME server_convert_test SOURCES convert_test.cc LIBS calib_server_core)
 calib_add_test(NAME server_upload_assembler_test SOURCES upload_assembler_test.cc
-               LIBS calib_server_core)
+               LIBS calib_server_core LABELS service)
 calib_add_test(NAME server_ingest_test SOURCES ingest_test.cc
-               LIBS calib_server_core calib_server_test_util)
+               LIBS calib_server_core calib_server_test_util LABELS service)
 calib_add_test(NAME server_test SOURCES server_test.cc
                LIBS calib_server_lib calib_server_test_util calib::base_grpc calib::sim calib::kinematics
-                    calib::calibration)
+                    calib::calibration LABELS service)

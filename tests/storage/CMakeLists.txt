@@ -4,6 +4,7 @@ find_package(SQLite3 REQUIRED)
 calib_add_test(NAME storage_test
                SOURCES scan_codec_test.cc store_contract_test.cc sqlite_store_test.cc
                        storage_test_util.cc
-               LIBS calib::storage SQLite::SQLite3 absl::strings)
+               LIBS calib::storage SQLite::SQLite3 absl::strings
+               LABELS service)
 target_compile_definitions(storage_test
   PRIVATE CALIB_STORAGE_TESTDATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
