@@ -9,7 +9,7 @@
 
 #include "absl/status/statusor.h"
 #include "calib/client/client.h"
-#include "dataset_reader.h"
+#include "calib/dataset/dataset.h"
 
 namespace calibctl {
 
@@ -28,7 +28,8 @@ struct UploadSummary {
 // first RPC error stops it and is returned with the pose and file named (the captures
 // already stored stay).
 absl::StatusOr<UploadSummary> UploadDataset(calib::client::Client& client,
-                                            const std::string& session_id, const Dataset& dataset,
+                                            const std::string& session_id,
+                                            const std::vector<calib::dataset::CaptureSource>& dataset,
                                             int parallel, bool progress);
 
 // "session S: N captures uploaded in T s (P points): A accepted, R rejected" and the table
