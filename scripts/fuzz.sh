@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-30}
 shift || true
 BUILD_DIR=${CALIB_FUZZ_BUILD_DIR:-build-fuzz}
-ALL=(scan_ply scan_pcd scan_xyz model_yaml model_json config_yaml upload)
+ALL=(scan_ply scan_pcd scan_xyz model_yaml model_json dataset config_yaml upload)
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")
 

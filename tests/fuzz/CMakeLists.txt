@@ -29,6 +29,7 @@ calib_add_fuzz_target(scan_pcd SOURCES fuzz_scan.cc LIBS calib::cloud DEFINES CA
 calib_add_fuzz_target(scan_xyz SOURCES fuzz_scan.cc LIBS calib::cloud DEFINES CALIB_FUZZ_FORMAT=kXyz)
 calib_add_fuzz_target(model_yaml SOURCES fuzz_model.cc LIBS calib::kinematics DEFINES CALIB_FUZZ_YAML=1)
 calib_add_fuzz_target(model_json SOURCES fuzz_model.cc LIBS calib::kinematics DEFINES CALIB_FUZZ_YAML=0)
+calib_add_fuzz_target(dataset SOURCES fuzz_dataset.cc LIBS calib::dataset)
 if(TARGET calib_server_core)
   calib_add_fuzz_target(config_yaml SOURCES fuzz_config.cc LIBS calib_server_core)
   calib_add_fuzz_target(upload SOURCES fuzz_upload.cc LIBS calib_server_core)
