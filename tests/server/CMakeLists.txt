@@ -7,15 +7,16 @@ calib_add_test(NAME server_config_test SOURCES config_test.cc
                LIBS calib_server_core calib_server_test_util)
 calib_add_test(NAME server_convert_test SOURCES convert_test.cc LIBS calib_server_core)
 calib_add_test(NAME server_upload_assembler_test SOURCES upload_assembler_test.cc
-               LIBS calib_server_core)
+               LIBS calib_server_core LABELS service)
 calib_add_test(NAME server_ingest_test SOURCES ingest_test.cc
-               LIBS calib_server_core calib_server_test_util)
+               LIBS calib_server_core calib_server_test_util LABELS service)
 calib_add_test(NAME server_test SOURCES server_test.cc
                LIBS calib_server_lib calib_server_test_util calib::base_grpc calib::sim calib::kinematics
-                    calib::calibration)
-calib_add_test(NAME server_job_runner_test SOURCES job_runner_test.cc LIBS calib_server_core)
+                    calib::calibration LABELS service)
+calib_add_test(NAME server_job_runner_test SOURCES job_runner_test.cc LIBS calib_server_core
+               LABELS service)
 calib_add_test(NAME server_data_dir_lock_test SOURCES data_dir_lock_test.cc
-               LIBS calib_server_core calib_server_test_util)
+               LIBS calib_server_core calib_server_test_util LABELS service)
 calib_add_test(NAME server_job_control_test SOURCES job_control_test.cc
-               LIBS calib_server_lib calib_server_test_util calib::sim)
+               LIBS calib_server_lib calib_server_test_util calib::sim LABELS service)
 add_subdirectory(auth)
