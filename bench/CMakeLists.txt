@@ -27,7 +27,8 @@ calib_set_warnings(calibration_bench)
 # estimate, MB/s with 1 and 4 clients). Starts the built calibd as a separate process.
 if(TARGET calibd AND TARGET calib::client)
   add_executable(upload_bench upload_bench.cc ${PROJECT_SOURCE_DIR}/tests/client/process.cc)
-  target_include_directories(upload_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
+  target_include_directories(upload_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/client
+                           ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(upload_bench PRIVATE calib::client calib::sim absl::strings)
   target_compile_definitions(upload_bench PRIVATE CALIBD_PATH="$<TARGET_FILE:calibd>")
   add_dependencies(upload_bench calibd)

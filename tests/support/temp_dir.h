@@ -2,9 +2,10 @@
 #ifndef CALIB_TESTS_SUPPORT_TEMP_DIR_H_
 #define CALIB_TESTS_SUPPORT_TEMP_DIR_H_
 
-#include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <system_error>
@@ -14,19 +15,19 @@ namespace calib::testing {
 // A fresh directory of its own, made by mkdtemp under the system temp dir as
 // `<prefix>-XXXXXX`, removed with everything in it when the object goes out of scope:
 // tests running in parallel, in this or another checkout, never share a path. A failing
-// mkdtemp is a test failure (ADD_FAILURE) and leaves path() empty.
+// mkdtemp aborts the process (with a message on stderr): no test runs without its
+// directory. Needs no GoogleTest, so the benchmarks use it too.
 class TempDir {
  public:
   explicit TempDir(const std::string& prefix = "calib-test") {
     std::string tmpl = (std::filesystem::temp_directory_path() / (prefix + "-XXXXXX")).string();
     if (::mkdtemp(tmpl.data()) == nullptr) {
-      ADD_FAILURE() << "mkdtemp(" << tmpl << ") failed";
-      return;
+      std::fprintf(stderr, "TempDir: mkdtemp(%s) failed\n", tmpl.c_str());
+      std::abort();
     }
     path_ = tmpl;
   }
   ~TempDir() {
-    if (path_.empty()) return;
     std::error_code ignored;
     std::filesystem::remove_all(path_, ignored);
   }
