@@ -9,16 +9,10 @@
 #include "calib/cloud/scan_io.h"
 #include "calib/sim/scanner.h"
 #include "nlohmann/json.hpp"
-#include "process.h"
+#include "process_test.h"
 
 namespace calib {
 namespace {
-
-using testing::RunProcess;
-using testing::RunResult;
-using testing::TempDir;
-
-const std::string kCalibctl = CALIBCTL_PATH;
 
 struct Scene {
   feature::JigPose pose;

@@ -10,18 +10,12 @@
 #include "absl/time/clock.h"
 #include "calib/client/client.h"
 #include "calib/sim/cell.h"
-#include "process.h"
+#include "process_test.h"
 
 namespace calib {
 namespace {
 
 using client::Client;
-using testing::CalibdProcess;
-using testing::RunProcess;
-using testing::RunResult;
-using testing::TempDir;
-
-const std::string kCalibd = CALIBD_PATH;
 
 class CalibdProcessTest : public ::testing::Test {
  protected:

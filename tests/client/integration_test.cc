@@ -18,20 +18,12 @@
 #include "calib/cloud/scan_io.h"
 #include "calib/sim/cell.h"
 #include "nlohmann/json.hpp"
-#include "process.h"
+#include "process_test.h"
 
 namespace calib {
 namespace {
 
 using client::Client;
-using testing::CalibdProcess;
-using testing::RunProcess;
-using testing::RunResult;
-using testing::TempDir;
-
-const std::string kCalibd = CALIBD_PATH;
-const std::string kCalibctl = CALIBCTL_PATH;
-const std::string kCellController = CELL_CONTROLLER_PATH;
 
 // How long one calibration job of these tests (at most 48 poses) may take, queueing
 // included; they take seconds. Every wait below is bounded so that a job that never ends

@@ -17,7 +17,7 @@
 #include "calib/client/client.h"
 #include "calib/kinematics/model_file.h"
 #include "calib/kinematics/presets.h"
-#include "process.h"
+#include "process_test.h"
 #include "test_pki.h"
 
 namespace calib {
@@ -25,15 +25,8 @@ namespace {
 
 using client::Client;
 using client::ConnectionOptions;
-using testing::CalibdProcess;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using testing::RunProcess;
-using testing::RunResult;
-using testing::TempDir;
-
-const std::string kCalibd = CALIBD_PATH;
-const std::string kCalibctl = CALIBCTL_PATH;
 
 // The tokens of the token file, by name: name -> {role, token}.
 struct TokenSpec {

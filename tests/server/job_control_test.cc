@@ -60,6 +60,17 @@ class JobControlTest : public testutil::TestWithTempDir {
     };
   }
 
+  // HoldTheFirstFold, Start, then a 20-fold job on a 40-pose session (*sid, *job) that the
+  // worker now holds at the start of fold 1.
+  void StartAJobHeldInTheFolds(std::string* sid, v1::Job* job) {
+    HoldTheFirstFold();
+    Start();
+    *sid = SessionWithPoses(40);
+    ASSERT_TRUE(Submit(*sid, 0, 20, job).ok());
+    ASSERT_TRUE(in_folds_.WaitForNotificationWithTimeout(kPatience))
+        << "the k-fold fits never reported to the runner";
+  }
+
   void Start() {
     absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config_, hooks_);
     ASSERT_TRUE(s.ok()) << s.status();
@@ -197,13 +208,9 @@ grpc::Status DeleteSession(v1::SessionService::Stub& stub, const std::string& se
 using Stub = v1::CalibrationService::Stub;
 
 TEST_F(JobControlTest, CancelDuringTheKFoldsStopsTheJob) {
-  HoldTheFirstFold();
-  Start();
-  const std::string sid = SessionWithPoses(40);
+  std::string sid;
   v1::Job job;
-  ASSERT_TRUE(Submit(sid, 0, 20, &job).ok());
-  ASSERT_TRUE(in_folds_.WaitForNotificationWithTimeout(kPatience))
-      << "the k-fold fits never reported to the runner";
+  ASSERT_NO_FATAL_FAILURE(StartAJobHeldInTheFolds(&sid, &job));
   const v1::Job running = Call<v1::GetJobRequest>(&Stub::GetJob, job.job_id());
   EXPECT_EQ(running.state(), v1::JOB_STATE_RUNNING);
   EXPECT_EQ(running.progress().stage(), "cross-validating: fold 1 of 20");
@@ -242,16 +249,12 @@ TEST_F(JobControlTest, TheDeadlineStopsTheKFolds) {
 }
 
 TEST_F(JobControlTest, AShutdownDuringTheKFoldsRequeuesTheJob) {
-  HoldTheFirstFold();
   hooks_.on_drain_started = [this] {
     if (!release_.HasBeenNotified()) release_.Notify();
   };
-  Start();
-  const std::string sid = SessionWithPoses(40);
+  std::string sid;
   v1::Job job;
-  ASSERT_TRUE(Submit(sid, 0, 20, &job).ok());
-  ASSERT_TRUE(in_folds_.WaitForNotificationWithTimeout(kPatience))
-      << "the k-fold fits never reported to the runner";
+  ASSERT_NO_FATAL_FAILURE(StartAJobHeldInTheFolds(&sid, &job));
   server_->Shutdown(0);  // SIGTERM with no grace: running jobs are interrupted at once
   server_.reset();
   // As docs/server.md says: back to QUEUED, to run again after the next start.

@@ -130,7 +130,10 @@ class ServerTest : public testutil::TestWithTempDir {
     StartServer();
   }
 
-  void TearDown() override { StopServer(); }
+  void TearDown() override {
+    if (!release_job_.HasBeenNotified()) release_job_.Notify();  // never leave a worker waiting
+    StopServer();
+  }
 
   void StartServer() {
     absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config_, hooks_);
@@ -172,6 +175,24 @@ class ServerTest : public testutil::TestWithTempDir {
       writer->Write(msg);
     }
     return writer;
+  }
+
+  // A new session and an upload of a jig scan (at z = 700 mm, JigScan `seed`) as pose
+  // `pose`, open after its header: the test sends the chunks (SendChunk) and ends the call.
+  struct OpenJigUpload {
+    std::string sid;
+    Scan scan;
+    grpc::ClientContext ctx;
+    v1::UploadCaptureResponse resp;
+    UploadWriter writer;
+  };
+  std::unique_ptr<OpenJigUpload> StartJigUpload(int pose, unsigned seed) {
+    auto upload = std::make_unique<OpenJigUpload>();
+    upload->sid = NewSession();
+    upload->scan = JigScan(Eigen::Vector3d(0, 0, 700), seed);
+    upload->writer =
+        StartUpload(&upload->ctx, &upload->resp, Header(upload->sid, pose, upload->scan.points));
+    return upload;
   }
 
   static bool SendChunk(const UploadWriter& writer, const std::string& bytes) {
@@ -242,10 +263,12 @@ class ServerTest : public testutil::TestWithTempDir {
     return jobs_->SubmitCalibration(&ctx, req, job);
   }
 
-  // Watches until done; returns the last message's job and the messages seen.
-  v1::Job WatchUntilDone(const std::string& job_id, int* messages = nullptr) {
+  // Watches until done, for at most `timeout`; returns the last message's job and the
+  // messages seen.
+  v1::Job WatchUntilDone(const std::string& job_id, int* messages = nullptr,
+                         absl::Duration timeout = absl::Seconds(120)) {
     grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+    ctx.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
     v1::WatchJobRequest req;
     req.set_job_id(job_id);
     auto reader = jobs_->WatchJob(&ctx, req);
@@ -257,7 +280,8 @@ class ServerTest : public testutil::TestWithTempDir {
       if (msg.done()) last = msg.job();
     }
     grpc::Status st = reader->Finish();
-    EXPECT_TRUE(st.ok()) << st.error_message();
+    EXPECT_TRUE(st.ok()) << "watching job " << job_id << " (at most "
+                         << absl::FormatDuration(timeout) << "): " << st.error_message();
     if (messages != nullptr) *messages = n;
     return last;
   }
@@ -289,8 +313,22 @@ class ServerTest : public testutil::TestWithTempDir {
     return false;
   }
 
+  v1::Job GetJob(const std::string& job_id) {
+    grpc::ClientContext ctx;
+    v1::GetJobRequest req;
+    req.set_job_id(job_id);
+    v1::Job job;
+    const grpc::Status st = jobs_->GetJob(&ctx, req, &job);
+    EXPECT_TRUE(st.ok()) << "GetJob " << job_id << ": " << st.error_message();
+    return job;
+  }
+
   ServerConfig config_;
   ServerHooks hooks_;
+  // For a test whose hook holds the worker inside a job: the hook notifies in_job_ and
+  // waits for release_job_ (TearDown releases it before the server stops).
+  base::Notification in_job_;
+  base::Notification release_job_;
   std::unique_ptr<CalibServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::RobotService::Stub> robots_;
@@ -687,16 +725,12 @@ TEST_F(ServerTest, CancelledUploadStoresNothing) {
   auto outcomes = std::make_shared<UploadOutcomes>();
   hooks_.on_upload_finished = [outcomes](const absl::Status& s) { outcomes->Add(s); };
   StartServer();
-  const std::string sid = NewSession();
-  const Scan scan = JigScan(Eigen::Vector3d(0, 0, 700), 2);
-  {
-    grpc::ClientContext ctx;
-    v1::UploadCaptureResponse resp;
-    const UploadWriter writer = StartUpload(&ctx, &resp, Header(sid, 4, scan.points));
-    SendChunk(writer, scan.bytes.substr(0, 6000));
-    ctx.TryCancel();  // the client goes away mid-stream
-    EXPECT_EQ(writer->Finish().error_code(), grpc::StatusCode::CANCELLED);
-  }
+  const std::unique_ptr<OpenJigUpload> upload = StartJigUpload(4, 2);
+  const std::string& sid = upload->sid;
+  const Scan& scan = upload->scan;
+  SendChunk(upload->writer, scan.bytes.substr(0, 6000));
+  upload->ctx.TryCancel();  // the client goes away mid-stream
+  EXPECT_EQ(upload->writer->Finish().error_code(), grpc::StatusCode::CANCELLED);
   // The server side finishes on its own thread: wait until it has.
   const absl::Status server_side = outcomes->WaitFor(1, kPatience);
   ASSERT_NE(server_side.code(), absl::StatusCode::kDeadlineExceeded) << server_side;
@@ -888,13 +922,11 @@ TEST_F(ServerTest, DeadlineFailsTheJob) {
 TEST_F(ServerTest, CancelQueuedAndRunningJobs) {
   // Hold the (single) worker inside the first job's first iteration until both cancel
   // requests were made, so the test sees a running and a queued job deterministically.
-  base::Notification in_job;
-  base::Notification release;
   StopServer();
-  hooks_.runner.on_progress = [&](const std::string&, int iteration) {
-    if (iteration == 0 && !in_job.HasBeenNotified()) {
-      in_job.Notify();
-      release.WaitForNotification();
+  hooks_.runner.on_progress = [this](const std::string&, int iteration) {
+    if (iteration == 0 && !in_job_.HasBeenNotified()) {
+      in_job_.Notify();
+      release_job_.WaitForNotification();
     }
   };
   StartServer();
@@ -906,15 +938,9 @@ TEST_F(ServerTest, CancelQueuedAndRunningJobs) {
   v1::Job second;
   ASSERT_TRUE(Submit(req, &first).ok());
   ASSERT_TRUE(Submit(req, &second).ok());
-  in_job.WaitForNotification();
-  {
-    grpc::ClientContext ctx;
-    v1::GetJobRequest g;
-    g.set_job_id(first.job_id());
-    v1::Job j;
-    ASSERT_TRUE(jobs_->GetJob(&ctx, g, &j).ok());
-    EXPECT_EQ(j.state(), v1::JOB_STATE_RUNNING);
-  }
+  ASSERT_TRUE(in_job_.WaitForNotificationWithTimeout(kPatience))
+      << "the worker never reported iteration 0 of job " << first.job_id();
+  EXPECT_EQ(GetJob(first.job_id()).state(), v1::JOB_STATE_RUNNING);
   for (const std::string& id : {second.job_id(), first.job_id()}) {
     grpc::ClientContext ctx;
     v1::CancelJobRequest c;
@@ -928,7 +954,7 @@ TEST_F(ServerTest, CancelQueuedAndRunningJobs) {
       EXPECT_EQ(j.state(), v1::JOB_STATE_RUNNING);  // running: at its next iteration
     }
   }
-  release.Notify();
+  release_job_.Notify();
   const v1::Job a = WatchUntilDone(first.job_id());
   const v1::Job b = WatchUntilDone(second.job_id());
   EXPECT_EQ(a.state(), v1::JOB_STATE_CANCELLED);
@@ -947,8 +973,6 @@ TEST_F(ServerTest, CancelQueuedAndRunningJobs) {
   grpc::ClientContext ctx2;
   c.set_job_id("j-404");
   EXPECT_EQ(jobs_->CancelJob(&ctx2, c, &j).error_code(), grpc::StatusCode::NOT_FOUND);
-  StopServer();  // the hook refers to this test's locals
-  hooks_ = {};
 }
 
 TEST_F(ServerTest, RestartKeepsDataAndRecoversInterruptedJobs) {
@@ -981,13 +1005,23 @@ TEST_F(ServerTest, RestartKeepsDataAndRecoversInterruptedJobs) {
   }
   StartServer();
   EXPECT_EQ(CaptureCount(sid), 12);
-  const v1::Job a = WatchUntilDone(interrupted);
+  // The recovery is done before the server serves: no job may still be RUNNING on the
+  // attempt the crash interrupted. Checked at once, so that a recovery that leaves a job
+  // RUNNING fails here instead of in a watch that never ends.
+  const v1::Job recovered = GetJob(interrupted);
+  ASSERT_FALSE(recovered.state() == v1::JOB_STATE_RUNNING && recovered.attempt() == 1)
+      << "job " << interrupted << " is still RUNNING on attempt 1 after the restart";
+  ASSERT_TRUE(GetJob(exhausted).done())
+      << "job " << exhausted << " (max_job_attempts used) is not done after the restart";
+  // 12 poses: each job takes well under a second; the watches are bounded by seconds.
+  constexpr absl::Duration kJobWait = absl::Seconds(10);
+  const v1::Job a = WatchUntilDone(interrupted, nullptr, kJobWait);
   EXPECT_EQ(a.state(), v1::JOB_STATE_SUCCEEDED) << a.error().message();
   EXPECT_EQ(a.attempt(), 2);
-  const v1::Job b = WatchUntilDone(exhausted);
+  const v1::Job b = WatchUntilDone(exhausted, nullptr, kJobWait);
   EXPECT_EQ(b.state(), v1::JOB_STATE_FAILED);
   EXPECT_EQ(b.error().code(), static_cast<int>(grpc::StatusCode::ABORTED));
-  const v1::Job c = WatchUntilDone(queued);
+  const v1::Job c = WatchUntilDone(queued, nullptr, kJobWait);
   EXPECT_EQ(c.state(), v1::JOB_STATE_SUCCEEDED);
   EXPECT_EQ(c.attempt(), 1);
 }
@@ -999,11 +1033,10 @@ TEST_F(ServerTest, ShutdownDrainsAnInFlightUpload) {
     if (!drain_started->HasBeenNotified()) drain_started->Notify();
   };
   StartServer();
-  const std::string sid = NewSession();
-  const Scan scan = JigScan(Eigen::Vector3d(0, 0, 700), 12);
-  grpc::ClientContext ctx;
-  v1::UploadCaptureResponse resp;
-  const UploadWriter writer = StartUpload(&ctx, &resp, Header(sid, 0, scan.points));
+  const std::unique_ptr<OpenJigUpload> upload = StartJigUpload(0, 12);
+  const std::string& sid = upload->sid;
+  const Scan& scan = upload->scan;
+  const UploadWriter& writer = upload->writer;
   const size_t half = scan.bytes.size() / 2;
   ASSERT_TRUE(SendChunk(writer, scan.bytes.substr(0, half)));
   // SIGTERM arrives mid-upload; the drain (10 s) lets the call finish.
@@ -1018,7 +1051,7 @@ TEST_F(ServerTest, ShutdownDrainsAnInFlightUpload) {
   const grpc::Status st = writer->Finish();
   stopper.join();
   ASSERT_TRUE(st.ok()) << st.error_message();
-  EXPECT_EQ(resp.capture().state(), v1::CAPTURE_STATE_ACCEPTED);
+  EXPECT_EQ(upload->resp.capture().state(), v1::CAPTURE_STATE_ACCEPTED);
   // It was stored whole: visible after a restart.
   server_.reset();
   StartServer();
