@@ -25,14 +25,22 @@ EnvLookup FakeEnv(std::map<std::string, std::string> vars) {
   };
 }
 
-// Tests that write config files, each into its own directory.
+// Tests that write a config file, each into its own directory.
 class ConfigFileTest : public testutil::TestWithTempDir {
  protected:
-  std::string WriteFile(const std::string& name, const std::string& text) const {
-    const std::string path = TempPath(name);
-    std::ofstream(path) << text;
-    return path;
+  // Writes `yaml` to calibd.yaml in the test's directory (its path: file_) and parses
+  // `calibd --config FILE` with an empty environment; a parse that fails fails the test
+  // (with its status) and gives the defaults.
+  ServerConfig ParseFileOnly(const std::string& yaml) {
+    file_ = TempPath("calibd.yaml");
+    std::ofstream(file_) << yaml;
+    absl::StatusOr<ParsedCommandLine> p =
+        ParseCommandLine({"calibd", "--config", file_}, FakeEnv({}));
+    EXPECT_TRUE(p.ok()) << p.status();
+    return p.ok() ? p->config : ServerConfig{};
   }
+
+  std::string file_;
 };
 
 TEST(Config, Defaults) {
@@ -46,21 +54,19 @@ TEST(Config, Defaults) {
 }
 
 TEST_F(ConfigFileTest, FlagOverEnvOverFileOverDefault) {
-  const std::string file = WriteFile("calibd.yaml",
-                                     "port: 6000\nbind: 127.0.0.1\nworkers: 3\n"
-                                     "data_dir: /tmp/from-file\nmax_sessions: 7\n"
-                                     "feature:\n  strategy: paper\n  seed: 9\n");
   // File only.
-  auto a = ParseCommandLine({"calibd", "--config", file}, FakeEnv({}));
-  ASSERT_TRUE(a.ok()) << a.status();
-  EXPECT_EQ(a->config.port, 6000);
-  EXPECT_EQ(a->config.workers, 3);
-  EXPECT_EQ(a->config.max_sessions, 7);
-  EXPECT_EQ(a->config.feature_strategy, "paper");
-  EXPECT_EQ(a->config.feature_seed, 9u);
-  EXPECT_EQ(a->config.config_file, file);
+  const ServerConfig a = ParseFileOnly(
+      "port: 6000\nbind: 127.0.0.1\nworkers: 3\n"
+      "data_dir: /tmp/from-file\nmax_sessions: 7\n"
+      "feature:\n  strategy: paper\n  seed: 9\n");
+  EXPECT_EQ(a.port, 6000);
+  EXPECT_EQ(a.workers, 3);
+  EXPECT_EQ(a.max_sessions, 7);
+  EXPECT_EQ(a.feature_strategy, "paper");
+  EXPECT_EQ(a.feature_seed, 9u);
+  EXPECT_EQ(a.config_file, file_);
   // Env over file (config file named by env too).
-  auto b = ParseCommandLine({"calibd"}, FakeEnv({{"CALIBD_CONFIG", file},
+  auto b = ParseCommandLine({"calibd"}, FakeEnv({{"CALIBD_CONFIG", file_},
                                                  {"CALIBD_PORT", "7000"},
                                                  {"CALIBD_DATA_DIR", "/tmp/from-env"},
                                                  {"CALIBD_LOG_LEVEL", "warn"}}));
@@ -70,7 +76,7 @@ TEST_F(ConfigFileTest, FlagOverEnvOverFileOverDefault) {
   EXPECT_EQ(b->config.workers, 3);  // still from the file
   EXPECT_EQ(b->config.log_level, "warn");
   // Flags over env.
-  auto c = ParseCommandLine({"calibd", "--port", "8000", "--workers", "5", "--config", file,
+  auto c = ParseCommandLine({"calibd", "--port", "8000", "--workers", "5", "--config", file_,
                              "--drain-seconds", "2.5", "--max-scan-points", "1000"},
                             FakeEnv({{"CALIBD_PORT", "7000"}, {"CALIBD_WORKERS", "4"}}));
   ASSERT_TRUE(c.ok()) << c.status();
@@ -190,19 +196,17 @@ TEST(Config, MaxJobDeadlineFromFlagEnvAndItsBounds) {
 // The security keys: YAML (a list for auth_open_methods), env and flags, in the usual
 // precedence; TLS files go together.
 TEST_F(ConfigFileTest, SecurityKeysFromFileEnvAndFlags) {
-  const std::string file = WriteFile("calibd.yaml",
-                                     "tls_cert: /f/cert.pem\ntls_key: /f/key.pem\n"
-                                     "tls_client_ca: /f/ca.pem\nauth_tokens: /f/tokens.yaml\n"
-                                     "auth_open_methods: [grpc.health.v1.Health]\n");
-  auto a = ParseCommandLine({"calibd", "--config", file}, FakeEnv({}));
-  ASSERT_TRUE(a.ok()) << a.status();
-  EXPECT_EQ(a->config.tls_cert_file, "/f/cert.pem");
-  EXPECT_EQ(a->config.tls_key_file, "/f/key.pem");
-  EXPECT_EQ(a->config.tls_client_ca_file, "/f/ca.pem");
-  EXPECT_EQ(a->config.auth_tokens_file, "/f/tokens.yaml");
-  EXPECT_EQ(a->config.auth_open_methods, std::vector<std::string>{"grpc.health.v1.Health"});
+  const ServerConfig a = ParseFileOnly(
+      "tls_cert: /f/cert.pem\ntls_key: /f/key.pem\n"
+      "tls_client_ca: /f/ca.pem\nauth_tokens: /f/tokens.yaml\n"
+      "auth_open_methods: [grpc.health.v1.Health]\n");
+  EXPECT_EQ(a.tls_cert_file, "/f/cert.pem");
+  EXPECT_EQ(a.tls_key_file, "/f/key.pem");
+  EXPECT_EQ(a.tls_client_ca_file, "/f/ca.pem");
+  EXPECT_EQ(a.auth_tokens_file, "/f/tokens.yaml");
+  EXPECT_EQ(a.auth_open_methods, std::vector<std::string>{"grpc.health.v1.Health"});
 
-  auto b = ParseCommandLine({"calibd", "--config", file},
+  auto b = ParseCommandLine({"calibd", "--config", file_},
                             FakeEnv({{"CALIBD_TLS_CERT", "/e/cert.pem"},
                                      {"CALIBD_TLS_KEY", "/e/key.pem"},
                                      {"CALIBD_TLS_CLIENT_CA", "/e/ca.pem"},
@@ -216,7 +220,7 @@ TEST_F(ConfigFileTest, SecurityKeysFromFileEnvAndFlags) {
   EXPECT_EQ(b->config.auth_open_methods, (std::vector<std::string>{"a.B", "c.D/E"}));
 
   auto c = ParseCommandLine(
-      {"calibd", "--config", file, "--tls-cert", "/c/cert.pem", "--tls-key", "/c/key.pem",
+      {"calibd", "--config", file_, "--tls-cert", "/c/cert.pem", "--tls-key", "/c/key.pem",
        "--tls-client-ca", "/c/ca.pem", "--auth-tokens", "/c/t.yaml", "--auth-open-methods", ""},
       FakeEnv({{"CALIBD_TLS_CERT", "/e/cert.pem"}}));
   ASSERT_TRUE(c.ok()) << c.status();

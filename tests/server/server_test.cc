@@ -313,14 +313,27 @@ class ServerTest : public testutil::TestWithTempDir {
     return false;
   }
 
-  v1::Job GetJob(const std::string& job_id) {
+  // One unary call with a fresh context; a call that fails fails the test.
+  template <typename Stub, typename Request, typename Response>
+  static Response CallOk(Stub& stub,
+                         grpc::Status (Stub::*rpc)(grpc::ClientContext*, const Request&, Response*),
+                         const Request& req) {
     grpc::ClientContext ctx;
+    Response resp;
+    const grpc::Status st = (stub.*rpc)(&ctx, req, &resp);
+    EXPECT_TRUE(st.ok()) << req.GetTypeName() << " " << req.ShortDebugString() << ": "
+                         << st.error_message();
+    return resp;
+  }
+  v1::Job GetJob(const std::string& job_id) {
     v1::GetJobRequest req;
     req.set_job_id(job_id);
-    v1::Job job;
-    const grpc::Status st = jobs_->GetJob(&ctx, req, &job);
-    EXPECT_TRUE(st.ok()) << "GetJob " << job_id << ": " << st.error_message();
-    return job;
+    return CallOk(*jobs_, &v1::CalibrationService::Stub::GetJob, req);
+  }
+  v1::Session GetSession(const std::string& session_id) {
+    v1::GetSessionRequest req;
+    req.set_session_id(session_id);
+    return CallOk(*sessions_, &v1::SessionService::Stub::GetSession, req);
   }
 
   ServerConfig config_;
@@ -691,15 +704,9 @@ TEST_F(ServerTest, ScanWithoutJigIsStoredRejectedAndCanBeReplaced) {
   ASSERT_TRUE(st.ok()) << st.error_message();
   EXPECT_EQ(resp.capture().state(), v1::CAPTURE_STATE_REJECTED);
   EXPECT_FALSE(resp.capture().rejection_reason().empty());
-  {
-    grpc::ClientContext ctx;
-    v1::GetSessionRequest req;
-    req.set_session_id(sid);
-    v1::Session s;
-    ASSERT_TRUE(sessions_->GetSession(&ctx, req, &s).ok());
-    EXPECT_EQ(s.capture_count(), 1);
-    EXPECT_EQ(s.accepted_capture_count(), 0);
-  }
+  const v1::Session counted = GetSession(sid);
+  EXPECT_EQ(counted.capture_count(), 1);
+  EXPECT_EQ(counted.accepted_capture_count(), 0);
   // Re-processing the stored scan gives the same verdict (same seed, same scan).
   {
     v1::Capture again;
