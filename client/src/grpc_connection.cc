@@ -47,6 +47,14 @@ HealthState FromHealthProto(grpc::health::v1::HealthCheckResponse::ServingStatus
   }
 }
 
+// A unary RPC of Connection: the method of the same name forwards its request (type
+// v1::<Method>Request) to the stub's method of that name (Unary: deadline, metadata and
+// the status conversion). Defined for GrpcConnection only, and undefined after it.
+#define CALIB_UNARY_RPC(StubType, Method, Response)                              \
+  absl::StatusOr<Response> Method(const v1::Method##Request& request) override { \
+    return Unary(&StubType::Method, request);                                    \
+  }
+
 class GrpcConnection final : public Connection {
  public:
   GrpcConnection(std::shared_ptr<grpc::Channel> channel, ConnectionOptions options)
@@ -69,28 +77,13 @@ class GrpcConnection final : public Connection {
     return FromGrpcStatus(health_->Check(&context, request, &response));
   }
 
-  absl::StatusOr<v1::ListRobotModelsResponse> ListRobotModels(
-      const v1::ListRobotModelsRequest& request) override {
-    return Unary(&RobotStub::ListRobotModels, request);
-  }
-  absl::StatusOr<v1::RobotModel> GetRobotModel(const v1::GetRobotModelRequest& request) override {
-    return Unary(&RobotStub::GetRobotModel, request);
-  }
-  absl::StatusOr<v1::RobotModel> CreateRobotModel(
-      const v1::CreateRobotModelRequest& request) override {
-    return Unary(&RobotStub::CreateRobotModel, request);
-  }
+  CALIB_UNARY_RPC(RobotStub, ListRobotModels, v1::ListRobotModelsResponse)
+  CALIB_UNARY_RPC(RobotStub, GetRobotModel, v1::RobotModel)
+  CALIB_UNARY_RPC(RobotStub, CreateRobotModel, v1::RobotModel)
 
-  absl::StatusOr<v1::Session> CreateSession(const v1::CreateSessionRequest& request) override {
-    return Unary(&SessionStub::CreateSession, request);
-  }
-  absl::StatusOr<v1::Session> GetSession(const v1::GetSessionRequest& request) override {
-    return Unary(&SessionStub::GetSession, request);
-  }
-  absl::StatusOr<v1::ListSessionsResponse> ListSessions(
-      const v1::ListSessionsRequest& request) override {
-    return Unary(&SessionStub::ListSessions, request);
-  }
+  CALIB_UNARY_RPC(SessionStub, CreateSession, v1::Session)
+  CALIB_UNARY_RPC(SessionStub, GetSession, v1::Session)
+  CALIB_UNARY_RPC(SessionStub, ListSessions, v1::ListSessionsResponse)
   absl::Status DeleteSession(const v1::DeleteSessionRequest& request) override {
     return Unary(&SessionStub::DeleteSession, request).status();
   }
@@ -114,33 +107,17 @@ class GrpcConnection final : public Connection {
     RETURN_IF_ERROR(FromGrpcStatus(writer->Finish()));
     return response;
   }
-  absl::StatusOr<v1::Capture> AddMeasuredCapture(
-      const v1::AddMeasuredCaptureRequest& request) override {
-    return Unary(&CaptureStub::AddMeasuredCapture, request);
-  }
-  absl::StatusOr<v1::Capture> GetCapture(const v1::GetCaptureRequest& request) override {
-    return Unary(&CaptureStub::GetCapture, request);
-  }
-  absl::StatusOr<v1::ListCapturesResponse> ListCaptures(
-      const v1::ListCapturesRequest& request) override {
-    return Unary(&CaptureStub::ListCaptures, request);
-  }
+  CALIB_UNARY_RPC(CaptureStub, AddMeasuredCapture, v1::Capture)
+  CALIB_UNARY_RPC(CaptureStub, GetCapture, v1::Capture)
+  CALIB_UNARY_RPC(CaptureStub, ListCaptures, v1::ListCapturesResponse)
   absl::Status DeleteCapture(const v1::DeleteCaptureRequest& request) override {
     return Unary(&CaptureStub::DeleteCapture, request).status();
   }
 
-  absl::StatusOr<v1::Job> SubmitCalibration(const v1::SubmitCalibrationRequest& request) override {
-    return Unary(&JobStub::SubmitCalibration, request);
-  }
-  absl::StatusOr<v1::Job> GetJob(const v1::GetJobRequest& request) override {
-    return Unary(&JobStub::GetJob, request);
-  }
-  absl::StatusOr<v1::ListJobsResponse> ListJobs(const v1::ListJobsRequest& request) override {
-    return Unary(&JobStub::ListJobs, request);
-  }
-  absl::StatusOr<v1::Job> CancelJob(const v1::CancelJobRequest& request) override {
-    return Unary(&JobStub::CancelJob, request);
-  }
+  CALIB_UNARY_RPC(JobStub, SubmitCalibration, v1::Job)
+  CALIB_UNARY_RPC(JobStub, GetJob, v1::Job)
+  CALIB_UNARY_RPC(JobStub, ListJobs, v1::ListJobsResponse)
+  CALIB_UNARY_RPC(JobStub, CancelJob, v1::Job)
   absl::Status WatchJob(
       const v1::WatchJobRequest& request, absl::Time deadline,
       const std::function<bool(const v1::WatchJobResponse& message)>& on_message) override {
@@ -162,10 +139,7 @@ class GrpcConnection final : public Connection {
     if (stopped) return absl::OkStatus();
     return FromGrpcStatus(status);
   }
-  absl::StatusOr<v1::CalibrationResult> GetJobResult(
-      const v1::GetJobResultRequest& request) override {
-    return Unary(&JobStub::GetJobResult, request);
-  }
+  CALIB_UNARY_RPC(JobStub, GetJobResult, v1::CalibrationResult)
 
   absl::StatusOr<HealthState> CheckHealth(const std::string& service) override {
     grpc::health::v1::HealthCheckRequest request;
@@ -213,6 +187,8 @@ class GrpcConnection final : public Connection {
       stubs_;
   std::unique_ptr<grpc::health::v1::Health::Stub> health_;
 };
+
+#undef CALIB_UNARY_RPC
 
 absl::StatusOr<std::string> ReadPemFile(const std::string& field, const std::string& path) {
   std::ifstream in(path, std::ios::binary);

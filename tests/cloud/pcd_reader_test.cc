@@ -213,17 +213,10 @@ TEST(PcdTest, CompressedWithLiteralOnlyLzfAndCorruption) {
   for (int a = 0; a < 3; ++a) {
     for (int i = 0; i < n; ++i) Put<float>(&raw, static_cast<float>(a * 1000 + i), false);
   }
-  std::string lzf;
-  for (std::size_t p = 0; p < raw.size(); p += 32) {
-    const std::size_t len = std::min<std::size_t>(32, raw.size() - p);
-    lzf.push_back(static_cast<char>(len - 1));
-    lzf += raw.substr(p, len);
-  }
-  std::string s = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH " + std::to_string(n) +
-                  "\nHEIGHT 1\nDATA binary_compressed\n";
-  Put<std::uint32_t>(&s, static_cast<std::uint32_t>(lzf.size()), false);
-  Put<std::uint32_t>(&s, static_cast<std::uint32_t>(raw.size()), false);
-  s += lzf;
+  const std::string lzf = LiteralLzf(raw);
+  const std::string s =
+      CompressedPcd(static_cast<std::size_t>(n), lzf, static_cast<std::uint32_t>(lzf.size()),
+                    static_cast<std::uint32_t>(raw.size()));
   auto c = ParseScan(s, ScanFormat::kPcd, {});
   ASSERT_TRUE(c.ok()) << c.status();
   ASSERT_EQ(c->size(), static_cast<std::size_t>(n));
