@@ -101,10 +101,11 @@ TEST(PlyTest, EveryScalarTypeAsCoordinates) {
 
 TEST(PlyTest, FixedStrideVertexWithFloatExtras) {
   // Vertex rows of x y z nx ny nz (floats) and an intensity uchar: stride 25.
-  std::string s =
-      "ply\nformat binary_little_endian 1.0\nelement vertex 120\nproperty float x\n"
-      "property float y\nproperty float z\nproperty float nx\nproperty float ny\n"
-      "property float nz\nproperty uchar intensity\nend_header\n";
+  std::string s = "ply\nformat binary_little_endian 1.0\nelement vertex 120\n";
+  for (const std::string name : {"x", "y", "z", "nx", "ny", "nz"}) {
+    s += "property float " + name + "\n";
+  }
+  s += "property uchar intensity\nend_header\n";
   for (int i = 0; i < 120; ++i) {
     for (float v : {1.0f * i, 2.0f * i, -1.0f * i, 0.f, 0.f, 1.f}) Put<float>(&s, v, false);
     Put<std::uint8_t>(&s, 9, false);
@@ -116,10 +117,14 @@ TEST(PlyTest, FixedStrideVertexWithFloatExtras) {
 }
 
 TEST(PlyTest, AsciiWithExtrasCrlfAndNonFinite) {
-  std::string s =
-      "ply\r\nformat ascii 1.0\r\ncomment hi\r\nelement tag 1\r\nproperty list uchar int ids\r\n"
-      "element vertex 103\r\nproperty float x\r\nproperty float y\r\nproperty float z\r\n"
-      "property uchar red\r\nend_header\r\n4 1 2 3 4\r\n";
+  // Every line ends in CRLF; a tag row (a list of 4) before the vertices.
+  std::string s;
+  for (const std::string line :
+       {"ply", "format ascii 1.0", "comment hi", "element tag 1", "property list uchar int ids",
+        "element vertex 103", "property float x", "property float y", "property float z",
+        "property uchar red", "end_header", "4 1 2 3 4"}) {
+    s += line + "\r\n";
+  }
   for (int i = 0; i < 100; ++i) {
     s += std::to_string(i) + " " + std::to_string(-i) + " +" + std::to_string(2 * i) + ".5 255\r\n";
   }
