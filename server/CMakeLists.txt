@@ -19,6 +19,7 @@ add_library(calib_server_core STATIC
   ingest/upload_assembler.cc
   job_runner.cc
   robot_registry.cc
+  string_limits.cc
   validation.cc)
 target_include_directories(calib_server_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calib_server_core

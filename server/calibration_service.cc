@@ -10,10 +10,12 @@
 #include "absl/time/time.h"
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
+#include "calib/base/text.h"
 #include "calib/v1/job.grpc.pb.h"
 #include "server/access.h"
 #include "server/convert.h"
 #include "server/services.h"
+#include "server/string_limits.h"
 #include "server/validation.h"
 
 namespace calib::server {
@@ -25,7 +27,8 @@ absl::StatusOr<calib::v1::CalibrationResult> LoadResult(storage::Store& store,
   ASSIGN_OR_RETURN(const storage::ResultRecord r, store.GetResult(job_id));
   calib::v1::CalibrationResult result;
   if (!result.ParseFromString(r.result_data)) {
-    return absl::DataLossError(absl::StrCat("stored result of job '", job_id, "' is corrupt"));
+    return absl::DataLossError(
+        absl::StrCat("stored result of job '", base::QuoteForMessage(job_id), "' is corrupt"));
   }
   return result;
 }
@@ -52,6 +55,7 @@ class CalibrationService final : public v1::CalibrationService::Service {
 
   grpc::Status SubmitCalibration(grpc::ServerContext* context,
                                  const v1::SubmitCalibrationRequest* req, v1::Job* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     absl::StatusOr<storage::JobRecord> job = Submit(*req);
     if (job.ok()) JobToProto(*job, nullptr, resp);
@@ -60,6 +64,7 @@ class CalibrationService final : public v1::CalibrationService::Service {
 
   grpc::Status GetJob(grpc::ServerContext* context, const v1::GetJobRequest* req,
                       v1::Job* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     return AnswerJob(context, req->job_id(), resp,
                      [&](const std::string& id) { return ctx_->store->GetJob(id); });
   }
@@ -67,9 +72,10 @@ class CalibrationService final : public v1::CalibrationService::Service {
   // A cell token's list holds only the jobs of its own sessions (a page may then be short).
   grpc::Status ListJobs(grpc::ServerContext* context, const v1::ListJobsRequest* req,
                         v1::ListJobsResponse* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     absl::StatusOr<auth::Caller> caller = CallerForSession(*ctx_, context, req->session_id());
     CALIB_RETURN_IF_REFUSED(caller.status());
-    absl::StatusOr<int> size = PageSize(req->page_size(), 50);
+    absl::StatusOr<int> size = PageSize(req->page_size(), 50, kMaxJobsPage);
     if (!size.ok()) return base::ToGrpcStatus(size.status());
     absl::flat_hash_map<std::string, bool> visible;  // session id -> caller may see it
     return base::ToGrpcStatus(
@@ -83,6 +89,7 @@ class CalibrationService final : public v1::CalibrationService::Service {
 
   grpc::Status CancelJob(grpc::ServerContext* context, const v1::CancelJobRequest* req,
                          v1::Job* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     return AnswerJob(context, req->job_id(), resp,
                      [&](const std::string& id) { return ctx_->runner->Cancel(id); });
   }
@@ -91,12 +98,14 @@ class CalibrationService final : public v1::CalibrationService::Service {
   // the whole job. UNAVAILABLE when the server shuts down, CANCELLED when the watcher left.
   grpc::Status WatchJob(grpc::ServerContext* context, const v1::WatchJobRequest* req,
                         grpc::ServerWriter<v1::WatchJobResponse>* writer) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
     return base::ToGrpcStatus(Watch(*context, req->job_id(), *writer));
   }
 
   grpc::Status GetJobResult(grpc::ServerContext* context, const v1::GetJobResultRequest* req,
                             v1::CalibrationResult* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
     absl::StatusOr<v1::CalibrationResult> result = Result(req->job_id());
     if (result.ok()) *resp = *std::move(result);
@@ -150,7 +159,10 @@ class CalibrationService final : public v1::CalibrationService::Service {
     rec.capture_count = session.accepted_capture_count;
     rec.max_iterations = options.max_iterations;
     rec.stage = "queued";
-    req.SerializeToString(&rec.request_data);
+    // Stored and echoed in every Job (ListJobs too): only the known, limit-checked fields.
+    v1::SubmitCalibrationRequest stored = req;
+    stored.DiscardUnknownFields();
+    stored.SerializeToString(&rec.request_data);
     ASSIGN_OR_RETURN(storage::JobRecord job, ctx_->store->CreateJob(rec));
     ctx_->runner->Enqueue(job.job_id);
     return job;

@@ -10,6 +10,7 @@
 #include "server/convert.h"
 #include "server/ingest/ingest.h"
 #include "server/services.h"
+#include "server/string_limits.h"
 #include "server/validation.h"
 
 namespace calib::server {
@@ -41,12 +42,14 @@ class CaptureService final : public v1::CaptureService::Service {
   grpc::Status AddMeasuredCapture(grpc::ServerContext* context,
                                   const v1::AddMeasuredCaptureRequest* req,
                                   v1::Capture* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     return AnswerCapture(IngestMeasured(ingest_, *req), resp);
   }
 
   grpc::Status GetCapture(grpc::ServerContext* context, const v1::GetCaptureRequest* req,
                           v1::Capture* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     if (absl::Status s = RequireNonEmpty(req->session_id(), "session_id"); !s.ok()) {
       return base::ToGrpcStatus(s);
@@ -56,8 +59,9 @@ class CaptureService final : public v1::CaptureService::Service {
 
   grpc::Status ListCaptures(grpc::ServerContext* context, const v1::ListCapturesRequest* req,
                             v1::ListCapturesResponse* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    absl::StatusOr<int> size = PageSize(req->page_size(), 100);
+    absl::StatusOr<int> size = PageSize(req->page_size(), 100, kMaxCapturesPage);
     absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
     if (s.ok()) s = size.status();
     if (!s.ok()) return base::ToGrpcStatus(s);
@@ -68,6 +72,7 @@ class CaptureService final : public v1::CaptureService::Service {
 
   grpc::Status DeleteCapture(grpc::ServerContext* context, const v1::DeleteCaptureRequest* req,
                              v1::DeleteCaptureResponse*) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
     if (s.ok()) s = ctx_->store->DeleteCapture(req->session_id(), req->pose_id());
@@ -77,6 +82,7 @@ class CaptureService final : public v1::CaptureService::Service {
   grpc::Status ReprocessCapture(grpc::ServerContext* context,
                                 const v1::ReprocessCaptureRequest* req,
                                 v1::Capture* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     return AnswerCapture(server::ReprocessCapture(ingest_, req->session_id(), req->pose_id()),
                          resp);
@@ -90,9 +96,13 @@ class CaptureService final : public v1::CaptureService::Service {
     ASSIGN_OR_RETURN(const auth::Caller caller, CallerOf(*ctx_, context));
     v1::UploadCaptureRequest msg;
     const bool got_first = reader->Read(&msg);
+    if (got_first) RETURN_IF_ERROR(CheckRequestLimits(msg));
     ASSIGN_OR_RETURN(ScanUpload upload, BeginScanUpload(ingest_, got_first ? &msg : nullptr));
     RETURN_IF_ERROR(CheckSessionAccess(*ctx_, context, caller, upload.session));
-    while (reader->Read(&msg)) RETURN_IF_ERROR(upload.assembler.Add(msg));
+    while (reader->Read(&msg)) {
+      RETURN_IF_ERROR(CheckRequestLimits(msg));  // a second header, too
+      RETURN_IF_ERROR(upload.assembler.Add(msg));
+    }
     if (context->IsCancelled()) {
       return absl::CancelledError("the upload was cancelled by the client; nothing was stored");
     }

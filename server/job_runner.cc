@@ -14,11 +14,19 @@
 #include "absl/time/clock.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/sync.h"
+#include "calib/base/text.h"
 #include "calib/calibration/calibrate.h"
 #include "calib/v1/job.pb.h"
 #include "server/convert.h"
 
 namespace calib::server {
+namespace {
+
+// A message (a job's error, an exception) as one log line: control characters escaped,
+// cut at 512 bytes. It may quote what a client sent (a parameter name, a display name).
+std::string Escaped(absl::string_view message) { return base::QuoteForMessage(message, 512); }
+
+}  // namespace
 
 JobRunner::JobRunner(storage::Store* store, const RobotRegistry* robots, const ServerConfig& config,
                      RunnerHooks hooks)
@@ -158,7 +166,7 @@ void JobRunner::WorkerLoop() {
       (void)store_->FinishJob(job_id, storage::JobState::kFailed,
                               absl::InternalError(absl::StrCat("job crashed: ", e.what())),
                               std::nullopt);
-      spdlog::error("job {} RUNNING -> FAILED (exception: {})", job_id, e.what());
+      spdlog::error("job {} RUNNING -> FAILED (exception: {})", job_id, Escaped(e.what()));
     }
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -174,7 +182,7 @@ void JobRunner::RunJob(const std::string& job_id) {
   absl::StatusOr<storage::JobRecord> job = store_->StartJob(job_id);
   if (!job.ok()) {
     // Cancelled (or deleted) while queued: nothing to do.
-    spdlog::debug("job {} not started: {}", job_id, job.status().ToString());
+    spdlog::debug("job {} not started: {}", job_id, Escaped(job.status().ToString()));
     return;
   }
   const absl::Time started = absl::Now();
@@ -185,12 +193,12 @@ void JobRunner::RunJob(const std::string& job_id) {
   auto fail = [&](storage::JobState state, const absl::Status& error) {
     absl::StatusOr<storage::JobRecord> f = store_->FinishJob(job_id, state, error, std::nullopt);
     if (!f.ok()) {
-      spdlog::error("job {}: cannot record its end: {}", job_id, f.status().ToString());
+      spdlog::error("job {}: cannot record its end: {}", job_id, Escaped(f.status().ToString()));
       return;
     }
     spdlog::info("job {} RUNNING -> {} ({}: {}) after {:.2f} s", job_id,
                  storage::JobStateName(state), absl::StatusCodeToString(error.code()),
-                 std::string(error.message()), absl::ToDoubleSeconds(absl::Now() - started));
+                 Escaped(error.message()), absl::ToDoubleSeconds(absl::Now() - started));
   };
 
   calib::v1::SubmitCalibrationRequest request;
@@ -285,7 +293,7 @@ void JobRunner::RunJob(const std::string& job_id) {
                 "the next start)",
                 job_id);
           } else {
-            spdlog::error("job {}: cannot re-queue: {}", job_id, s.ToString());
+            spdlog::error("job {}: cannot re-queue: {}", job_id, Escaped(s.ToString()));
           }
           return;
         case StopReason::kDeadline:
@@ -316,7 +324,7 @@ void JobRunner::RunJob(const std::string& job_id) {
   absl::StatusOr<storage::JobRecord> done =
       store_->FinishJob(job_id, storage::JobState::kSucceeded, absl::OkStatus(), rec);
   if (!done.ok()) {
-    spdlog::error("job {}: cannot store its result: {}", job_id, done.status().ToString());
+    spdlog::error("job {}: cannot store its result: {}", job_id, Escaped(done.status().ToString()));
     fail(storage::JobState::kFailed, done.status());
     return;
   }

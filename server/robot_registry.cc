@@ -1,5 +1,7 @@
 #include "server/robot_registry.h"
 
+#include <cstddef>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,6 +13,7 @@
 #include "calib/base/text.h"
 #include "calib/kinematics/model_file.h"
 #include "calib/kinematics/presets.h"
+#include "server/string_limits.h"
 
 namespace calib::server {
 namespace {
@@ -46,15 +49,21 @@ absl::StatusOr<RegisteredModel> RobotRegistry::Get(const std::string& name) cons
     if (custom.ok()) {
       for (const storage::RobotRecord& c : *custom) known.push_back(c.name);
     }
-    return absl::NotFoundError(absl::StrCat("unknown robot model '", base::QuoteForMessage(name),
-                                            "' (known: ", absl::StrJoin(known, ", "),
-                                            "); register one with CreateRobotModel"));
+    // A short message whatever the number of models (it travels in gRPC metadata).
+    constexpr std::size_t kNamed = 8;
+    const std::size_t more = known.size() > kNamed ? known.size() - kNamed : 0;
+    known.resize(known.size() - more);
+    for (std::string& k : known) k = base::QuoteForMessage(k);
+    return absl::NotFoundError(absl::StrCat(
+        "unknown robot model '", base::QuoteForMessage(name), "' (known: ",
+        absl::StrJoin(known, ", "), more > 0 ? absl::StrCat(" and ", more, " more") : "",
+        "; ListRobotModels lists them); register one with CreateRobotModel"));
   }
   RETURN_IF_ERROR(r);
   absl::StatusOr<kinematics::RobotModel> m = ParseModelText(r->model_text);
   if (!m.ok()) {
-    return absl::DataLossError(
-        absl::StrCat("stored robot model '", name, "' no longer parses: ", m.status().message()));
+    return absl::DataLossError(absl::StrCat("stored robot model '", base::QuoteForMessage(name),
+                                            "' no longer parses: ", m.status().message()));
   }
   m->name = name;
   return RegisteredModel{*std::move(m), false, r->description};
@@ -80,6 +89,11 @@ absl::StatusOr<RegisteredModel> RobotRegistry::Create(const std::string& name,
     return absl::InvalidArgumentError(
         "the robot model has no name: set 'name' in the request or in the model file");
   }
+  if (m.name.size() > kIdMaxBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("robot model name '", base::QuoteForMessage(m.name), "' is ", m.name.size(),
+                     " bytes, over its limit of ", kIdMaxBytes, " bytes: choose a shorter name"));
+  }
   for (char ch : m.name) {
     if (!(absl::ascii_isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' ||
           ch == '.')) {
@@ -91,7 +105,15 @@ absl::StatusOr<RegisteredModel> RobotRegistry::Create(const std::string& name,
   RETURN_IF_ERROR(m.Validate());
   if (IsPreset(m.name)) {
     return absl::AlreadyExistsError(
-        absl::StrCat("'", m.name, "' is a built-in preset: register the model under another name"));
+        absl::StrCat("'", base::QuoteForMessage(m.name),
+                     "' is a built-in preset: register the model under another name"));
+  }
+  std::lock_guard<std::mutex> lock(create_mu_);
+  ASSIGN_OR_RETURN(const std::vector<storage::RobotRecord> custom, store_->ListRobots());
+  if (custom.size() >= static_cast<std::size_t>(kMaxCustomRobotModels)) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("calibd holds ", custom.size(), " custom robot models, its limit is ",
+                     kMaxCustomRobotModels, ": reuse a registered model (ListRobotModels)"));
   }
   storage::RobotRecord rec;
   rec.name = m.name;

@@ -3,6 +3,7 @@
 #ifndef CALIB_SERVER_ROBOT_REGISTRY_H_
 #define CALIB_SERVER_ROBOT_REGISTRY_H_
 
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,11 @@
 #include "calib/storage/store.h"
 
 namespace calib::server {
+
+// Most custom models calibd keeps: ListRobotModels (not paginated) answers with all of
+// them, and this many of the largest (12 links, 128-byte name) stay far under a default
+// client's 4 MiB message limit (docs/server.md, String limits; tests/server/string_limits_test).
+inline constexpr int kMaxCustomRobotModels = 256;
 
 struct RegisteredModel {
   kinematics::RobotModel model;
@@ -22,18 +28,20 @@ class RobotRegistry {
  public:
   explicit RobotRegistry(storage::Store* store) : store_(store) {}
 
-  // NotFound naming the known models.
+  // NotFound naming (some of) the known models.
   absl::StatusOr<RegisteredModel> Get(const std::string& name) const;
   // Presets first, then custom models by name.
   absl::StatusOr<std::vector<RegisteredModel>> List() const;
   // Parses `model_text` (YAML, or JSON when it starts with '{'), renames it to `name`
-  // when given, validates and stores it. InvalidArgument (parse/validation, empty name),
-  // AlreadyExists (name taken, presets included).
+  // when given, validates and stores it. InvalidArgument (parse/validation, empty name or
+  // one over kIdMaxBytes), AlreadyExists (name taken, presets included), ResourceExhausted
+  // (kMaxCustomRobotModels are stored).
   absl::StatusOr<RegisteredModel> Create(const std::string& name,
                                          const std::string& model_text) const;
 
  private:
   storage::Store* store_;
+  mutable std::mutex create_mu_;  // the count check and the insert of Create are one step
 };
 
 }  // namespace calib::server

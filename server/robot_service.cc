@@ -8,6 +8,7 @@
 #include "server/access.h"
 #include "server/convert.h"
 #include "server/services.h"
+#include "server/string_limits.h"
 #include "server/validation.h"
 
 namespace calib::server {
@@ -36,6 +37,7 @@ class RobotService final : public v1::RobotService::Service {
 
   grpc::Status GetRobotModel(grpc::ServerContext* context, const v1::GetRobotModelRequest* req,
                              v1::RobotModel* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerOf(*ctx_, context).status());
     if (absl::Status s = RequireNonEmpty(req->name(), "name", "ListRobotModels lists the names");
         !s.ok()) {
@@ -47,6 +49,7 @@ class RobotService final : public v1::RobotService::Service {
   grpc::Status CreateRobotModel(grpc::ServerContext* context,
                                 const v1::CreateRobotModelRequest* req,
                                 v1::RobotModel* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerOf(*ctx_, context).status());
     return AnswerModel(ctx_->robots->Create(req->name(), req->model_text()), resp);
   }

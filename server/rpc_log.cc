@@ -3,17 +3,23 @@
 #include <grpcpp/grpcpp.h>
 #include <spdlog/spdlog.h>
 
+#include <cstddef>
 #include <memory>
 #include <string>
 
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "calib/base/grpc_status.h"
+#include "calib/base/text.h"
 
 namespace calib::server {
 namespace {
 
-// One log line per RPC: method, peer, status, duration.
+// Longest part of a status message the log line quotes (escaped: a message that quotes a
+// client's string cannot break or forge a line).
+constexpr std::size_t kLoggedMessageBytes = 512;
+
+// One log line per RPC: method, peer, status, duration; every value from the call escaped.
 class RpcLogInterceptor : public grpc::experimental::Interceptor {
  public:
   explicit RpcLogInterceptor(grpc::experimental::ServerRpcInfo* info)
@@ -23,18 +29,19 @@ class RpcLogInterceptor : public grpc::experimental::Interceptor {
     if (methods->QueryInterceptionHookPoint(
             grpc::experimental::InterceptionHookPoints::PRE_SEND_STATUS)) {
       const grpc::Status status = methods->GetSendStatus();
-      const std::string method = info_->method() != nullptr ? info_->method() : "?";
+      const std::string method =
+          base::QuoteForMessage(info_->method() != nullptr ? info_->method() : "?", 128);
+      const std::string peer = base::QuoteForMessage(info_->server_context()->peer(), 128);
       const double ms = absl::ToDoubleMilliseconds(absl::Now() - start_);
       const bool noisy = method.rfind("/grpc.", 0) == 0;  // health, reflection
       const spdlog::level::level_enum level =
           noisy ? spdlog::level::debug : (status.ok() ? spdlog::level::info : spdlog::level::warn);
       if (status.ok()) {
-        spdlog::log(level, "rpc {} peer={} status=OK duration_ms={:.2f}", method,
-                    info_->server_context()->peer(), ms);
+        spdlog::log(level, "rpc {} peer={} status=OK duration_ms={:.2f}", method, peer, ms);
       } else {
         spdlog::log(level, "rpc {} peer={} status={} duration_ms={:.2f} message=\"{}\"", method,
-                    info_->server_context()->peer(), base::GrpcCodeName(status.error_code()), ms,
-                    status.error_message());
+                    peer, base::GrpcCodeName(status.error_code()), ms,
+                    base::QuoteForMessage(status.error_message(), kLoggedMessageBytes));
       }
     }
     methods->Proceed();

@@ -8,6 +8,7 @@
 #include "server/access.h"
 #include "server/convert.h"
 #include "server/services.h"
+#include "server/string_limits.h"
 #include "server/validation.h"
 
 namespace calib::server {
@@ -21,6 +22,7 @@ class SessionService final : public v1::SessionService::Service {
 
   grpc::Status CreateSession(grpc::ServerContext* context, const v1::CreateSessionRequest* req,
                              v1::Session* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     absl::StatusOr<auth::Caller> caller = CallerOf(*ctx_, context);
     CALIB_RETURN_IF_REFUSED(caller.status());
     return AnswerSession(Create(*req, caller->name), resp);
@@ -28,6 +30,7 @@ class SessionService final : public v1::SessionService::Service {
 
   grpc::Status GetSession(grpc::ServerContext* context, const v1::GetSessionRequest* req,
                           v1::Session* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     return AnswerSession(LoadSession(*ctx_->store, req->session_id()), resp);
   }
@@ -35,9 +38,10 @@ class SessionService final : public v1::SessionService::Service {
   // A cell token's list holds only its own sessions (a page may then be short).
   grpc::Status ListSessions(grpc::ServerContext* context, const v1::ListSessionsRequest* req,
                             v1::ListSessionsResponse* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     absl::StatusOr<auth::Caller> caller = CallerOf(*ctx_, context);
     CALIB_RETURN_IF_REFUSED(caller.status());
-    absl::StatusOr<int> size = PageSize(req->page_size(), 50);
+    absl::StatusOr<int> size = PageSize(req->page_size(), 50, kMaxSessionsPage);
     if (!size.ok()) return base::ToGrpcStatus(size.status());
     return base::ToGrpcStatus(FillPage(ctx_->store->ListSessions(*size, req->page_token()), resp,
                                        [&](const storage::SessionRecord& s) {
@@ -48,6 +52,7 @@ class SessionService final : public v1::SessionService::Service {
 
   grpc::Status DeleteSession(grpc::ServerContext* context, const v1::DeleteSessionRequest* req,
                              v1::DeleteSessionResponse*) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
     CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
     absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
     if (s.ok()) s = ctx_->store->DeleteSession(req->session_id());

@@ -6,16 +6,17 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "calib/base/status_macros.h"
+#include "calib/base/text.h"
 
 namespace calib::server {
 
-absl::StatusOr<int> PageSize(int requested, int default_size) {
+absl::StatusOr<int> PageSize(int requested, int default_size, int max_size) {
   if (requested < 0) {
     return absl::InvalidArgumentError(
         absl::StrFormat("page_size %d is negative (0 = the default %d)", requested, default_size));
   }
   if (requested == 0) return default_size;
-  return std::min(requested, 1000);
+  return std::min(requested, max_size);
 }
 
 absl::Status RequireNonEmpty(absl::string_view value, absl::string_view field,
@@ -36,7 +37,8 @@ absl::Status CheckJoints(const google::protobuf::RepeatedField<double>& joints_d
   if (joints_deg.size() != session.joint_count) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "joints_deg has %d values, but robot model '%s' of session '%s' has %d joints",
-        joints_deg.size(), session.robot_model, session.session_id, session.joint_count));
+        joints_deg.size(), base::QuoteForMessage(session.robot_model),
+        base::QuoteForMessage(session.session_id), session.joint_count));
   }
   for (int i = 0; i < joints_deg.size(); ++i) {
     if (!std::isfinite(joints_deg[i])) {
@@ -63,7 +65,7 @@ absl::Status CheckPoseFree(storage::Store& store, const std::string& session_id,
     return absl::AlreadyExistsError(
         absl::StrFormat("session '%s' already has an accepted capture at pose_id %d: delete it "
                         "(DeleteCapture) to replace it, or use another pose_id",
-                        session_id, pose_id));
+                        base::QuoteForMessage(session_id), pose_id));
   }
   return absl::OkStatus();
 }
@@ -89,7 +91,8 @@ absl::Status CheckKFolds(int k_folds, const storage::SessionRecord& session) {
       "k_folds %d exceeds the %d non-reference poses of session '%s' (%d accepted captures, "
       "one is the reference): use k_folds <= %d, 0 for no cross-validation, or upload more "
       "poses",
-      k_folds, usable, session.session_id, session.accepted_capture_count, usable));
+      k_folds, usable, base::QuoteForMessage(session.session_id), session.accepted_capture_count,
+      usable));
 }
 
 }  // namespace calib::server

@@ -13,9 +13,17 @@
 
 namespace calib::server {
 
+// The largest page of each List call: that many items of the largest size the string
+// limits allow (string_limits.h) stay under a default client's 4 MiB message limit
+// (docs/server.md, String limits; tests/server/string_limits_test.cc computes the worst
+// case of each item).
+inline constexpr int kMaxSessionsPage = 1000;
+inline constexpr int kMaxCapturesPage = 1000;
+inline constexpr int kMaxJobsPage = 64;
+
 // The page size of a List call: 0 means `default_size`, larger values are clamped to
-// 1000. InvalidArgument when `requested` is negative.
-absl::StatusOr<int> PageSize(int requested, int default_size);
+// `max_size`. InvalidArgument when `requested` is negative.
+absl::StatusOr<int> PageSize(int requested, int default_size, int max_size);
 
 // InvalidArgument "<field> is empty" (followed by " (<hint>)" when a hint is given) when
 // `value` is empty; OK otherwise.

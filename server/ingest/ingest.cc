@@ -12,6 +12,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "calib/base/status_macros.h"
+#include "calib/base/text.h"
 #include "calib/cloud/scan_io.h"
 #include "server/convert.h"
 #include "server/validation.h"
@@ -165,7 +166,7 @@ absl::StatusOr<storage::CaptureRecord> ReprocessCapture(const IngestContext& ctx
     return absl::FailedPreconditionError(
         absl::StrFormat("capture %d of session '%s' was added from a measured "
                         "apex: it has no scan to re-process",
-                        pose_id, session_id));
+                        pose_id, base::QuoteForMessage(session_id)));
   }
   ASSIGN_OR_RETURN(const std::string raw, ctx.store->GetCaptureScan(session_id, pose_id));
   const size_t n = raw.size() / kBytesPerPoint;

@@ -20,3 +20,7 @@ calib_add_test(NAME server_data_dir_lock_test SOURCES data_dir_lock_test.cc
 calib_add_test(NAME server_job_control_test SOURCES job_control_test.cc
                LIBS calib_server_lib calib_server_test_util calib::sim LABELS service)
 add_subdirectory(auth)
+calib_add_test(NAME server_field_limits_test SOURCES field_limits_test.cc
+               LIBS calib_server_core calib::kinematics)
+calib_add_test(NAME server_string_limits_test SOURCES string_limits_test.cc
+               LIBS calib_server_lib calib_server_test_util LABELS service)
