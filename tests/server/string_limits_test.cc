@@ -58,10 +58,22 @@ class StringLimitsTest : public testutil::TestWithTempDir {
     server_ = *std::move(s);
     // A default client: 4 MiB receive limit, 8 KiB metadata limit.
     channel_ = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
-    robots_ = v1::RobotService::NewStub(channel_);
-    sessions_ = v1::SessionService::NewStub(channel_);
-    captures_ = v1::CaptureService::NewStub(channel_);
-    jobs_ = v1::CalibrationService::NewStub(channel_);
+  }
+
+  // A stub of `Service` on the test's one channel.
+  template <typename Service>
+  std::unique_ptr<typename Service::Stub> Stub() {
+    return Service::NewStub(channel_);
+  }
+
+  // The status of the unary call `rpc` of `Service` with `req`.
+  template <typename Service, typename Request, typename Response>
+  grpc::Status Call(grpc::Status (Service::Stub::*rpc)(grpc::ClientContext*, const Request&,
+                                                       Response*),
+                    const Request& req) {
+    grpc::ClientContext ctx;
+    Response out;
+    return (Stub<Service>().get()->*rpc)(&ctx, req, &out);
   }
 
   void TearDown() override {
@@ -81,7 +93,7 @@ class StringLimitsTest : public testutil::TestWithTempDir {
     req.set_robot_model("rb5-850");
     req.set_display_name(display_name);
     grpc::ClientContext ctx;
-    return sessions_->CreateSession(&ctx, req, out);
+    return Stub<v1::SessionService>()->CreateSession(&ctx, req, out);
   }
 
   // A session and a following call on the same channel still work.
@@ -95,10 +107,6 @@ class StringLimitsTest : public testutil::TestWithTempDir {
   std::shared_ptr<spdlog::logger> previous_logger_;
   std::unique_ptr<CalibServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
-  std::unique_ptr<v1::RobotService::Stub> robots_;
-  std::unique_ptr<v1::SessionService::Stub> sessions_;
-  std::unique_ptr<v1::CaptureService::Stub> captures_;
-  std::unique_ptr<v1::CalibrationService::Stub> jobs_;
 };
 
 TEST_F(StringLimitsTest, ALongDisplayNameIsRefusedNamingTheFieldAndNothingIsStored) {
@@ -109,46 +117,31 @@ TEST_F(StringLimitsTest, ALongDisplayNameIsRefusedNamingTheFieldAndNothingIsStor
                                         HasSubstr("limit of 256 bytes")));
   v1::ListSessionsResponse list;
   grpc::ClientContext ctx;
-  ASSERT_TRUE(sessions_->ListSessions(&ctx, v1::ListSessionsRequest(), &list).ok());
+  ASSERT_TRUE(
+      Stub<v1::SessionService>()->ListSessions(&ctx, v1::ListSessionsRequest(), &list).ok());
   EXPECT_EQ(list.sessions_size(), 0);
 }
 
 TEST_F(StringLimitsTest, ANineKilobyteIdGetsAShortAnswerAndTheChannelStaysUsable) {
   const std::string id(9 * 1024, 'i');
   std::vector<grpc::Status> answers;
-  {
-    grpc::ClientContext ctx;
-    v1::GetSessionRequest req;
-    req.set_session_id(id);
-    v1::Session out;
-    answers.push_back(sessions_->GetSession(&ctx, req, &out));
-  }
-  {
-    grpc::ClientContext ctx;
-    v1::GetJobRequest req;
-    req.set_job_id(id);
-    v1::Job out;
-    answers.push_back(jobs_->GetJob(&ctx, req, &out));
-  }
-  {
-    grpc::ClientContext ctx;
-    v1::GetCaptureRequest req;
-    req.set_session_id(id);
-    v1::Capture out;
-    answers.push_back(captures_->GetCapture(&ctx, req, &out));
-  }
-  {
-    grpc::ClientContext ctx;
-    v1::GetRobotModelRequest req;
-    req.set_name(id);
-    v1::RobotModel out;
-    answers.push_back(robots_->GetRobotModel(&ctx, req, &out));
-  }
+  v1::GetSessionRequest get_session;
+  get_session.set_session_id(id);
+  answers.push_back(Call<v1::SessionService>(&v1::SessionService::Stub::GetSession, get_session));
+  v1::GetJobRequest get_job;
+  get_job.set_job_id(id);
+  answers.push_back(Call<v1::CalibrationService>(&v1::CalibrationService::Stub::GetJob, get_job));
+  v1::GetCaptureRequest get_capture;
+  get_capture.set_session_id(id);
+  answers.push_back(Call<v1::CaptureService>(&v1::CaptureService::Stub::GetCapture, get_capture));
+  v1::GetRobotModelRequest get_model;
+  get_model.set_name(id);
+  answers.push_back(Call<v1::RobotService>(&v1::RobotService::Stub::GetRobotModel, get_model));
   {
     grpc::ClientContext ctx;
     v1::UploadCaptureResponse out;
     std::unique_ptr<grpc::ClientWriter<v1::UploadCaptureRequest>> w =
-        captures_->UploadCapture(&ctx, &out);
+        Stub<v1::CaptureService>()->UploadCapture(&ctx, &out);
     v1::UploadCaptureRequest header;
     header.mutable_header()->set_session_id(id);
     w->Write(header);
@@ -169,7 +162,8 @@ TEST_F(StringLimitsTest, AnIdWithANewlineCannotForgeALogLine) {
   v1::GetSessionRequest req;
   req.set_session_id("s-1\n@@ info rpc /calib.v1.SessionService/DeleteSession status=OK");
   v1::Session out;
-  EXPECT_EQ(sessions_->GetSession(&ctx, req, &out).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(Stub<v1::SessionService>()->GetSession(&ctx, req, &out).error_code(),
+            grpc::StatusCode::NOT_FOUND);
 
   int get_lines = 0;
   for (const std::string& line : LogLines()) {
@@ -191,7 +185,7 @@ TEST_F(StringLimitsTest, AJobsErrorQuotingAClientStringIsOneLogLine) {
     add.mutable_apex_mm()->set_x(100.0 * pose);
     grpc::ClientContext ctx;
     v1::Capture capture;
-    ASSERT_TRUE(captures_->AddMeasuredCapture(&ctx, add, &capture).ok());
+    ASSERT_TRUE(Stub<v1::CaptureService>()->AddMeasuredCapture(&ctx, add, &capture).ok());
   }
   v1::SubmitCalibrationRequest submit;
   submit.set_session_id(session.session_id());
@@ -199,14 +193,15 @@ TEST_F(StringLimitsTest, AJobsErrorQuotingAClientStringIsOneLogLine) {
   v1::Job job;
   {
     grpc::ClientContext ctx;
-    const grpc::Status st = jobs_->SubmitCalibration(&ctx, submit, &job);
+    const grpc::Status st = Stub<v1::CalibrationService>()->SubmitCalibration(&ctx, submit, &job);
     ASSERT_TRUE(st.ok()) << st.error_message();
   }
   grpc::ClientContext ctx;
   ctx.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(60)));
   v1::WatchJobRequest watch;
   watch.set_job_id(job.job_id());
-  std::unique_ptr<grpc::ClientReader<v1::WatchJobResponse>> stream = jobs_->WatchJob(&ctx, watch);
+  std::unique_ptr<grpc::ClientReader<v1::WatchJobResponse>> stream =
+      Stub<v1::CalibrationService>()->WatchJob(&ctx, watch);
   v1::WatchJobResponse msg;
   while (stream->Read(&msg) && !msg.done()) {
   }
@@ -238,7 +233,7 @@ TEST_F(StringLimitsTest, FiveSessionsWithTheLongestDisplayNamesListForADefaultCl
   req.set_page_size(1 << 30);  // clamped
   v1::ListSessionsResponse list;
   grpc::ClientContext ctx;
-  const grpc::Status st = sessions_->ListSessions(&ctx, req, &list);
+  const grpc::Status st = Stub<v1::SessionService>()->ListSessions(&ctx, req, &list);
   ASSERT_TRUE(st.ok()) << st.error_message();
   ASSERT_EQ(list.sessions_size(), 5);
   for (const v1::Session& session : list.sessions()) {
@@ -257,7 +252,7 @@ TEST_F(StringLimitsTest, ARobotModelNameFromTheModelFileIsLimitedToo) {
   req.set_model_text(ModelText(std::string(kIdMaxBytes + 1, 'm')));
   v1::RobotModel out;
   grpc::ClientContext ctx;
-  const grpc::Status st = robots_->CreateRobotModel(&ctx, req, &out);
+  const grpc::Status st = Stub<v1::RobotService>()->CreateRobotModel(&ctx, req, &out);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(st.error_message(), AllOf(HasSubstr("129 bytes"), HasSubstr("limit of 128")));
   EXPECT_LT(st.error_message().size(), 1024u);
@@ -270,7 +265,7 @@ TEST_F(StringLimitsTest, RegisteredModelsAreCappedAndNotFoundStaysShort) {
         ModelText(absl::StrCat(std::string(kIdMaxBytes - 8, 'm'), "-", 1000000 + i)));
     v1::RobotModel out;
     grpc::ClientContext ctx;
-    const grpc::Status st = robots_->CreateRobotModel(&ctx, req, &out);
+    const grpc::Status st = Stub<v1::RobotService>()->CreateRobotModel(&ctx, req, &out);
     ASSERT_TRUE(st.ok()) << i << ": " << st.error_message();
   }
   {
@@ -278,7 +273,7 @@ TEST_F(StringLimitsTest, RegisteredModelsAreCappedAndNotFoundStaysShort) {
     req.set_model_text(ModelText("one-too-many"));
     v1::RobotModel out;
     grpc::ClientContext ctx;
-    const grpc::Status st = robots_->CreateRobotModel(&ctx, req, &out);
+    const grpc::Status st = Stub<v1::RobotService>()->CreateRobotModel(&ctx, req, &out);
     EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
     EXPECT_THAT(st.error_message(), HasSubstr("limit is 256"));
   }
@@ -286,14 +281,16 @@ TEST_F(StringLimitsTest, RegisteredModelsAreCappedAndNotFoundStaysShort) {
   get.set_name("no-such-model");
   v1::RobotModel out;
   grpc::ClientContext ctx;
-  const grpc::Status st = robots_->GetRobotModel(&ctx, get, &out);
+  const grpc::Status st = Stub<v1::RobotService>()->GetRobotModel(&ctx, get, &out);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::NOT_FOUND);
   EXPECT_LT(st.error_message().size(), 2048u);
   EXPECT_THAT(st.error_message(), HasSubstr("and 251 more"));  // 3 presets + 256 - 8 named
 
   v1::ListRobotModelsResponse all;
   grpc::ClientContext list_ctx;
-  ASSERT_TRUE(robots_->ListRobotModels(&list_ctx, v1::ListRobotModelsRequest(), &all).ok());
+  ASSERT_TRUE(Stub<v1::RobotService>()
+                  ->ListRobotModels(&list_ctx, v1::ListRobotModelsRequest(), &all)
+                  .ok());
   EXPECT_EQ(all.robot_models_size(), 3 + kMaxCustomRobotModels);
 }
 
