@@ -7,20 +7,12 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "calib/base/status_macros.h"
+#include "calib/base/text.h"
 #include "calib/kinematics/model_file.h"
 #include "server/string_limits.h"
 
 namespace calib::server {
 namespace {
-
-// `text` cut to at most `max_bytes`, at a UTF-8 character boundary (a string field of a
-// proto message must stay valid UTF-8).
-std::string CutUtf8(const std::string& text, std::size_t max_bytes) {
-  if (text.size() <= max_bytes) return text;
-  std::size_t n = max_bytes;
-  while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;
-  return text.substr(0, n);
-}
 
 void SetVec(const Eigen::Vector3d& v, calib::v1::Vec3* out) {
   out->set_x(v.x());
@@ -111,7 +103,7 @@ void CaptureToProto(const storage::CaptureRecord& r, calib::v1::Capture* out) {
   for (double j : r.joints_deg) out->add_joints_deg(j);
   out->set_source(static_cast<calib::v1::CaptureSource>(static_cast<int>(r.source)));
   out->set_state(static_cast<calib::v1::CaptureState>(static_cast<int>(r.state)));
-  out->set_rejection_reason(CutUtf8(r.rejection_reason, kReasonMaxBytes));
+  out->set_rejection_reason(base::CutUtf8(r.rejection_reason, kReasonMaxBytes));
   out->mutable_apex_mm()->set_x(r.apex_mm[0]);
   out->mutable_apex_mm()->set_y(r.apex_mm[1]);
   out->mutable_apex_mm()->set_z(r.apex_mm[2]);
@@ -288,7 +280,7 @@ void JobToProto(const storage::JobRecord& r, const calib::v1::CalibrationResult*
   if (r.state == storage::JobState::kFailed || r.state == storage::JobState::kCancelled) {
     out->mutable_error()->set_code(r.error_code);
     // Bounded, so that a page of ListJobs has a known worst case (string_limits.h).
-    out->mutable_error()->set_message(CutUtf8(r.error_message, kTextMaxBytes));
+    out->mutable_error()->set_message(base::CutUtf8(r.error_message, kTextMaxBytes));
   }
   if (result != nullptr) *out->mutable_result() = *result;
   calib::v1::JobProgress* p = out->mutable_progress();

@@ -26,5 +26,15 @@ TEST(QuoteForMessage, LongTextIsCutAndSaysHowLongItWas) {
   EXPECT_EQ(QuoteForMessage(std::string(16, 'y'), 16), std::string(16, 'y'));  // boundary
 }
 
+TEST(CutUtf8, CutsAtACharacterBoundary) {
+  const std::string text = "ab\xc3\xa9\xe2\x82\xac";  // "abé€": 2 + 2 + 3 bytes
+  EXPECT_EQ(CutUtf8(text, 100), text);
+  EXPECT_EQ(CutUtf8(text, 7), text);
+  EXPECT_EQ(CutUtf8(text, 4), "ab\xc3\xa9");
+  EXPECT_EQ(CutUtf8(text, 3), "ab");          // not half of the e-acute
+  EXPECT_EQ(CutUtf8(text, 6), "ab\xc3\xa9");  // not two thirds of the euro sign
+  EXPECT_EQ(CutUtf8(text, 0), "");
+}
+
 }  // namespace
 }  // namespace calib::base

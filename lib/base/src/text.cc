@@ -12,4 +12,11 @@ std::string QuoteForMessage(absl::string_view text, std::size_t max_bytes) {
   return out;
 }
 
+std::string CutUtf8(absl::string_view text, std::size_t max_bytes) {
+  if (text.size() <= max_bytes) return std::string(text);
+  std::size_t n = max_bytes;
+  while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;  // continuation
+  return std::string(text.substr(0, n));
+}
+
 }  // namespace calib::base

@@ -14,6 +14,10 @@ namespace calib::base {
 // total length appended when cut. Safe to put into one log line or a gRPC status message.
 std::string QuoteForMessage(absl::string_view text, std::size_t max_bytes = 64);
 
+// `text` cut to at most `max_bytes` bytes at a UTF-8 character boundary (so that a proto
+// string field or a gRPC status message stays valid UTF-8); unchanged when it fits.
+std::string CutUtf8(absl::string_view text, std::size_t max_bytes);
+
 }  // namespace calib::base
 
 #endif  // CALIB_BASE_TEXT_H_
