@@ -164,6 +164,7 @@ TEST_F(StringLimitsTest, AnIdWithANewlineCannotForgeALogLine) {
   v1::Session out;
   EXPECT_EQ(Stub<v1::SessionService>()->GetSession(&ctx, req, &out).error_code(),
             grpc::StatusCode::NOT_FOUND);
+  server_->Shutdown(0);  // every line of the call is written
 
   int get_lines = 0;
   for (const std::string& line : LogLines()) {
