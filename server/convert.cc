@@ -212,6 +212,14 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
     q->set_freed(p.freed);
     q->set_fixed_reason(p.fixed_reason);
   }
+  const calibration::ParameterCorrelation& pc = r.parameter_correlation;
+  if (!pc.names.empty()) {
+    calib::v1::ParameterCorrelation* c = out->mutable_parameter_correlation();
+    c->mutable_parameters()->Assign(pc.names.begin(), pc.names.end());
+    for (Eigen::Index i = 0; i < pc.rho.rows(); ++i) {
+      for (Eigen::Index k = 0; k < pc.rho.cols(); ++k) c->add_rho(pc.rho(i, k));
+    }
+  }
   StatsToProto(r.stats.train_before, out->mutable_stats()->mutable_train_before());
   StatsToProto(r.stats.train_after, out->mutable_stats()->mutable_train_after());
   StatsToProto(r.stats.test_before, out->mutable_stats()->mutable_test_before());

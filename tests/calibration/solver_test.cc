@@ -1,10 +1,12 @@
 // The solver's pieces against closed forms: the identifiability threshold, LM's predicted
-// reduction and damping, the sandwich standard errors.
+// reduction and damping, the sandwich standard errors and correlation.
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "calib/calibration/calibrate.h"
 #include "calib/kinematics/robot_model.h"
@@ -121,7 +123,7 @@ TEST(StandardErrors, TextbookLeastSquaresWhenMeasurementsAreTheResiduals) {
   const Eigen::VectorXd r = Random(m, 1, 12);
   double sigma = 0;
   const Eigen::VectorXd se =
-      internal::SandwichStandardErrors(j, r, j.transpose(), static_cast<double>(m), &sigma);
+      internal::SandwichCovariance(j, r, j.transpose(), static_cast<double>(m), &sigma).std_errors;
   const double sigma2 = r.squaredNorm() / (m - p);
   EXPECT_NEAR(sigma, std::sqrt(sigma2), 1e-12);
   const Eigen::MatrixXd cov = (j.transpose() * j).fullPivLu().inverse() * sigma2;
@@ -137,8 +139,9 @@ TEST(StandardErrors, SandwichWithCorrelatedResiduals) {
   const Eigen::MatrixXd g = Random(m, q, 22);
   const Eigen::VectorXd r = Random(m, 1, 23);
   double sigma = 0;
-  const Eigen::VectorXd se =
-      internal::SandwichStandardErrors(j, r, j.transpose() * g, g.squaredNorm(), &sigma);
+  const internal::ParameterCovariance c =
+      internal::SandwichCovariance(j, r, j.transpose() * g, g.squaredNorm(), &sigma);
+  const Eigen::VectorXd& se = c.std_errors;
   const Eigen::MatrixXd inv = (j.transpose() * j).fullPivLu().inverse();
   const Eigen::MatrixXd h = j * inv * j.transpose();
   const Eigen::MatrixXd ggt = g * g.transpose();
@@ -146,6 +149,88 @@ TEST(StandardErrors, SandwichWithCorrelatedResiduals) {
   EXPECT_NEAR(sigma, std::sqrt(sigma2), 1e-12 * std::sqrt(sigma2));
   const Eigen::MatrixXd cov = inv * j.transpose() * ggt * j * inv * sigma2;
   for (int i = 0; i < p; ++i) EXPECT_NEAR(se[i] / std::sqrt(cov(i, i)), 1.0, 1e-9) << i;
+  ASSERT_EQ(c.correlation.rows(), p);
+  ASSERT_EQ(c.correlation.cols(), p);
+  for (int i = 0; i < p; ++i) {
+    for (int k = 0; k < p; ++k) {
+      EXPECT_NEAR(c.correlation(i, k), cov(i, k) / std::sqrt(cov(i, i) * cov(k, k)), 1e-9)
+          << i << "," << k;
+    }
+  }
+}
+
+// Two parameters, G = I: with J^T J = [a b; b c] the covariance is proportional to
+// [c -b; -b a] / (ac - b^2), so rho = -b / sqrt(ac), whatever the column scales.
+TEST(Correlation, TwoParameterClosedForm) {
+  const int m = 30;
+  Eigen::MatrixXd j = Random(m, 2, 31);
+  j.col(1) = 0.9 * j.col(0) + 0.3 * j.col(1);  // strongly (positively) aligned columns
+  j.col(0) *= 1e-2;
+  j.col(1) *= 40;
+  const Eigen::VectorXd r = Random(m, 1, 32);
+  double sigma = 0;
+  const internal::ParameterCovariance c =
+      internal::SandwichCovariance(j, r, j.transpose(), static_cast<double>(m), &sigma);
+  const double a = j.col(0).squaredNorm(), b = j.col(0).dot(j.col(1)), cc = j.col(1).squaredNorm();
+  const double rho = -b / std::sqrt(a * cc);
+  EXPECT_LT(rho, -0.8);  // the case is the one the heat map flags
+  EXPECT_NEAR(c.correlation(0, 1), rho, 1e-12);
+  EXPECT_NEAR(c.correlation(1, 0), rho, 1e-12);
+  EXPECT_DOUBLE_EQ(c.correlation(0, 0), 1.0);
+  EXPECT_DOUBLE_EQ(c.correlation(1, 1), 1.0);
+}
+
+// Monte Carlo of the distance model: over noise draws the sample correlation of every
+// pair of identified parameters matches the mean reported correlation (Fisher z test,
+// 4 sigma for each of the ~170 pairs), and the result names the identified parameters.
+TEST(Correlation, DistanceModelMatchesMonteCarloCorrelation) {
+  const sim::VirtualCell clean = testing::PaperCell(21, 0.0);
+  CalibrationOptions o = testing::PaperSplit();
+  const int draws = 60;
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g(0, 0.03);
+  std::vector<Eigen::VectorXd> values;
+  Eigen::MatrixXd reported;
+  std::vector<std::string> names;
+  for (int d = 0; d < draws; ++d) {
+    auto obs = testing::ToObservations(clean);
+    for (auto& ob : obs) ob.apex_mm += Eigen::Vector3d(g(rng), g(rng), g(rng));
+    auto r = Calibrate(clean.nominal, obs, o);
+    ASSERT_TRUE(r.ok()) << r.status();
+    const ParameterCorrelation& pc = r->parameter_correlation;
+    if (d == 0) {
+      for (const ParameterReport& p : r->parameters) {
+        if (p.identified) names.push_back(p.name);
+      }
+      ASSERT_EQ(pc.names, names);
+      reported = Eigen::MatrixXd::Zero(pc.rho.rows(), pc.rho.cols());
+    }
+    ASSERT_EQ(pc.names, names) << "draw " << d;
+    reported += pc.rho / draws;
+    Eigen::VectorXd v(static_cast<Eigen::Index>(names.size()));
+    for (size_t i = 0; i < names.size(); ++i)
+      v[static_cast<Eigen::Index>(i)] = r->Find(names[i])->value;
+    values.push_back(v);
+  }
+  const Eigen::Index p = static_cast<Eigen::Index>(names.size());
+  ASSERT_EQ(p, 19);
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(p);
+  for (const auto& v : values) mean += v / draws;
+  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(p, p);
+  for (const auto& v : values) s += (v - mean) * (v - mean).transpose();
+  int strong = 0;
+  for (Eigen::Index i = 0; i < p; ++i) {
+    for (Eigen::Index k = i + 1; k < p; ++k) {
+      const double sample = s(i, k) / std::sqrt(s(i, i) * s(k, k));
+      const double z = (std::atanh(sample) - std::atanh(reported(i, k))) * std::sqrt(draws - 3.0);
+      EXPECT_LT(std::abs(z), 4.0) << names[static_cast<size_t>(i)] << "/"
+                                  << names[static_cast<size_t>(k)] << ": sample " << sample
+                                  << ", reported " << reported(i, k);
+      if (std::abs(reported(i, k)) > 0.8) ++strong;
+    }
+  }
+  // The RB5-850 distance problem has strongly correlated pairs: the test sees some.
+  EXPECT_GT(strong, 0);
 }
 
 // Monte Carlo of the position model (a different code path from the distance model's

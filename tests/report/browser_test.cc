@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -61,9 +62,9 @@ TEST_F(BrowserTest, RealRunReportDrawsEveryChart) {
   const calib::v1::CalibrationResult& r = d.job.result();
   const testing::PageLoad p = LoadReport(d, "report");
   EXPECT_TRUE(p.console.empty()) << absl::StrJoin(p.console, "\n");
-  // All charts ran: errors (2), histograms (2), residuals, params (2), captures, history,
-  // k-fold.
-  EXPECT_TRUE(Contains(p.dom, "data-charts-rendered=\"10\"")) << p.log;
+  // All charts ran: errors (2), histograms (2), residuals, params (2), correlation,
+  // captures, history, k-fold.
+  EXPECT_TRUE(Contains(p.dom, "data-charts-rendered=\"11\"")) << p.log;
 
   const int train = r.diagnostics().train_pose_ids_size() - 1;  // without the reference
   const int test = r.diagnostics().test_pose_ids_size();
@@ -82,6 +83,16 @@ TEST_F(BrowserTest, RealRunReportDrawsEveryChart) {
   EXPECT_EQ(testing::CountMarkItems(p.dom, "params_mm_rules"), mm);
   EXPECT_EQ(testing::CountMarkItems(p.dom, "params_deg_points"), deg);
   EXPECT_EQ(mm + deg, r.diagnostics().num_identified());
+  // The heat map: one cell per matrix entry, a label on each flagged off-diagonal cell.
+  const calib::v1::ParameterCorrelation& pc = r.parameter_correlation();
+  ASSERT_EQ(pc.parameters_size(), mm + deg);
+  int flagged = 0;
+  for (int i = 0; i < pc.rho_size(); ++i) {
+    flagged += i / pc.parameters_size() != i % pc.parameters_size() && std::abs(pc.rho(i)) > 0.8;
+  }
+  EXPECT_EQ(testing::CountMarkItems(p.dom, "correlation_cells"), pc.rho_size());
+  EXPECT_EQ(testing::CountMarkItems(p.dom, "correlation_flags"), flagged);
+  EXPECT_GT(flagged, 0);  // the RB5-850 distance problem has strongly correlated pairs
   EXPECT_EQ(testing::CountMarkItems(p.dom, "captures_rms_bars"), 64);  // accepted scans
   EXPECT_EQ(testing::CountMarkItems(p.dom, "kfold_after"), 4);
   int history_points = 0;

@@ -104,6 +104,27 @@ TEST(RenderJobReport, SucceededJobHasEverySection) {
   EXPECT_THAT(page, HasSubstr("class=\"verdict pass\""));
 }
 
+// The heat map comes from result.parameter_correlation: pairs above the threshold are
+// flagged (and listed once each); a matrix of the wrong size is reported, not drawn.
+TEST(RenderJobReport, CorrelationHeatMapFlagsStrongPairs) {
+  testing::JobData d = testing::HandMadeJob();
+  calib::v1::ParameterCorrelation* c = d.job.mutable_result()->mutable_parameter_correlation();
+  for (const char* name : {"a1", "theta1", "tool_x"}) c->add_parameters(name);
+  for (double rho : {1.0, -0.85, 0.3, -0.85, 1.0, 0.79, 0.3, 0.79, 1.0}) c->add_rho(rho);
+  std::string page = Render(d);
+  EXPECT_THAT(page, HasSubstr("data-vega-target=\"chart-correlation\""));
+  EXPECT_THAT(page, HasSubstr("1 pairs with |rho| &gt; 0.8"));
+  EXPECT_THAT(page, HasSubstr("<td>a1</td><td>theta1</td><td>-0.85</td>"));
+  EXPECT_THAT(page, Not(HasSubstr("<td>theta1</td><td>tool_x</td>")));  // 0.79: not flagged
+  ReportOptions low;
+  low.correlation_flag_threshold = 0.5;
+  EXPECT_THAT(Render(d, low), HasSubstr("2 pairs with |rho| &gt; 0.5"));
+  c->add_rho(0.0);  // 10 entries for 3 parameters
+  page = Render(d);
+  EXPECT_THAT(page, HasSubstr("has 10 entries for 3 parameters (9 expected)"));
+  EXPECT_THAT(page, Not(HasSubstr("chart-correlation")));
+}
+
 TEST(RenderJobReport, VerdictFollowsTheOptions) {
   ReportOptions strict;
   strict.max_test_rms_after_mm = 0.4;  // the fixture's held-out RMS after is ~0.46 mm

@@ -123,5 +123,23 @@ TEST(ResultToProto, EnumsMapBackAndNoSecondSchemaIsFilled) {
   EXPECT_EQ(out.model(), v1::MEASUREMENT_MODEL_DISTANCE);
 }
 
+TEST(ResultToProto, CorrelationIsRowMajorOverTheIdentifiedParameters) {
+  calibration::CalibrationResult r;
+  v1::CalibrationResult out;
+  ResultToProto(r, &out);
+  EXPECT_FALSE(out.has_parameter_correlation());  // nothing identified: nothing to say
+  r.parameter_correlation.names = {"a2", "theta2", "beta2"};
+  r.parameter_correlation.rho.resize(3, 3);
+  r.parameter_correlation.rho << 1, 0.5, -0.9, 0.5, 1, 0.1, -0.9, 0.1, 1;
+  r.parameter_correlation.rho(0, 1) = 0.25;  // not symmetric: the layout shows
+  ResultToProto(r, &out);
+  ASSERT_EQ(out.parameter_correlation().parameters_size(), 3);
+  EXPECT_EQ(out.parameter_correlation().parameters(2), "beta2");
+  ASSERT_EQ(out.parameter_correlation().rho_size(), 9);
+  EXPECT_EQ(out.parameter_correlation().rho(1), 0.25);  // row 0, column 1
+  EXPECT_EQ(out.parameter_correlation().rho(3), 0.5);   // row 1, column 0
+  EXPECT_EQ(out.parameter_correlation().rho(6), -0.9);  // row 2, column 0
+}
+
 }  // namespace
 }  // namespace calib::server

@@ -60,6 +60,25 @@ std::vector<ParameterReport> ParameterRows(const kinematics::RobotModel& nominal
   return rows;
 }
 
+// The rows and columns of `correlation` (over `free`) that are kinematic parameters.
+ParameterCorrelation IdentifiedCorrelation(const std::vector<int>& free, int n,
+                                           const Eigen::MatrixXd& correlation) {
+  const int np = kinematics::NumParameters(n);
+  std::vector<Eigen::Index> rows;
+  ParameterCorrelation out;
+  for (size_t i = 0; i < free.size(); ++i) {
+    if (free[i] >= np) continue;
+    rows.push_back(static_cast<Eigen::Index>(i));
+    out.names.push_back(kinematics::ParameterName(free[i], n));
+  }
+  const Eigen::Index k = static_cast<Eigen::Index>(rows.size());
+  out.rho.resize(k, k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    for (Eigen::Index b = 0; b < k; ++b) out.rho(a, b) = correlation(rows[a], rows[b]);
+  }
+  return out;
+}
+
 void FillDiagnostics(const std::vector<Observation>& obs, const Split& split,
                      const Problem& problem, const IdentifiabilityReport& ident, int np,
                      int num_model_free, double sigma, const State& fitted, Diagnostics* d) {
@@ -141,8 +160,10 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
   res.iterations = fit.iterations;
 
   double sigma = 0;
-  const Eigen::VectorXd se = StandardErrors(problem, fit.state, free, &sigma);
-  res.parameters = ParameterRows(nominal, fit.state.robot, free, se, ident, pinned, freed);
+  const ParameterCovariance cov = Covariance(problem, fit.state, free, &sigma);
+  res.parameters =
+      ParameterRows(nominal, fit.state.robot, free, cov.std_errors, ident, pinned, freed);
+  res.parameter_correlation = IdentifiedCorrelation(free, n, cov.correlation);
   res.stats.train_before = DistanceStats(nominal, obs, split.reference, split.train);
   res.stats.train_after = DistanceStats(fit.state.robot, obs, split.reference, split.train);
   res.stats.test_before = DistanceStats(nominal, obs, split.reference, split.test);

@@ -10,7 +10,9 @@ namespace calib::calibration::internal {
 
 // With M = J^T J = D Ms D (D: column norms) and Ms = L L^T:
 //   (J^T J)^-1 J^T G = D^-1 L^-T L^-1 D^-1 J^T G,   trace(H G G^T) = |L^-1 D^-1 J^T G|^2.
-Eigen::VectorXd SandwichStandardErrors(const Eigen::MatrixXd& j, const Eigen::VectorXd& r,
+// With Bs = Ms^-1 D^-1 J^T G the covariance is D^-1 Bs Bs^T D^-1 sigma^2, so the
+// correlation is Bs Bs^T normalised by its diagonal (neither D nor sigma enters).
+ParameterCovariance SandwichCovariance(const Eigen::MatrixXd& j, const Eigen::VectorXd& r,
                                        const Eigen::MatrixXd& jt_g, double g_squared_norm,
                                        double* sigma) {
   const Eigen::Index p = j.cols();
@@ -33,19 +35,31 @@ Eigen::VectorXd SandwichStandardErrors(const Eigen::MatrixXd& j, const Eigen::Ve
   const double trace = g_squared_norm - trace_h;
   const double sigma2 = trace > 0 ? r.squaredNorm() / trace : 0.0;
   *sigma = std::sqrt(sigma2);
-  Eigen::VectorXd se(p);
-  for (Eigen::Index i = 0; i < p; ++i) se[i] = std::sqrt(bs.row(i).squaredNorm() * sigma2) / d[i];
-  return se;
+  ParameterCovariance out;
+  out.std_errors.resize(p);
+  for (Eigen::Index i = 0; i < p; ++i) {
+    out.std_errors[i] = std::sqrt(bs.row(i).squaredNorm() * sigma2) / d[i];
+  }
+  const Eigen::MatrixXd bbt = bs * bs.transpose();
+  const Eigen::VectorXd norm = bbt.diagonal().cwiseSqrt();
+  out.correlation = Eigen::MatrixXd::Zero(p, p);
+  for (Eigen::Index i = 0; i < p; ++i) {
+    for (Eigen::Index k = 0; k < p; ++k) {
+      if (norm[i] > 0 && norm[k] > 0) out.correlation(i, k) = bbt(i, k) / (norm[i] * norm[k]);
+    }
+    if (norm[i] > 0) out.correlation(i, i) = 1.0;
+  }
+  return out;
 }
 
-Eigen::VectorXd StandardErrors(const Problem& problem, const State& state,
+ParameterCovariance Covariance(const Problem& problem, const State& state,
                                const std::vector<int>& free, double* sigma_mm) {
   Eigen::VectorXd r;
   Eigen::MatrixXd jfull;
   Evaluate(problem, state, &r, &jfull);
   const Eigen::MatrixXd j = Columns(jfull, free);
-  return SandwichStandardErrors(j, r, TransposeTimesMeasurementJacobian(problem, j),
-                                MeasurementJacobianSquaredNorm(problem), sigma_mm);
+  return SandwichCovariance(j, r, TransposeTimesMeasurementJacobian(problem, j),
+                            MeasurementJacobianSquaredNorm(problem), sigma_mm);
 }
 
 void SummariseFolds(KFoldStats* kf) {

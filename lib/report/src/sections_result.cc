@@ -1,5 +1,6 @@
 // Sections from the CalibrationResult alone: summary + verdict, parameters, iterations,
 // k-fold.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,51 @@ std::string VerdictHtml(const Judgement& j) {
                                  VerdictName(j.verdict), "</span><ul>");
   for (const std::string& r : j.reasons) absl::StrAppend(&out, "<li>", Escape(r), "</li>");
   return out + "</ul></div>\n";
+}
+
+// The heat map of result.parameter_correlation (|rho| > threshold flagged) and the table of
+// the flagged pairs, or why there is none.
+std::string CorrelationHtml(const calib::v1::CalibrationResult& r, double threshold) {
+  std::string body = "<h3>Correlation of the identified parameters</h3>\n";
+  if (!r.has_parameter_correlation() || r.parameter_correlation().parameters().empty()) {
+    return body + NotInResult("Correlation matrix",
+                              "This result carries no correlation matrix (computed by a calibd "
+                              "older than the parameter_correlation field, or nothing was "
+                              "identified).");
+  }
+  const calib::v1::ParameterCorrelation& pc = r.parameter_correlation();
+  const int n = pc.parameters_size();
+  if (pc.rho_size() != n * n) {
+    return body +
+           NotInResult("Correlation matrix",
+                       absl::StrCat("The result's matrix has ", pc.rho_size(), " entries for ", n,
+                                    " parameters (", n * n, " expected): it is not drawn."));
+  }
+  std::vector<MatrixCell> cells;
+  Table flagged({"parameter", "parameter", "rho"}, "numbers");
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < n; ++k) {
+      const double rho = pc.rho(i * n + k);
+      const bool flag = i != k && std::abs(rho) > threshold;
+      cells.push_back({pc.parameters(i), pc.parameters(k), rho, flag});
+      if (flag && i < k) {
+        flagged.AddRow({Escape(pc.parameters(i)), Escape(pc.parameters(k)), Num(rho, 3)}, "flag");
+      }
+    }
+  }
+  body += Chart("correlation", HeatmapSpec("correlation", cells),
+                absl::StrCat("Correlation of the ", n,
+                             " identified parameters (from the covariance of the standard "
+                             "errors); outlined: |rho| > ",
+                             Num(threshold, 3), "."));
+  if (flagged.rows() == 0) {
+    return body + absl::StrCat("<p>No pair has |rho| &gt; ", Num(threshold, 3), ".</p>\n");
+  }
+  return body + absl::StrCat("<p id=\"correlation-flagged\">", flagged.rows(),
+                             " pairs with |rho| &gt; ", Num(threshold, 3),
+                             ": the data separate them poorly (their errors trade off); more "
+                             "varied poses decorrelate them.</p>\n",
+                             flagged.Html());
 }
 
 std::string PoseList(const google::protobuf::RepeatedField<int32_t>& ids) {
@@ -101,13 +147,7 @@ std::string ParameterSection(const calib::v1::CalibrationResult& r, const Report
     body += Chart("params_deg", ErrorBarsSpec("params_deg", deg, "delta (deg)"),
                   "Identified angle parameters: identified - nominal, with +-2 std error.");
   }
-  body += "<h3>Correlation of the identified parameters</h3>\n";
-  body += NotInResult(
-      "Correlation matrix",
-      absl::StrCat("calib.v1.CalibrationResult carries each parameter's standard error but not "
-                   "the covariance of the identified set, so the heat map (|rho| > ",
-                   Num(options.correlation_flag_threshold, 3),
-                   " flagged) cannot be drawn from this result."));
+  body += CorrelationHtml(r, options.correlation_flag_threshold);
   return Section("parameters", "Parameters", body);
 }
 

@@ -219,6 +219,60 @@ json PanelScatterSpec(const std::string& name, const std::vector<PanelPoint>& po
   return spec;
 }
 
+json HeatmapSpec(const std::string& name, const std::vector<MatrixCell>& cells) {
+  json values = json::array();
+  std::vector<std::string> labels;
+  for (const MatrixCell& c : cells) {
+    values.push_back(
+        {{"row", c.row}, {"column", c.column}, {"value", c.value}, {"flagged", c.flagged}});
+    if (std::find(labels.begin(), labels.end(), c.row) == labels.end()) labels.push_back(c.row);
+  }
+  const int side = std::max(120, 22 * static_cast<int>(labels.size()));
+  json spec = Base(side, side);
+  spec["autosize"] = "pad";
+  spec["data"] = {{{"name", "table"}, {"values", values}},
+                  {{"name", "flagged"},
+                   {"source", "table"},
+                   {"transform", {{{"type", "filter"}, {"expr", "datum.flagged"}}}}}};
+  auto band = [&labels](const char* scale, const char* range) {
+    return json{{"name", scale}, {"type", "band"}, {"domain", labels}, {"range", range}};
+  };
+  spec["scales"] = {band("x", "width"),
+                    band("y", "height"),
+                    {{"name", "color"},
+                     {"type", "linear"},
+                     {"domain", {-1, 1}},
+                     {"range", {{"scheme", "blueorange"}}}}};
+  json bottom = Axis("bottom", "x", "");
+  bottom["labelAngle"] = -90;
+  bottom["labelAlign"] = "right";
+  bottom["labelBaseline"] = "middle";
+  spec["axes"] = {bottom, Axis("left", "y", "")};
+  spec["legends"] = {{{"fill", "color"}, {"title", "rho"}, {"orient", "right"}}};
+  json center_x = Field("x", "column");
+  center_x["band"] = 0.5;
+  json center_y = Field("y", "row");
+  center_y["band"] = 0.5;
+  spec["marks"] = {Mark("rect", name + "_cells", "table",
+                        {{"x", Field("x", "column")},
+                         {"width", {{"scale", "x"}, {"band", 1}}},
+                         {"y", Field("y", "row")},
+                         {"height", {{"scale", "y"}, {"band", 1}}},
+                         {"fill", Field("color", "value")},
+                         {"stroke", {{"signal", "datum.flagged ? '#000' : null"}}},
+                         {"strokeWidth", {{"value", 2}}},
+                         {"tooltip", Tooltip("{'row': datum.row, 'column': datum.column, 'rho': "
+                                             "format(datum.value, '.3f')}")}}),
+                   Mark("text", name + "_flags", "flagged",
+                        {{"x", center_x},
+                         {"y", center_y},
+                         {"align", {{"value", "center"}}},
+                         {"baseline", {{"value", "middle"}}},
+                         {"fontSize", {{"value", 8}}},
+                         {"text", {{"signal", "format(datum.value, '.1f')"}}}})};
+  return spec;
+}
+
 json LinesSpec(const std::string& name, const std::vector<SeriesPoint>& points,
                const std::string& x_title, const std::string& y_title) {
   json values = json::array();

@@ -31,6 +31,12 @@ struct PanelPoint {  // a point (x, y) of panel "q1", group "training" / "held-o
   double x = 0.0;
   double y = 0.0;
 };
+struct MatrixCell {  // cell (row, column) of a labelled square matrix
+  std::string row;
+  std::string column;
+  double value = 0.0;
+  bool flagged = false;
+};
 struct SeriesPoint {  // a point (x, y) of one line
   std::string series;
   double x = 0.0;
@@ -59,6 +65,11 @@ nlohmann::json ErrorBarsSpec(const std::string& name, const std::vector<ValueWit
 // by group. Mark: <name>_points (all points of all panels).
 nlohmann::json PanelScatterSpec(const std::string& name, const std::vector<PanelPoint>& points,
                                 const std::string& x_title, const std::string& y_title);
+
+// A heat map of a correlation matrix: one cell per entry coloured on [-1, 1] (diverging),
+// rows and columns in the order of first appearance; flagged cells are outlined and carry
+// their value. Marks: <name>_cells (every cell), <name>_flags (the flagged cells' labels).
+nlohmann::json HeatmapSpec(const std::string& name, const std::vector<MatrixCell>& cells);
 
 // Lines over x, one per series, with a point per value (log y axis: values must be > 0).
 // Marks: <name>_lines, <name>_points.

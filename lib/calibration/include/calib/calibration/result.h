@@ -30,6 +30,14 @@ struct ParameterReport {
   std::string fixed_reason;  // why it is fixed; empty when identified
 };
 
+// The correlation matrix of the identified kinematic parameters, from the same covariance
+// as their standard errors: rho_ij = C_ij / sqrt(C_ii C_jj). |rho| near 1 means the data
+// tell the two parameters apart poorly (their errors trade off against each other).
+struct ParameterCorrelation {
+  std::vector<std::string> names;  // the identified parameters, in `parameters` order
+  Eigen::MatrixXd rho;             // names.size() square, symmetric, unit diagonal
+};
+
 // Distance errors over a set of poses: for each pose k other than the reference,
 // e_k = | |P_k - P_ref| - |p_k - p_ref| |, P the measured apexes (scanner frame), p the
 // model's tool positions (base frame); the distances need no scanner-to-base transform.
@@ -104,6 +112,7 @@ struct CalibrationResult {
   kinematics::RobotModel nominal_model;
   kinematics::RobotModel calibrated_model;
   std::vector<ParameterReport> parameters;  // index order of robot_model.h
+  ParameterCorrelation parameter_correlation;
   ValidationStats stats;
   std::vector<IterationRecord> history;
   Diagnostics diagnostics;

@@ -14,8 +14,9 @@
 //   - the signed held-out/training errors after calibration against each joint angle;
 //   - every parameter: nominal, identified, delta, +-2 std error bars, why a fixed one
 //     is fixed;
-//   - the correlation matrix of the identified parameters when the result carries it
-//     (calib.v1 does not yet: the section says so);
+//   - the correlation matrix of the identified parameters as a heat map
+//     (result.parameter_correlation; |rho| > correlation_flag_threshold outlined and
+//     listed; a result without it says so);
 //   - per-capture apex quality (points, fit RMS, orthogonality, the rejected captures
 //     with their reasons), the iteration history, k-fold figures, and provenance (calib
 //     version, options, dataset fingerprint, timestamps).
