@@ -19,11 +19,12 @@ add_library(calib_server_core STATIC
   ingest/upload_assembler.cc
   job_runner.cc
   robot_registry.cc
+  stored_job.cc
   validation.cc)
 target_include_directories(calib_server_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calib_server_core
   PUBLIC calib::base calib::proto calib::storage calib::feature calib::cloud calib::kinematics
-         calib::calibration spdlog::spdlog absl::status absl::statusor absl::strings
+         calib::calibration calib::report spdlog::spdlog absl::status absl::statusor absl::strings
          absl::str_format absl::span absl::synchronization absl::time absl::cord
   PRIVATE CLI11::CLI11 yaml-cpp)
 calib_set_warnings(calib_server_core)

@@ -1,5 +1,6 @@
 // calib.v1.CalibrationService: calibration jobs with long-running-operation semantics
-// (submit returns the QUEUED job at once; the JobRunner runs it; watch, cancel, result).
+// (submit returns the QUEUED job at once; the JobRunner runs it; watch, cancel, result,
+// report).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -14,35 +15,11 @@
 #include "server/access.h"
 #include "server/convert.h"
 #include "server/services.h"
+#include "server/stored_job.h"
 #include "server/validation.h"
 
 namespace calib::server {
 namespace {
-
-// The stored result of a SUCCEEDED job. DataLoss when it does not parse.
-absl::StatusOr<calib::v1::CalibrationResult> LoadResult(storage::Store& store,
-                                                        const std::string& job_id) {
-  ASSIGN_OR_RETURN(const storage::ResultRecord r, store.GetResult(job_id));
-  calib::v1::CalibrationResult result;
-  if (!result.ParseFromString(r.result_data)) {
-    return absl::DataLossError(absl::StrCat("stored result of job '", job_id, "' is corrupt"));
-  }
-  return result;
-}
-
-// The job as the API's Job, with its result when it succeeded; `job`'s error otherwise.
-absl::Status FillJob(storage::Store& store, const absl::StatusOr<storage::JobRecord>& job,
-                     calib::v1::Job* out) {
-  RETURN_IF_ERROR(job);
-  const storage::JobRecord& rec = *job;
-  if (rec.state != storage::JobState::kSucceeded) {
-    JobToProto(rec, nullptr, out);
-    return absl::OkStatus();
-  }
-  ASSIGN_OR_RETURN(const calib::v1::CalibrationResult result, LoadResult(store, rec.job_id));
-  JobToProto(rec, &result, out);
-  return absl::OkStatus();
-}
 
 namespace v1 = ::calib::v1;
 
@@ -101,6 +78,15 @@ class CalibrationService final : public v1::CalibrationService::Service {
     absl::StatusOr<v1::CalibrationResult> result = Result(req->job_id());
     if (result.ok()) *resp = *std::move(result);
     return base::ToGrpcStatus(result.status());
+  }
+
+  grpc::Status GetJobReport(grpc::ServerContext* context, const v1::GetJobReportRequest* req,
+                            v1::JobReport* resp) override {
+    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
+    absl::StatusOr<v1::JobReport> report =
+        RenderStoredJobReport(*ctx_->store, *ctx_->robots, req->job_id());
+    if (report.ok()) *resp = *std::move(report);
+    return base::ToGrpcStatus(report.status());
   }
 
  private:

@@ -1,5 +1,5 @@
-// calibctl calibrate (submit, optionally wait), jobs list | get | watch | cancel, and
-// result JOB: the calibration jobs of calibd and their results.
+// calibctl calibrate (submit, optionally wait), jobs list | get | watch | cancel, result
+// JOB and report JOB: the calibration jobs of calibd, their results and reports.
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -51,6 +51,13 @@ struct ResultOptions {
   bool yaml = false;
   std::string model_out;
   std::string truth;
+};
+
+struct ReportOptions {
+  std::string id;
+  std::string out;  // "" = the server's file name in the current directory; "-" = stdout
+  bool wait = false;
+  double wait_timeout_s = 3600;
 };
 
 // The enum value named `name` in `table`; the unset value 0 (the server's default) for a
@@ -133,6 +140,33 @@ int Result(Client& c, const ResultOptions& a) {
   } else {
     return PrintResultTables(*r, std::cout, a.truth);
   }
+  return kExitOk;
+}
+
+// Writes the job's HTML report to a.out (or the suggested file name) and prints the path.
+int Report(Client& c, const ReportOptions& a, const Context& ctx) {
+  if (a.wait) {
+    calib::client::WaitOptions wait;
+    wait.timeout = absl::Seconds(a.wait_timeout_s);
+    absl::StatusOr<v1::Job> done = c.Wait(a.id, ProgressPrinter(ctx.quiet), wait);
+    if (!done.ok()) return Fail(done.status());
+  }
+  absl::StatusOr<v1::JobReport> report = c.GetReport(a.id);
+  if (!report.ok()) return Fail(report.status());
+  if (a.out == "-") {
+    std::cout << report->content();
+    return kExitOk;
+  }
+  const std::string path = a.out.empty() ? report->file_name() : a.out;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << report->content();
+  out.close();
+  if (!out) {
+    return Fail(absl::InvalidArgumentError(absl::StrCat("cannot write the report to '", path,
+                                                        "': check the directory exists and is "
+                                                        "writable (or use -o PATH)")));
+  }
+  std::cout << path << "\n";
   return kExitOk;
 }
 
@@ -223,12 +257,26 @@ void AddResultCommand(CLI::App& app, Context& ctx) {
   BindConnected(res, ctx, [a](Client& c) { return Result(c, *a); });
 }
 
+void AddReportCommand(CLI::App& app, Context& ctx) {
+  auto a = std::make_shared<ReportOptions>();
+  CLI::App* rep = app.add_subcommand(
+      "report", "write a done job's HTML report (one self-contained file); prints its path");
+  rep->add_option("JOB", a->id, "job id")->required();
+  rep->add_option("-o,--output", a->out,
+                  "file to write (default: report-JOB.html here; - = stdout)");
+  rep->add_flag("--wait", a->wait, "wait for the job to be done first (with progress)");
+  rep->add_option("--wait-timeout-s", a->wait_timeout_s, "with --wait: give up after this long")
+      ->capture_default_str();
+  BindConnected(rep, ctx, [a, &ctx](Client& c) { return Report(c, *a, ctx); });
+}
+
 }  // namespace
 
 void AddJobCommands(CLI::App& app, Context& ctx) {
   AddCalibrateCommand(app, ctx);
   AddJobsCommand(app, ctx);
   AddResultCommand(app, ctx);
+  AddReportCommand(app, ctx);
 }
 
 }  // namespace calibctl

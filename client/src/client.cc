@@ -375,4 +375,8 @@ absl::StatusOr<v1::CalibrationResult> Client::GetResult(const std::string& job_i
   return connection_->GetJobResult(ForJob<v1::GetJobResultRequest>(job_id));
 }
 
+absl::StatusOr<v1::JobReport> Client::GetReport(const std::string& job_id) {
+  return connection_->GetJobReport(ForJob<v1::GetJobReportRequest>(job_id));
+}
+
 }  // namespace calib::client

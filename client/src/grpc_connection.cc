@@ -166,6 +166,9 @@ class GrpcConnection final : public Connection {
       const v1::GetJobResultRequest& request) override {
     return Unary(&JobStub::GetJobResult, request);
   }
+  absl::StatusOr<v1::JobReport> GetJobReport(const v1::GetJobReportRequest& request) override {
+    return Unary(&JobStub::GetJobReport, request);
+  }
 
   absl::StatusOr<HealthState> CheckHealth(const std::string& service) override {
     grpc::health::v1::HealthCheckRequest request;

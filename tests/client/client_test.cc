@@ -212,6 +212,26 @@ TEST(ClientErrors, ServerStatusPassesThroughUnchanged) {
   EXPECT_EQ(s.status().message(), "session s-9 not found");
 }
 
+TEST(ClientReport, AsksForTheJobAndReturnsThePageAsIs) {
+  auto mock = NewMock();
+  v1::JobReport page;
+  page.set_job_id("j-4");
+  page.set_content_type("text/html; charset=utf-8");
+  page.set_content("<!DOCTYPE html><p>report</p>");
+  page.set_file_name("report-j-4.html");
+  EXPECT_CALL(*mock, GetJobReport(Property(&v1::GetJobReportRequest::job_id, "j-4")))
+      .WillOnce(Return(page));
+  EXPECT_CALL(*mock, GetJobReport(Property(&v1::GetJobReportRequest::job_id, "j-5")))
+      .WillOnce(Return(absl::FailedPreconditionError("job 'j-5' is RUNNING")));
+  Client client(mock);
+  absl::StatusOr<v1::JobReport> got = client.GetReport("j-4");
+  ASSERT_TRUE(got.ok()) << got.status();
+  EXPECT_EQ(got->SerializeAsString(), page.SerializeAsString());
+  absl::StatusOr<v1::JobReport> running = client.GetReport("j-5");
+  EXPECT_EQ(running.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(running.status().message(), "job 'j-5' is RUNNING");
+}
+
 v1::WatchJobResponse Progress(int iteration) {
   v1::WatchJobResponse m;
   m.mutable_progress()->set_state(v1::JOB_STATE_RUNNING);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <thread>
@@ -238,6 +239,29 @@ TEST_F(IntegrationTest, WholeWorkflowThroughCalibctl) {
   ASSERT_EQ(yaml.exit_code, 0) << yaml.err;
   EXPECT_NE(yaml.out.find("parameters:"), std::string::npos);
   EXPECT_GT(std::filesystem::file_size(model), 100u);
+
+  // The report: one HTML file, its path on stdout; "-" writes it to stdout; an unknown
+  // job or an unwritable path is exit 1 with the reason.
+  const std::string page = root_.path() + "/report.html";
+  RunResult report = Calibctl({"report", job_id, "-o", page});
+  ASSERT_EQ(report.exit_code, 0) << report.err;
+  EXPECT_EQ(report.out, page + "\n");
+  std::ifstream page_in(page);
+  const std::string html((std::istreambuf_iterator<char>(page_in)), {});
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_NE(html.find("data-vega-target=\"chart-correlation\""), std::string::npos);
+  EXPECT_NE(html.find(job_id), std::string::npos);
+  RunResult to_stdout = Calibctl({"report", job_id, "-o", "-"});
+  ASSERT_EQ(to_stdout.exit_code, 0) << to_stdout.err;
+  EXPECT_EQ(to_stdout.out.size(), html.size());
+  RunResult unknown = Calibctl({"report", "j-999999", "-o", page});
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_NE(unknown.err.find("NOT_FOUND"), std::string::npos) << unknown.err;
+  RunResult unwritable = Calibctl({"report", job_id, "-o", root_.path() + "/no/such/dir.html"});
+  EXPECT_EQ(unwritable.exit_code, 1);
+  EXPECT_NE(unwritable.err.find("cannot write the report"), std::string::npos) << unwritable.err;
+  RunResult no_job = Calibctl({"report"});
+  EXPECT_EQ(no_job.exit_code, 2);  // usage
 
   RunResult jobs = Calibctl({"jobs", "list", "-s", session});
   ASSERT_EQ(jobs.exit_code, 0) << jobs.err;

@@ -51,6 +51,8 @@ class MockConnection : public Connection {
               (override));
   MOCK_METHOD(absl::StatusOr<v1::CalibrationResult>, GetJobResult, (const v1::GetJobResultRequest&),
               (override));
+  MOCK_METHOD(absl::StatusOr<v1::JobReport>, GetJobReport, (const v1::GetJobReportRequest&),
+              (override));
   MOCK_METHOD(absl::StatusOr<HealthState>, CheckHealth, (const std::string&), (override));
 };
 

@@ -208,6 +208,7 @@ enum class Call {
   kReadOthers,
   kSubmit,
   kCancel,
+  kReportOthers,
   kDeleteSession,
   kHealth,
 };
@@ -229,6 +230,7 @@ const Row kRoleTable[] = {
     {Call::kReadOthers, "read another's session", PD, OK, OK, UN, UN},
     {Call::kSubmit, "submit calibration", PD, OK, OK, UN, UN},
     {Call::kCancel, "cancel job", PD, OK, OK, UN, UN},
+    {Call::kReportOthers, "report of another's job", PD, OK, OK, UN, UN},
     {Call::kDeleteSession, "delete session", PD, PD, OK, UN, UN},
     {Call::kHealth, "health", OK, OK, OK, OK, OK},
 };
@@ -281,6 +283,9 @@ class RoleTest : public SecurityTest {
         ConnectOrDie(Options(kAdmin.token)).SubmitCalibration(fx_.others_session);
     ASSERT_TRUE(job.ok()) << job.status();
     fx_.job = job->job_id();
+    // Done before the table runs, so that its report can be fetched (a running job's is
+    // FAILED_PRECONDITION for every role).
+    ASSERT_TRUE(ConnectOrDie(Options(kAdmin.token)).Wait(fx_.job).ok());
   }
 
   // One call of `call` as `caller` through the library; `own` is the session the caller
@@ -314,6 +319,8 @@ class RoleTest : public SecurityTest {
         return c.SubmitCalibration(fx_.others_session).status();
       case Call::kCancel:
         return c.CancelJob(fx_.job).status();
+      case Call::kReportOthers:
+        return c.GetReport(fx_.job).status();
       case Call::kDeleteSession:
         return c.DeleteSession(fx_.victims[caller.index]);
       case Call::kHealth:
@@ -426,6 +433,10 @@ TEST_F(RoleTest, EveryRoleAgainstEveryKindOfCallThroughCalibctl) {
           break;
         case Call::kCancel:
           args = {"jobs", "cancel", fx_.job};
+          break;
+        case Call::kReportOthers:
+          args = {"report", fx_.job, "-o",
+                  absl::StrCat(root_.path(), "/report-", caller.index, ".html")};
           break;
         case Call::kDeleteSession:
           args = {"sessions", "delete", fx_.victims[caller.index]};

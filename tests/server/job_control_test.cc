@@ -1,6 +1,7 @@
 // In-process tests of calibration job control: what SubmitCalibration refuses up front
 // (deadline and k-fold limits), and that a job can be stopped in every phase, the k-fold
-// cross-validation included (cancel, deadline, shutdown), with DeleteSession meanwhile.
+// cross-validation included (cancel, deadline, shutdown), with DeleteSession meanwhile;
+// and GetJobReport in every job state.
 // Hooks (ServerHooks / RunnerHooks) say where the worker is; no test sleeps to find out.
 #include <grpcpp/grpcpp.h>
 #include <spdlog/spdlog.h>
@@ -29,6 +30,7 @@ namespace calib::server {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 namespace v1 = ::calib::v1;
 
 constexpr absl::Duration kPatience = absl::Seconds(30);
@@ -137,6 +139,14 @@ class JobControlTest : public testutil::TestWithTempDir {
     EXPECT_TRUE(msg.done()) << "job " << job_id
                             << " not done: " << stream->Finish().error_message();
     return msg.job();
+  }
+
+  // GetJobReport of `job_id`.
+  grpc::Status Report(const std::string& job_id, v1::JobReport* report) {
+    v1::GetJobReportRequest req;
+    req.set_job_id(job_id);
+    grpc::ClientContext ctx;
+    return jobs_->GetJobReport(&ctx, req, report);
   }
 
   ServerConfig config_;
@@ -262,6 +272,61 @@ TEST_F(JobControlTest, AShutdownDuringTheKFoldsRequeuesTheJob) {
   ASSERT_TRUE(after.ok()) << after.status();
   EXPECT_EQ(after->state, storage::JobState::kQueued) << storage::JobStateName(after->state);
   EXPECT_EQ(after->attempt, 1);
+}
+
+// The report of a running or queued job is refused (FAILED_PRECONDITION, saying how to
+// wait); a succeeded job's has the result's charts (the correlation heat map too), a
+// cancelled or failed job's says what happened and carries no charts; unknown ids are
+// NOT_FOUND.
+TEST_F(JobControlTest, GetJobReportInEveryJobState) {
+  HoldTheFirstFold();
+  Start();
+  const std::string sid = SessionWithPoses(40);
+  v1::Job ok_job, queued, late;
+  ASSERT_TRUE(Submit(sid, 0, 4, &ok_job).ok());
+  ASSERT_TRUE(in_folds_.WaitForNotificationWithTimeout(kPatience))
+      << "the k-fold fits never reported to the runner";
+  ASSERT_TRUE(Submit(sid, 0, 0, &queued).ok());  // the one worker is busy: stays QUEUED
+  v1::JobReport report;
+  grpc::Status st = Report(ok_job.job_id(), &report);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(st.error_message(), HasSubstr("is RUNNING (stage 'cross-validating: fold 1 of 4'"));
+  EXPECT_THAT(st.error_message(), HasSubstr("calibctl report " + ok_job.job_id() + " --wait"));
+  st = Report(queued.job_id(), &report);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(st.error_message(), HasSubstr("is QUEUED"));
+  EXPECT_EQ(Call<v1::CancelJobRequest>(&Stub::CancelJob, queued.job_id()).state(),
+            v1::JOB_STATE_CANCELLED);
+  release_.Notify();
+  ASSERT_EQ(WaitDone(ok_job.job_id()).state(), v1::JOB_STATE_SUCCEEDED);
+  ASSERT_TRUE(Submit(sid, 1e-9, 0, &late).ok());  // over at its first progress report
+  ASSERT_EQ(WaitDone(late.job_id()).state(), v1::JOB_STATE_FAILED);
+
+  st = Report(ok_job.job_id(), &report);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  EXPECT_EQ(report.job_id(), ok_job.job_id());
+  EXPECT_EQ(report.content_type(), "text/html; charset=utf-8");
+  EXPECT_EQ(report.file_name(), "report-" + ok_job.job_id() + ".html");
+  EXPECT_THAT(report.content(), HasSubstr("<!DOCTYPE html>"));
+  EXPECT_THAT(report.content(), HasSubstr("class=\"verdict "));
+  for (const char* chart : {"errors_train", "params_mm", "correlation", "kfold"}) {
+    EXPECT_THAT(report.content(), HasSubstr(std::string("data-vega-target=\"chart-") + chart))
+        << chart;
+  }
+  EXPECT_THAT(report.content(), HasSubstr(sid));  // the session is named
+
+  ASSERT_TRUE(Report(queued.job_id(), &report).ok());
+  EXPECT_THAT(report.content(), HasSubstr("What happened"));
+  EXPECT_THAT(report.content(), HasSubstr("CANCELLED"));
+  EXPECT_THAT(report.content(), Not(HasSubstr("data-vega-target")));
+  ASSERT_TRUE(Report(late.job_id(), &report).ok());
+  EXPECT_THAT(report.content(), HasSubstr("DEADLINE_EXCEEDED"));
+  EXPECT_THAT(report.content(), Not(HasSubstr("data-vega-target")));
+
+  EXPECT_EQ(Report("j-404", &report).error_code(), grpc::StatusCode::NOT_FOUND);
+  st = Report("", &report);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(st.error_message(), HasSubstr("job_id"));
 }
 
 }  // namespace

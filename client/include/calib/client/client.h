@@ -144,6 +144,7 @@ class Connection {
       const std::function<bool(const v1::WatchJobResponse& message)>& on_message) = 0;
   virtual absl::StatusOr<v1::CalibrationResult> GetJobResult(
       const v1::GetJobResultRequest& request) = 0;
+  virtual absl::StatusOr<v1::JobReport> GetJobReport(const v1::GetJobReportRequest& request) = 0;
 
   // grpc.health.v1.Health/Check of `service` ("" = the whole server).
   virtual absl::StatusOr<HealthState> CheckHealth(const std::string& service) = 0;
@@ -247,6 +248,10 @@ class Client {
                                const WaitOptions& options = {});
   // The result of a SUCCEEDED job (FAILED_PRECONDITION otherwise, with the job's error).
   absl::StatusOr<v1::CalibrationResult> GetResult(const std::string& job_id);
+  // The job's HTML report (content, content_type, a suggested file_name) of a done job:
+  // a SUCCEEDED job's with its charts, a FAILED or CANCELLED one's saying what happened.
+  // FAILED_PRECONDITION while it is queued or running (Wait first), NOT_FOUND unknown.
+  absl::StatusOr<v1::JobReport> GetReport(const std::string& job_id);
 
   Connection& connection() const { return *connection_; }
 
