@@ -2,12 +2,15 @@
 # The main job: install the dependencies, build, start calibd on a free loopback port with
 # a fresh data directory, simulate a virtual RB5-850 cell (64 poses, rendered scans),
 # upload the scans through the gRPC API, calibrate, print the before/after table and the
-# identified parameters (next to the simulated true arm's values), and stop the server.
+# identified parameters (next to the simulated true arm's values), write the job's HTML
+# report (calibctl report) and print its path, and stop the server.
 #
 #   scripts/demo.sh                       # everything
 #   CALIB_DEMO_SKIP_BUILD=1 scripts/demo.sh   # reuse an existing build
 #   CALIB_DEMO_KEEP=1 scripts/demo.sh     # keep the temporary directory (dataset, logs)
 #   CALIB_DEMO_POSES=64 CALIB_BUILD_DIR=build scripts/demo.sh
+#   CALIB_DEMO_REPORT=/tmp/r.html scripts/demo.sh   # where the report goes
+#                                         # (default: BUILD_DIR/demo-report.html)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -85,6 +88,13 @@ echo "== 3. calibrate (calibctl calibrate --wait)"
   --truth "$WORK/dataset/truth/true_model.yaml"
 
 END=$(date +%s.%N)
+echo
+echo "== 4. the HTML report (calibctl report)"
+JOB=$("$CALIBCTL" jobs list -s "$SESSION" --json |
+  sed -n 's/.*"job_id": *"\([^"]*\)".*/\1/p' | head -n 1)
+REPORT=${CALIB_DEMO_REPORT:-$BUILD_DIR/demo-report.html}
+"$CALIBCTL" report "$JOB" -o "$REPORT" >/dev/null
+echo "demo: report of job $JOB written to $(realpath "$REPORT") (open it in a browser)"
 echo
 awk -v s="$START" -v e="$END" -v id="$SESSION" \
   'BEGIN { printf "demo: simulate + upload + calibrate took %.1f s (session %s)\n", e - s, id }'
