@@ -15,6 +15,7 @@
 #include "calib/report/report.h"
 #include "chromium.h"
 #include "fixture.h"
+#include "served_report.h"
 
 namespace calib::report {
 namespace {
@@ -43,8 +44,13 @@ class BrowserTest : public ::testing::Test {
     o.generated_at = absl::FromUnixSeconds(1700000100);
     absl::StatusOr<std::string> page = RenderJobReport(data.Input(), o);
     EXPECT_TRUE(page.ok()) << page.status();
+    return LoadHtml(page.value_or(""), name);
+  }
+
+  // Writes `page` to <out dir>/<name>.html, loads it, takes a screenshot <name>.png.
+  testing::PageLoad LoadHtml(const std::string& page, const std::string& name) {
     const std::string html = absl::StrCat(CALIB_REPORT_OUT_DIR, "/", name, ".html");
-    std::ofstream(html) << page.value_or("");
+    std::ofstream(html) << page;
     absl::StatusOr<testing::PageLoad> load = testing::LoadPage(html, work_.string());
     EXPECT_TRUE(load.ok()) << load.status();
     const std::string png = absl::StrCat(CALIB_REPORT_OUT_DIR, "/", name, ".png");
@@ -56,11 +62,10 @@ class BrowserTest : public ::testing::Test {
   std::filesystem::path work_;
 };
 
-TEST_F(BrowserTest, RealRunReportDrawsEveryChart) {
-  const testing::JobData d = testing::RealRunJob();
-  ASSERT_TRUE(d.job.has_result());
-  const calib::v1::CalibrationResult& r = d.job.result();
-  const testing::PageLoad p = LoadReport(d, "report");
+// Every chart of a real run's page drew with the right number of marks, and the page
+// logged nothing: `accepted_scans` bars in the capture chart, 4 folds.
+void ExpectEveryChartDrawn(const testing::PageLoad& p, const calib::v1::CalibrationResult& r,
+                           int accepted_scans) {
   EXPECT_TRUE(p.console.empty()) << absl::StrJoin(p.console, "\n");
   // All charts ran: errors (2), histograms (2), residuals, params (2), correlation,
   // captures, history, k-fold.
@@ -93,7 +98,7 @@ TEST_F(BrowserTest, RealRunReportDrawsEveryChart) {
   EXPECT_EQ(testing::CountMarkItems(p.dom, "correlation_cells"), pc.rho_size());
   EXPECT_EQ(testing::CountMarkItems(p.dom, "correlation_flags"), flagged);
   EXPECT_GT(flagged, 0);  // the RB5-850 distance problem has strongly correlated pairs
-  EXPECT_EQ(testing::CountMarkItems(p.dom, "captures_rms_bars"), 64);  // accepted scans
+  EXPECT_EQ(testing::CountMarkItems(p.dom, "captures_rms_bars"), accepted_scans);
   EXPECT_EQ(testing::CountMarkItems(p.dom, "kfold_after"), 4);
   int history_points = 0;
   for (const calib::v1::IterationRecord& it : r.history()) {
@@ -105,6 +110,26 @@ TEST_F(BrowserTest, RealRunReportDrawsEveryChart) {
   EXPECT_TRUE(Contains(p.dom, "class=\"verdict pass\""));
   EXPECT_TRUE(Contains(p.dom, "class=\"rejected\""));
   EXPECT_FALSE(Contains(p.dom, "class=\"warning\""));  // recomputed == result's stats
+}
+
+TEST_F(BrowserTest, RealRunReportDrawsEveryChart) {
+  const testing::JobData d = testing::RealRunJob();
+  ASSERT_TRUE(d.job.has_result());
+  ExpectEveryChartDrawn(LoadReport(d, "report"), d.job.result(), 64);
+}
+
+// The same checks on the page calibd serves (GetJobReport) for a job it ran on scans
+// uploaded to it: report_calibd.html / .png.
+TEST_F(BrowserTest, ReportFetchedThroughCalibdDrawsEveryChart) {
+  absl::StatusOr<testing::ServedReport> served =
+      testing::ReportThroughCalibd((work_ / "calibd-data").string());
+  ASSERT_TRUE(served.ok()) << served.status();
+  EXPECT_EQ(served->accepted_scans, 64);
+  EXPECT_EQ(served->report.content_type(), "text/html; charset=utf-8");
+  const testing::PageLoad p = LoadHtml(served->report.content(), "report_calibd");
+  ExpectEveryChartDrawn(p, served->job.result(), served->accepted_scans);
+  EXPECT_TRUE(Contains(p.dom, served->job.job_id()));
+  EXPECT_TRUE(Contains(p.dom, "virtual RB5-850 cell (through calibd)"));
 }
 
 TEST_F(BrowserTest, HostileNamesStayText) {

@@ -186,13 +186,26 @@ void EndUnsuccessfully(calib::v1::JobState state, int code, const std::string& m
   d->job.mutable_error()->set_message(message);
 }
 
-JobData RealRunJob() {
+sim::CellOptions RenderedCellOptions() {
   sim::CellOptions co;
   co.seed = 17;
   co.apex_noise_mm = 0.0;  // the measurement is the feature estimate
   co.render_scans = true;
   co.scan.target_points = 6000;
   co.scan.noise_sigma_mm = 0.02;
+  return co;
+}
+
+cloud::PointCloud FlatPlate() {
+  cloud::PointCloud plate;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-40, 40);
+  for (int i = 0; i < 3000; ++i) plate.points.emplace_back(u(rng), u(rng), 700.0f);
+  return plate;
+}
+
+JobData RealRunJob() {
+  const sim::CellOptions co = RenderedCellOptions();
   absl::StatusOr<sim::VirtualCell> cell = sim::SimulateCell(co);
   EXPECT_TRUE(cell.ok()) << cell.status();
   JobData d;
@@ -225,11 +238,7 @@ JobData RealRunJob() {
     obs.push_back({static_cast<int32_t>(k), p.joints_deg, apex->apex_mm, apex->rotation});
   }
   // A scan of a flat plate: the estimator rejects it, with its reason.
-  cloud::PointCloud plate;
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<float> u(-40, 40);
-  for (int i = 0; i < 3000; ++i) plate.points.emplace_back(u(rng), u(rng), 700.0f);
-  absl::StatusOr<feature::ApexResult> bad = feature::EstimateApex(plate, fo);
+  absl::StatusOr<feature::ApexResult> bad = feature::EstimateApex(FlatPlate(), fo);
   EXPECT_FALSE(bad.ok());
   calib::v1::Capture& rejected = d.captures.emplace_back();
   rejected.set_session_id("s-real");

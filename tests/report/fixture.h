@@ -8,7 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "calib/cloud/point_cloud.h"
 #include "calib/report/report.h"
+#include "calib/sim/cell.h"
 #include "calib/v1/capture.pb.h"
 #include "calib/v1/job.pb.h"
 #include "calib/v1/robot.pb.h"
@@ -40,6 +42,13 @@ double HandMadeChord(int pose_id);
 // Turns `d`'s job into one that ended without a result: `state` (FAILED or CANCELLED)
 // with error `code` (google.rpc numbering) and `message`.
 void EndUnsuccessfully(calib::v1::JobState state, int code, const std::string& message, JobData* d);
+
+// The simulated paper cell of RealRunJob: seed 17, 64 poses, rendered scans of 6000 points
+// with 0.02 mm noise (no extra apex noise: the measurement is the feature estimate).
+sim::CellOptions RenderedCellOptions();
+
+// A scan of a flat plate 700 mm from the scanner (3000 points): no jig, rejected.
+cloud::PointCloud FlatPlate();
 
 // A real calibration of the simulated paper cell: 64 poses with rendered scans, features
 // estimated, one extra capture rejected by the estimator, LM with 4-fold validation.
