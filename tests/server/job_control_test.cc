@@ -62,6 +62,17 @@ class JobControlTest : public testutil::TestWithTempDir {
     };
   }
 
+  // HoldTheFirstFold, Start, then a 20-fold job on a 40-pose session (*sid, *job) that the
+  // worker now holds at the start of fold 1.
+  void StartAJobHeldInTheFolds(std::string* sid, v1::Job* job) {
+    HoldTheFirstFold();
+    Start();
+    *sid = SessionWithPoses(40);
+    ASSERT_TRUE(Submit(*sid, 0, 20, job).ok());
+    ASSERT_TRUE(in_folds_.WaitForNotificationWithTimeout(kPatience))
+        << "the k-fold fits never reported to the runner";
+  }
+
   void Start() {
     absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config_, hooks_);
     ASSERT_TRUE(s.ok()) << s.status();
@@ -207,13 +218,9 @@ grpc::Status DeleteSession(v1::SessionService::Stub& stub, const std::string& se
 using Stub = v1::CalibrationService::Stub;
 
 TEST_F(JobControlTest, CancelDuringTheKFoldsStopsTheJob) {
-  HoldTheFirstFold();
-  Start();
-  const std::string sid = SessionWithPoses(40);
+  std::string sid;
   v1::Job job;
-  ASSERT_TRUE(Submit(sid, 0, 20, &job).ok());
-  ASSERT_TRUE(in_folds_.WaitForNotificationWithTimeout(kPatience))
-      << "the k-fold fits never reported to the runner";
+  ASSERT_NO_FATAL_FAILURE(StartAJobHeldInTheFolds(&sid, &job));
   const v1::Job running = Call<v1::GetJobRequest>(&Stub::GetJob, job.job_id());
   EXPECT_EQ(running.state(), v1::JOB_STATE_RUNNING);
   EXPECT_EQ(running.progress().stage(), "cross-validating: fold 1 of 20");
@@ -252,16 +259,12 @@ TEST_F(JobControlTest, TheDeadlineStopsTheKFolds) {
 }
 
 TEST_F(JobControlTest, AShutdownDuringTheKFoldsRequeuesTheJob) {
-  HoldTheFirstFold();
   hooks_.on_drain_started = [this] {
     if (!release_.HasBeenNotified()) release_.Notify();
   };
-  Start();
-  const std::string sid = SessionWithPoses(40);
+  std::string sid;
   v1::Job job;
-  ASSERT_TRUE(Submit(sid, 0, 20, &job).ok());
-  ASSERT_TRUE(in_folds_.WaitForNotificationWithTimeout(kPatience))
-      << "the k-fold fits never reported to the runner";
+  ASSERT_NO_FATAL_FAILURE(StartAJobHeldInTheFolds(&sid, &job));
   server_->Shutdown(0);  // SIGTERM with no grace: running jobs are interrupted at once
   server_.reset();
   // As docs/server.md says: back to QUEUED, to run again after the next start.
@@ -279,18 +282,14 @@ TEST_F(JobControlTest, AShutdownDuringTheKFoldsRequeuesTheJob) {
 // cancelled or failed job's says what happened and carries no charts; unknown ids are
 // NOT_FOUND.
 TEST_F(JobControlTest, GetJobReportInEveryJobState) {
-  HoldTheFirstFold();
-  Start();
-  const std::string sid = SessionWithPoses(40);
+  std::string sid;
   v1::Job ok_job, queued, late;
-  ASSERT_TRUE(Submit(sid, 0, 4, &ok_job).ok());
-  ASSERT_TRUE(in_folds_.WaitForNotificationWithTimeout(kPatience))
-      << "the k-fold fits never reported to the runner";
+  ASSERT_NO_FATAL_FAILURE(StartAJobHeldInTheFolds(&sid, &ok_job));
   ASSERT_TRUE(Submit(sid, 0, 0, &queued).ok());  // the one worker is busy: stays QUEUED
   v1::JobReport report;
   grpc::Status st = Report(ok_job.job_id(), &report);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-  EXPECT_THAT(st.error_message(), HasSubstr("is RUNNING (stage 'cross-validating: fold 1 of 4'"));
+  EXPECT_THAT(st.error_message(), HasSubstr("is RUNNING (stage 'cross-validating: fold 1 of 20'"));
   EXPECT_THAT(st.error_message(), HasSubstr("calibctl report " + ok_job.job_id() + " --wait"));
   st = Report(queued.job_id(), &report);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
