@@ -63,6 +63,7 @@ FieldLimits MakeRequestFieldLimits() {
   add("CancelJobRequest", "job_id", kId);
   add("WatchJobRequest", "job_id", kId);
   add("GetJobResultRequest", "job_id", kId);
+  add("GetJobReportRequest", "job_id", kId);
   return t;
 }
 

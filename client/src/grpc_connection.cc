@@ -140,6 +140,7 @@ class GrpcConnection final : public Connection {
     return FromGrpcStatus(status);
   }
   CALIB_UNARY_RPC(JobStub, GetJobResult, v1::CalibrationResult)
+  CALIB_UNARY_RPC(JobStub, GetJobReport, v1::JobReport)
 
   absl::StatusOr<HealthState> CheckHealth(const std::string& service) override {
     grpc::health::v1::HealthCheckRequest request;
