@@ -17,6 +17,9 @@ PACKAGES=(
   # errors, logging, CLI, config, storage
   libabsl-dev libspdlog-dev libfmt-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libsqlite3-dev zlib1g-dev
+  # the PostgreSQL store (lib/storage/src/postgres_*): libpqxx; the server binaries (initdb,
+  # pg_ctl) for scripts/with-postgres.sh, the throwaway cluster of the PostgreSQL tests
+  libpqxx-dev postgresql-15
   # tests and benchmarks
   libgtest-dev libgmock-dev
   # HTML report (lib/report): Vega 5 charts, embedded into the library at build time;
