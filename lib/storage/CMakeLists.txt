@@ -1,15 +1,22 @@
-# calib::storage: the Store interface of calibd and its SQLite backend (SQLite and zlib
-# only in the sources).
+# calib::storage: the Store interface of calibd and its backends, SQLite and PostgreSQL
+# (SQLite, libpqxx and zlib only in the sources).
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET GLOBAL libpqxx libpq)
 
 add_library(calib_storage
   src/store.cc
   src/scan_codec.cc
+  src/sql_connection.cc
   src/sqlite_util.cc
   src/schema.cc
   src/row_codec.cc
+  src/sql_store.cc
   src/sqlite_store.cc
+  src/postgres_connection.cc
+  src/postgres_schema.cc
+  src/postgres_store.cc
   src/robots.cc
   src/sessions.cc
   src/captures.cc
@@ -18,5 +25,5 @@ add_library(calib::storage ALIAS calib_storage)
 target_include_directories(calib_storage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(calib_storage
   PUBLIC absl::status absl::statusor absl::strings
-  PRIVATE calib::base SQLite::SQLite3 ZLIB::ZLIB absl::str_format absl::time)
+  PRIVATE calib::base SQLite::SQLite3 PkgConfig::PQXX ZLIB::ZLIB absl::str_format absl::time)
 calib_set_warnings(calib_storage)

@@ -1,4 +1,4 @@
-// SqliteStore: captures and their raw scans (table scans, compressed with scan_codec.h).
+// SqlStore: captures and their raw scans (table scans, compressed with scan_codec.h).
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -15,8 +15,8 @@
 #include "calib/storage/records.h"
 #include "calib/storage/scan_codec.h"
 #include "row_codec.h"
-#include "sqlite_store_impl.h"
-#include "sqlite_util.h"
+#include "sql_connection.h"
+#include "sql_store.h"
 
 namespace calib::storage {
 namespace {
@@ -45,7 +45,7 @@ absl::Status ChangeCapture(Connection& db, const std::string& sql, const std::st
 
 }  // namespace
 
-absl::StatusOr<CaptureRecord> SqliteStore::LoadCapture(const std::string& session_id, int pose_id) {
+absl::StatusOr<CaptureRecord> SqlStore::LoadCapture(const std::string& session_id, int pose_id) {
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(CaptureSelect(), kWherePose)));
   s.Bind(1, session_id).Bind(2, pose_id);
   ASSIGN_OR_RETURN(const bool found, s.Step());
@@ -56,8 +56,8 @@ absl::StatusOr<CaptureRecord> SqliteStore::LoadCapture(const std::string& sessio
   return ReadCapture(s);
 }
 
-absl::StatusOr<CaptureRecord> SqliteStore::CreateCapture(const CaptureRecord& capture,
-                                                         absl::string_view scan_xyz_f32) {
+absl::StatusOr<CaptureRecord> SqlStore::CreateCapture(const CaptureRecord& capture,
+                                                      absl::string_view scan_xyz_f32) {
   if (capture.pose_id < 0) {
     return absl::InvalidArgumentError(
         absl::StrFormat("pose_id %d is negative: pose ids are >= 0", capture.pose_id));
@@ -100,14 +100,14 @@ absl::StatusOr<CaptureRecord> SqliteStore::CreateCapture(const CaptureRecord& ca
   return out;
 }
 
-absl::StatusOr<CaptureRecord> SqliteStore::GetCapture(const std::string& session_id, int pose_id) {
+absl::StatusOr<CaptureRecord> SqlStore::GetCapture(const std::string& session_id, int pose_id) {
   std::lock_guard<std::mutex> lock(mu_);
   return LoadCapture(session_id, pose_id);
 }
 
-absl::StatusOr<Page<CaptureRecord>> SqliteStore::ListCaptures(const std::string& session_id,
-                                                              int page_size,
-                                                              const std::string& page_token) {
+absl::StatusOr<Page<CaptureRecord>> SqlStore::ListCaptures(const std::string& session_id,
+                                                           int page_size,
+                                                           const std::string& page_token) {
   ASSIGN_OR_RETURN(const int64_t after, PageCursor(page_size, page_token, -1));
   std::lock_guard<std::mutex> lock(mu_);
   RETURN_IF_ERROR(RequireSession(session_id));
@@ -118,7 +118,7 @@ absl::StatusOr<Page<CaptureRecord>> SqliteStore::ListCaptures(const std::string&
   return ReadPage<CaptureRecord>(s, page_size, /*key_column=*/1, ReadCapture);
 }
 
-absl::StatusOr<std::vector<CaptureRecord>> SqliteStore::ListAcceptedCaptures(
+absl::StatusOr<std::vector<CaptureRecord>> SqlStore::ListAcceptedCaptures(
     const std::string& session_id) {
   std::lock_guard<std::mutex> lock(mu_);
   RETURN_IF_ERROR(RequireSession(session_id));
@@ -129,8 +129,7 @@ absl::StatusOr<std::vector<CaptureRecord>> SqliteStore::ListAcceptedCaptures(
   return ReadAll<CaptureRecord>(s, ReadCapture);
 }
 
-absl::StatusOr<std::string> SqliteStore::GetCaptureScan(const std::string& session_id,
-                                                        int pose_id) {
+absl::StatusOr<std::string> SqlStore::GetCaptureScan(const std::string& session_id, int pose_id) {
   std::string codec;
   std::string data;
   int64_t raw_size = 0;
@@ -157,7 +156,7 @@ absl::StatusOr<std::string> SqliteStore::GetCaptureScan(const std::string& sessi
   return DecompressScan(data, raw_size);
 }
 
-absl::Status SqliteStore::DeleteCapture(const std::string& session_id, int pose_id) {
+absl::Status SqlStore::DeleteCapture(const std::string& session_id, int pose_id) {
   std::lock_guard<std::mutex> lock(mu_);
   return db_->Write([&]() -> absl::Status {
     return ChangeCapture(*db_, absl::StrCat("DELETE FROM captures", kWherePose), session_id,
@@ -165,7 +164,7 @@ absl::Status SqliteStore::DeleteCapture(const std::string& session_id, int pose_
   });
 }
 
-absl::StatusOr<CaptureRecord> SqliteStore::UpdateCaptureFeature(const CaptureRecord& update) {
+absl::StatusOr<CaptureRecord> SqlStore::UpdateCaptureFeature(const CaptureRecord& update) {
   std::lock_guard<std::mutex> lock(mu_);
   const absl::Status written = db_->Write([&]() -> absl::Status {
     return ChangeCapture(

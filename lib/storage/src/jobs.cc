@@ -1,4 +1,4 @@
-// SqliteStore: calibration jobs (ids "j-000001"), their state machine and their results.
+// SqlStore: calibration jobs (ids "j-000001"), their state machine and their results.
 //   QUEUED -StartJob-> RUNNING -FinishJob-> SUCCEEDED | FAILED | CANCELLED
 //   RUNNING -RequeueJob-> QUEUED; QUEUED -RequestCancel-> CANCELLED
 #include <cstdint>
@@ -17,8 +17,8 @@
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
 #include "row_codec.h"
-#include "sqlite_store_impl.h"
-#include "sqlite_util.h"
+#include "sql_connection.h"
+#include "sql_store.h"
 
 namespace calib::storage {
 namespace {
@@ -32,7 +32,7 @@ absl::Status RequireState(const JobRecord& job, JobState expected) {
 
 }  // namespace
 
-absl::StatusOr<JobRecord> SqliteStore::LoadJob(const std::string& job_id) {
+absl::StatusOr<JobRecord> SqlStore::LoadJob(const std::string& job_id) {
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(JobSelect(), " WHERE job_id = ?")));
   s.Bind(1, job_id);
   ASSIGN_OR_RETURN(const bool found, s.Step());
@@ -43,7 +43,7 @@ absl::StatusOr<JobRecord> SqliteStore::LoadJob(const std::string& job_id) {
   return ReadJobRow(s);
 }
 
-absl::StatusOr<JobRecord> SqliteStore::ChangeJob(
+absl::StatusOr<JobRecord> SqlStore::ChangeJob(
     const std::string& job_id, const std::function<absl::Status(const JobRecord&)>& change) {
   std::lock_guard<std::mutex> lock(mu_);
   const absl::Status written = db_->Write([&]() -> absl::Status {
@@ -54,7 +54,7 @@ absl::StatusOr<JobRecord> SqliteStore::ChangeJob(
   return LoadJob(job_id);
 }
 
-absl::StatusOr<JobRecord> SqliteStore::CreateJob(const JobRecord& job) {
+absl::StatusOr<JobRecord> SqlStore::CreateJob(const JobRecord& job) {
   std::lock_guard<std::mutex> lock(mu_);
   JobRecord out = job;
   const absl::Status written = db_->Write([&]() -> absl::Status {
@@ -73,13 +73,13 @@ absl::StatusOr<JobRecord> SqliteStore::CreateJob(const JobRecord& job) {
   return out;
 }
 
-absl::StatusOr<JobRecord> SqliteStore::GetJob(const std::string& job_id) {
+absl::StatusOr<JobRecord> SqlStore::GetJob(const std::string& job_id) {
   std::lock_guard<std::mutex> lock(mu_);
   return LoadJob(job_id);
 }
 
-absl::StatusOr<Page<JobRecord>> SqliteStore::ListJobs(const std::string& session_id, int page_size,
-                                                      const std::string& page_token) {
+absl::StatusOr<Page<JobRecord>> SqlStore::ListJobs(const std::string& session_id, int page_size,
+                                                   const std::string& page_token) {
   ASSIGN_OR_RETURN(const int64_t before,
                    PageCursor(page_size, page_token, std::numeric_limits<int64_t>::max()));
   std::lock_guard<std::mutex> lock(mu_);
@@ -92,7 +92,7 @@ absl::StatusOr<Page<JobRecord>> SqliteStore::ListJobs(const std::string& session
   return ReadPage<JobRecord>(s, page_size, /*key_column=*/0, ReadJobRow);
 }
 
-absl::StatusOr<std::vector<JobRecord>> SqliteStore::ListJobsInState(
+absl::StatusOr<std::vector<JobRecord>> SqlStore::ListJobsInState(
     const std::vector<JobState>& states) {
   if (states.empty()) return std::vector<JobRecord>{};
   const std::string in = absl::StrJoin(states, ",", [](std::string* out, JobState st) {
@@ -104,7 +104,7 @@ absl::StatusOr<std::vector<JobRecord>> SqliteStore::ListJobsInState(
   return ReadAll<JobRecord>(s, ReadJobRow);
 }
 
-absl::StatusOr<JobRecord> SqliteStore::StartJob(const std::string& job_id) {
+absl::StatusOr<JobRecord> SqlStore::StartJob(const std::string& job_id) {
   return ChangeJob(job_id, [&](const JobRecord& job) -> absl::Status {
     RETURN_IF_ERROR(RequireState(job, JobState::kQueued));
     ASSIGN_OR_RETURN(Stmt s, db_->Prepare("UPDATE jobs SET state = 2, start_time_ms = ?, "
@@ -115,9 +115,9 @@ absl::StatusOr<JobRecord> SqliteStore::StartJob(const std::string& job_id) {
   });
 }
 
-absl::Status SqliteStore::UpdateJobProgress(const std::string& job_id, int iteration,
-                                            int max_iterations, double rms_mm,
-                                            const std::string& stage) {
+absl::Status SqlStore::UpdateJobProgress(const std::string& job_id, int iteration,
+                                         int max_iterations, double rms_mm,
+                                         const std::string& stage) {
   std::lock_guard<std::mutex> lock(mu_);
   return db_->Write([&]() -> absl::Status {
     ASSIGN_OR_RETURN(Stmt s, db_->Prepare("UPDATE jobs SET iteration = ?, max_iterations = ?, "
@@ -127,7 +127,7 @@ absl::Status SqliteStore::UpdateJobProgress(const std::string& job_id, int itera
   });
 }
 
-absl::StatusOr<JobRecord> SqliteStore::RequestCancel(const std::string& job_id) {
+absl::StatusOr<JobRecord> SqlStore::RequestCancel(const std::string& job_id) {
   return ChangeJob(job_id, [&](const JobRecord& job) -> absl::Status {
     if (IsTerminal(job.state)) return absl::OkStatus();
     if (job.state != JobState::kQueued) {
@@ -145,9 +145,9 @@ absl::StatusOr<JobRecord> SqliteStore::RequestCancel(const std::string& job_id) 
   });
 }
 
-absl::StatusOr<JobRecord> SqliteStore::FinishJob(const std::string& job_id, JobState state,
-                                                 const absl::Status& error,
-                                                 const std::optional<ResultRecord>& result) {
+absl::StatusOr<JobRecord> SqlStore::FinishJob(const std::string& job_id, JobState state,
+                                              const absl::Status& error,
+                                              const std::optional<ResultRecord>& result) {
   if (!IsTerminal(state)) {
     return absl::InvalidArgumentError(
         absl::StrCat("FinishJob: state ", JobStateName(state), " is not terminal"));
@@ -173,13 +173,17 @@ absl::StatusOr<JobRecord> SqliteStore::FinishJob(const std::string& job_id, JobS
     if (!result.has_value()) return absl::OkStatus();
     ResultRecord stored = *result;
     stored.job_id = job_id;
-    ASSIGN_OR_RETURN(Stmt r, db_->Prepare(InsertSql(kResultTable, "INSERT OR REPLACE")));
+    // An upsert both engines accept (SQLite >= 3.24, PostgreSQL).
+    ASSIGN_OR_RETURN(Stmt r,
+                     db_->Prepare(absl::StrCat(InsertSql(kResultTable),
+                                               " ON CONFLICT (job_id) DO UPDATE SET result_data = "
+                                               "excluded.result_data")));
     BindRow(r, kResultTable, stored);
     return r.Run();
   });
 }
 
-absl::Status SqliteStore::RequeueJob(const std::string& job_id, const std::string& stage) {
+absl::Status SqlStore::RequeueJob(const std::string& job_id, const std::string& stage) {
   return ChangeJob(job_id,
                    [&](const JobRecord& job) -> absl::Status {
                      RETURN_IF_ERROR(RequireState(job, JobState::kRunning));
@@ -193,7 +197,7 @@ absl::Status SqliteStore::RequeueJob(const std::string& job_id, const std::strin
       .status();
 }
 
-absl::StatusOr<ResultRecord> SqliteStore::GetResult(const std::string& job_id) {
+absl::StatusOr<ResultRecord> SqlStore::GetResult(const std::string& job_id) {
   std::lock_guard<std::mutex> lock(mu_);
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat("SELECT ", ColumnList(kResultTable),
                                                      " FROM results WHERE job_id = ?")));

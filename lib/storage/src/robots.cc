@@ -1,4 +1,4 @@
-// SqliteStore: custom robot models.
+// SqlStore: custom robot models.
 #include <mutex>
 #include <string>
 #include <vector>
@@ -9,8 +9,8 @@
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
 #include "row_codec.h"
-#include "sqlite_store_impl.h"
-#include "sqlite_util.h"
+#include "sql_connection.h"
+#include "sql_store.h"
 
 namespace calib::storage {
 namespace {
@@ -23,7 +23,7 @@ absl::StatusOr<RobotRecord> ReadRobot(const Stmt& s) { return ReadRow(s, kRobotT
 
 }  // namespace
 
-absl::Status SqliteStore::CreateRobot(const RobotRecord& robot) {
+absl::Status SqlStore::CreateRobot(const RobotRecord& robot) {
   if (robot.name.empty()) return absl::InvalidArgumentError("robot model name is empty");
   std::lock_guard<std::mutex> lock(mu_);
   return db_->Write([&]() -> absl::Status {
@@ -42,7 +42,7 @@ absl::Status SqliteStore::CreateRobot(const RobotRecord& robot) {
   });
 }
 
-absl::StatusOr<RobotRecord> SqliteStore::GetRobot(const std::string& name) {
+absl::StatusOr<RobotRecord> SqlStore::GetRobot(const std::string& name) {
   std::lock_guard<std::mutex> lock(mu_);
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(RobotSelect(), " WHERE name = ?")));
   s.Bind(1, name);
@@ -51,7 +51,7 @@ absl::StatusOr<RobotRecord> SqliteStore::GetRobot(const std::string& name) {
   return ReadRobot(s);
 }
 
-absl::StatusOr<std::vector<RobotRecord>> SqliteStore::ListRobots() {
+absl::StatusOr<std::vector<RobotRecord>> SqlStore::ListRobots() {
   std::lock_guard<std::mutex> lock(mu_);
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(RobotSelect(), " ORDER BY name")));
   return ReadAll<RobotRecord>(s, ReadRobot);

@@ -15,7 +15,7 @@
 #include "absl/strings/string_view.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
-#include "sqlite_util.h"
+#include "sql_connection.h"
 
 namespace calib::storage {
 namespace {

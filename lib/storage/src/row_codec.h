@@ -1,4 +1,4 @@
-// Row codecs of the SQLite backend: each table's columns are listed once, as a table of
+// Row codecs of the SQL store (every engine): each table's columns are listed once, as a table of
 // (column name, record field), and the SELECT column lists, INSERT statements, binds and
 // row reads of every entity come from that one list, so they cannot disagree. Also the
 // page-token and page-size rules shared by the listings. Internal.
@@ -19,7 +19,7 @@
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
 #include "calib/storage/store.h"
-#include "sqlite_util.h"
+#include "sql_connection.h"
 
 namespace calib::storage {
 
@@ -151,15 +151,14 @@ absl::StatusOr<R> ReadRow(const Stmt& s, const Table<R>& table, int first_column
   return record;
 }
 
-// Inserts `record` as the next row of `table` (sessions or jobs, whose AUTOINCREMENT seq
-// is never reused, also after deletes): sets record.*id to `id_prefix` and the seq in six
-// digits ("s-000001") and record.create_time_ms to now. Two statements (the seq, the
+// Inserts `record` as the next row of `table` (sessions or jobs, whose seq is never
+// reused, also after deletes: Connection::NextSeqSql): sets record.*id to `id_prefix` and the seq
+// in six digits ("s-000001") and record.create_time_ms to now. Two statements (the seq, the
 // insert).
 template <typename R>
 absl::Status InsertNumbered(Connection& db, const Table<R>& table, absl::string_view id_prefix,
                             std::string R::*id, R& record) {
-  ASSIGN_OR_RETURN(Stmt next, db.Prepare("SELECT COALESCE((SELECT seq FROM sqlite_sequence "
-                                         "WHERE name = ?), 0) + 1"));
+  ASSIGN_OR_RETURN(Stmt next, db.Prepare(db.NextSeqSql()));
   next.Bind(1, std::string(table.name));
   RETURN_IF_ERROR(next.Step());
   const int64_t seq = next.Int(0);

@@ -1,5 +1,6 @@
 #include "schema.h"
 
+#include <algorithm>
 #include <iterator>
 #include <string>
 
@@ -9,12 +10,12 @@
 #include "absl/strings/str_format.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/store.h"
-#include "sqlite_util.h"
+#include "sql_connection.h"
 
 namespace calib::storage {
 namespace {
 
-// kMigrations[v - 1] brings the schema from version v - 1 to v.
+// kMigrations[v - 1] brings the SQLite schema from version v - 1 to v.
 const char* const kMigrations[] = {
     // 1: the initial schema.
     R"sql(
@@ -104,29 +105,34 @@ static_assert(std::size(kMigrations) == kLatestSchemaVersion, "one migration per
 
 }  // namespace
 
+Migrations SqliteMigrations() { return kMigrations; }
+
 absl::StatusOr<int> ReadSchemaVersion(Connection& db) {
   ASSIGN_OR_RETURN(Stmt s, db.Prepare("SELECT MAX(version) FROM schema_version"));
   ASSIGN_OR_RETURN(const bool row, s.Step());
   return row ? static_cast<int>(s.Int(0)) : 0;
 }
 
-absl::Status MigrateSchema(Connection& db, int target_version, const std::string& path) {
+absl::Status MigrateSchema(Connection& db, Migrations migrations, int target_version,
+                           const std::string& where) {
+  const std::string& path = where;
   if (absl::Status s =
           db.Exec("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER PRIMARY KEY, "
-                  "applied_time_ms INTEGER NOT NULL)");
+                  "applied_time_ms BIGINT NOT NULL)");
       !s.ok()) {
     return absl::InternalError(absl::StrCat("storage: '", path, "': ", s.message()));
   }
   ASSIGN_OR_RETURN(const int version, ReadSchemaVersion(db));
-  if (version > kLatestSchemaVersion) {
+  const int latest = static_cast<int>(migrations.size());
+  if (version > latest) {
     return absl::FailedPreconditionError(absl::StrFormat(
         "database '%s' has schema version %d, newer than this build supports (%d): run "
-        "a newer calibd or point --data-dir elsewhere",
-        path, version, kLatestSchemaVersion));
+        "a newer calibd or point it at another database (--data-dir, --database-url)",
+        path, version, latest));
   }
-  for (int v = version + 1; v <= target_version; ++v) {
+  for (int v = version + 1; v <= std::min(target_version, latest); ++v) {
     absl::Status s = db.Write([&]() -> absl::Status {
-      RETURN_IF_ERROR(db.Exec(kMigrations[v - 1]));
+      RETURN_IF_ERROR(db.Exec(migrations[v - 1]));
       ASSIGN_OR_RETURN(Stmt ins, db.Prepare("INSERT INTO schema_version(version, applied_time_ms) "
                                             "VALUES(?, ?)"));
       ins.Bind(1, v).Bind(2, NowMs());

@@ -1,4 +1,4 @@
-// SqliteStore: sessions (ids "s-000001" from the table's AUTOINCREMENT sequence).
+// SqlStore: sessions (ids "s-000001" from the table's seq: Connection::NextSeqSql).
 #include <cstdint>
 #include <limits>
 #include <mutex>
@@ -11,8 +11,8 @@
 #include "calib/base/status_macros.h"
 #include "calib/storage/records.h"
 #include "row_codec.h"
-#include "sqlite_store_impl.h"
-#include "sqlite_util.h"
+#include "sql_connection.h"
+#include "sql_store.h"
 
 namespace calib::storage {
 namespace {
@@ -32,8 +32,8 @@ absl::Status CheckSessionLimit(Connection& db, int max_sessions) {
 
 }  // namespace
 
-absl::StatusOr<SessionRecord> SqliteStore::CreateSession(const SessionRecord& session,
-                                                         int max_sessions) {
+absl::StatusOr<SessionRecord> SqlStore::CreateSession(const SessionRecord& session,
+                                                      int max_sessions) {
   if (session.robot_model.empty()) {
     return absl::InvalidArgumentError("session robot_model is empty");
   }
@@ -59,7 +59,7 @@ absl::StatusOr<SessionRecord> SqliteStore::CreateSession(const SessionRecord& se
   return out;
 }
 
-absl::StatusOr<SessionRecord> SqliteStore::GetSession(const std::string& session_id) {
+absl::StatusOr<SessionRecord> SqlStore::GetSession(const std::string& session_id) {
   std::lock_guard<std::mutex> lock(mu_);
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(SessionSelect(options_.target_schema_version),
                                                      " WHERE s.session_id = ?")));
@@ -72,8 +72,8 @@ absl::StatusOr<SessionRecord> SqliteStore::GetSession(const std::string& session
   return ReadSessionRow(s);
 }
 
-absl::StatusOr<Page<SessionRecord>> SqliteStore::ListSessions(int page_size,
-                                                              const std::string& page_token) {
+absl::StatusOr<Page<SessionRecord>> SqlStore::ListSessions(int page_size,
+                                                           const std::string& page_token) {
   ASSIGN_OR_RETURN(const int64_t before,
                    PageCursor(page_size, page_token, std::numeric_limits<int64_t>::max()));
   std::lock_guard<std::mutex> lock(mu_);
@@ -84,7 +84,7 @@ absl::StatusOr<Page<SessionRecord>> SqliteStore::ListSessions(int page_size,
   return ReadPage<SessionRecord>(s, page_size, /*key_column=*/0, ReadSessionRow);
 }
 
-absl::Status SqliteStore::DeleteSession(const std::string& session_id) {
+absl::Status SqlStore::DeleteSession(const std::string& session_id) {
   std::lock_guard<std::mutex> lock(mu_);
   return db_->Write([&]() -> absl::Status {
     RETURN_IF_ERROR(RequireSession(session_id));

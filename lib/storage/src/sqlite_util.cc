@@ -4,75 +4,19 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
-#include <utility>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
-#include "absl/time/clock.h"
-#include "calib/base/status_macros.h"
+#include "sql_connection.h"
 
 namespace calib::storage {
 
-int64_t NowMs() { return absl::ToUnixMillis(absl::Now()); }
-
 absl::Status SqlError(sqlite3* db, absl::string_view what) {
   return absl::InternalError(absl::StrCat("storage: ", what, ": ", sqlite3_errmsg(db)));
-}
-
-// --- Stmt --------------------------------------------------------------------------
-
-Stmt::Stmt(Stmt&& o) noexcept
-    : db_(o.db_), stmt_(std::exchange(o.stmt_, nullptr)), bind_rc_(o.bind_rc_) {}
-
-Stmt& Stmt::operator=(Stmt&& o) noexcept {
-  if (this != &o) {
-    if (stmt_ != nullptr) sqlite3_finalize(stmt_);
-    db_ = o.db_;
-    stmt_ = std::exchange(o.stmt_, nullptr);
-    bind_rc_ = o.bind_rc_;
-  }
-  return *this;
-}
-
-Stmt::~Stmt() {
-  if (stmt_ != nullptr) sqlite3_finalize(stmt_);
-}
-
-Stmt& Stmt::Bind(int i, int64_t v) {
-  Check(sqlite3_bind_int64(stmt_, i, v));
-  return *this;
-}
-
-Stmt& Stmt::Bind(int i, double v) {
-  Check(sqlite3_bind_double(stmt_, i, v));
-  return *this;
-}
-
-Stmt& Stmt::Bind(int i, const std::string& v) {
-  Check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
-  return *this;
-}
-
-Stmt& Stmt::BindBlob(int i, const std::string& v) {
-  Check(sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT));
-  return *this;
-}
-
-absl::StatusOr<bool> Stmt::Step() {
-  if (bind_rc_ != SQLITE_OK) return SqlError(db_, "bind");
-  const int rc = sqlite3_step(stmt_);
-  if (rc == SQLITE_ROW) return true;
-  if (rc == SQLITE_DONE) return false;
-  if (rc == SQLITE_BUSY) {
-    return absl::UnavailableError(
-        absl::StrCat("storage: database is locked by another process: ", sqlite3_errmsg(db_)));
-  }
-  return SqlError(db_, "step");
 }
 
 namespace {
@@ -84,20 +28,57 @@ std::string Bytes(sqlite3_stmt* stmt, int c, const void* data) {
                                        static_cast<std::size_t>(sqlite3_column_bytes(stmt, c)));
 }
 
+class SqliteStmt final : public StmtImpl {
+ public:
+  SqliteStmt(sqlite3* db, sqlite3_stmt* stmt) : db_(db), stmt_(stmt) {}
+  ~SqliteStmt() override { sqlite3_finalize(stmt_); }
+  SqliteStmt(const SqliteStmt&) = delete;
+  SqliteStmt& operator=(const SqliteStmt&) = delete;
+
+  void BindInt(int i, int64_t v) override { Check(sqlite3_bind_int64(stmt_, i, v)); }
+  void BindDouble(int i, double v) override { Check(sqlite3_bind_double(stmt_, i, v)); }
+  void BindText(int i, const std::string& v) override {
+    Check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+  }
+  void BindBlob(int i, const std::string& v) override {
+    Check(sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT));
+  }
+
+  absl::StatusOr<bool> Step() override {
+    if (bind_rc_ != SQLITE_OK) return SqlError(db_, "bind");
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    if (rc == SQLITE_BUSY) {
+      return absl::UnavailableError(
+          absl::StrCat("storage: database is locked by another process: ", sqlite3_errmsg(db_)));
+    }
+    return SqlError(db_, "step");
+  }
+
+  int64_t Int(int c) const override { return sqlite3_column_int64(stmt_, c); }
+  double Double(int c) const override { return sqlite3_column_double(stmt_, c); }
+  std::string Text(int c) const override { return Bytes(stmt_, c, sqlite3_column_text(stmt_, c)); }
+  std::string Blob(int c) const override { return Bytes(stmt_, c, sqlite3_column_blob(stmt_, c)); }
+
+ private:
+  void Check(int rc) {
+    if (rc != SQLITE_OK && bind_rc_ == SQLITE_OK) bind_rc_ = rc;
+  }
+  sqlite3* db_;
+  sqlite3_stmt* stmt_;
+  int bind_rc_ = SQLITE_OK;
+};
+
 }  // namespace
 
-std::string Stmt::Text(int c) const { return Bytes(stmt_, c, sqlite3_column_text(stmt_, c)); }
-std::string Stmt::Blob(int c) const { return Bytes(stmt_, c, sqlite3_column_blob(stmt_, c)); }
-
-// --- Connection --------------------------------------------------------------------
-
-absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(const std::string& path,
-                                                             int busy_timeout_ms) {
+absl::StatusOr<std::unique_ptr<SqliteConnection>> SqliteConnection::Open(const std::string& path,
+                                                                         int busy_timeout_ms) {
   sqlite3* db = nullptr;
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX;
   const int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
   // The handle is owned from here on, also when the open failed.
-  std::unique_ptr<Connection> conn(new Connection(db));
+  std::unique_ptr<SqliteConnection> conn(new SqliteConnection(db));
   if (rc != SQLITE_OK) {
     return absl::InternalError(
         absl::StrCat("storage: cannot open database '", path,
@@ -115,23 +96,18 @@ absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(const std::string& 
   return conn;
 }
 
-Connection::~Connection() {
+SqliteConnection::~SqliteConnection() {
   if (db_ != nullptr) sqlite3_close_v2(db_);
 }
 
-absl::StatusOr<Stmt> Connection::Prepare(absl::string_view sql) {
-  if (in_write_ && fail_at_ >= 0 && statement_index_++ == fail_at_) {
-    fail_at_ = -1;
-    return absl::InternalError(
-        absl::StrCat("storage: injected failure before statement: ", sql.substr(0, 40)));
-  }
+absl::StatusOr<std::unique_ptr<StmtImpl>> SqliteConnection::PrepareImpl(absl::string_view sql) {
   sqlite3_stmt* stmt = nullptr;
   const int rc = sqlite3_prepare_v2(db_, sql.data(), static_cast<int>(sql.size()), &stmt, nullptr);
   if (rc != SQLITE_OK) return SqlError(db_, absl::StrCat("prepare '", sql, "'"));
-  return Stmt(db_, stmt);
+  return std::make_unique<SqliteStmt>(db_, stmt);
 }
 
-absl::Status Connection::Exec(const std::string& sql) {
+absl::Status SqliteConnection::Exec(const std::string& sql) {
   char* err = nullptr;
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     absl::Status s =
@@ -140,21 +116,6 @@ absl::Status Connection::Exec(const std::string& sql) {
     return s;
   }
   return absl::OkStatus();
-}
-
-absl::Status Connection::Write(const std::function<absl::Status()>& body) {
-  if (absl::Status s = Exec("BEGIN IMMEDIATE"); !s.ok()) {
-    fail_at_ = -1;
-    return s;
-  }
-  in_write_ = true;
-  statement_index_ = 0;
-  absl::Status status = body();
-  in_write_ = false;
-  fail_at_ = -1;
-  if (status.ok()) status = Exec("COMMIT");
-  if (!status.ok()) Exec("ROLLBACK").IgnoreError();
-  return status;
 }
 
 }  // namespace calib::storage

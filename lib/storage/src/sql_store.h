@@ -1,12 +1,14 @@
-// SqliteStore: the SQLite implementation of calib::storage::Store. Internal: users get a
-// Store from Store::Open / OpenSqliteStore (sqlite_store.h).
+// SqlStore: calib::storage::Store over a SQL connection (sql_connection.h), the one
+// implementation of the contract for every engine: SQLite (sqlite_store.cc opens it) and
+// PostgreSQL (postgres_store.cc). Internal: users get a Store from Store::Open /
+// OpenSqliteStore (sqlite_store.h) / OpenPostgresStore (postgres_store.h).
 //
-// One connection, serialized by mu_; every write runs in Connection::Write (BEGIN
-// IMMEDIATE ... COMMIT, ROLLBACK on any failure). The methods are defined one entity per
-// file: sqlite_store.cc (open, schema version, testing hook), robots.cc, sessions.cc,
-// captures.cc, jobs.cc (jobs and results).
-#ifndef CALIB_STORAGE_SRC_SQLITE_STORE_IMPL_H_
-#define CALIB_STORAGE_SRC_SQLITE_STORE_IMPL_H_
+// One connection, serialized by mu_; every write runs in Connection::Write (BEGIN ...
+// COMMIT, ROLLBACK on any failure). The methods are defined one entity per file:
+// sql_store.cc (schema version, testing hook), robots.cc, sessions.cc, captures.cc,
+// jobs.cc (jobs and results).
+#ifndef CALIB_STORAGE_SRC_SQL_STORE_H_
+#define CALIB_STORAGE_SRC_SQL_STORE_H_
 
 #include <cstdint>
 #include <functional>
@@ -22,13 +24,15 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "calib/storage/store.h"
-#include "sqlite_util.h"
+#include "sql_connection.h"
 
 namespace calib::storage {
 
-class SqliteStore final : public Store {
+class SqlStore final : public Store {
  public:
-  SqliteStore(std::unique_ptr<Connection> db, const OpenOptions& options)
+  // `options.target_schema_version` is the SQLite schema whose columns the database has
+  // (PostgreSQL's schema has all of kLatestSchemaVersion's).
+  SqlStore(std::unique_ptr<Connection> db, const OpenOptions& options)
       : db_(std::move(db)), options_(options) {}
 
   using Store::CreateCapture;
@@ -97,4 +101,4 @@ class SqliteStore final : public Store {
 
 }  // namespace calib::storage
 
-#endif  // CALIB_STORAGE_SRC_SQLITE_STORE_IMPL_H_
+#endif  // CALIB_STORAGE_SRC_SQL_STORE_H_

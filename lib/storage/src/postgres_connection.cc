@@ -1,0 +1,264 @@
+#include "postgres_connection.h"
+
+#include <libpq-fe.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <memory>
+#include <pqxx/pqxx>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/string_view.h"
+#include "calib/base/status_macros.h"
+#include "sql_connection.h"
+
+namespace calib::storage {
+
+struct PostgresConnection::State {
+  std::unique_ptr<pqxx::connection> conn;
+  std::string url;  // redacted, for messages
+  bool in_write = false;
+  int changes = 0;
+};
+
+namespace {
+
+std::string Trimmed(const char* what) {
+  return std::string(absl::StripTrailingAsciiWhitespace(what));
+}
+
+// The status of a failed statement: by SQLSTATE class (data exceptions are the caller's
+// values; a lock timeout, a serialization failure or a deadlock is worth a retry).
+absl::Status SqlStateError(const std::string& sqlstate, absl::string_view what,
+                           const std::string& message) {
+  if (sqlstate == "55P03" || sqlstate == "40001" || sqlstate == "40P01") {
+    return absl::UnavailableError(
+        absl::StrCat("storage: ", what, ": the database is busy (", message, "): retry"));
+  }
+  if (absl::StartsWith(sqlstate, "08")) {
+    return absl::UnavailableError(absl::StrCat("storage: ", what, ": ", message));
+  }
+  if (absl::StartsWith(sqlstate, "22")) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("storage: ", what, ": PostgreSQL refused a value: ", message));
+  }
+  return absl::InternalError(
+      absl::StrCat("storage: ", what, ": ", message, " (SQLSTATE ", sqlstate, ")"));
+}
+
+// Runs `f` (libpqxx calls) and turns what it throws into a status.
+template <typename F>
+absl::Status Guard(const PostgresConnection::State& state, absl::string_view what, F f) {
+  try {
+    f();
+    return absl::OkStatus();
+  } catch (const pqxx::broken_connection& e) {
+    return absl::UnavailableError(
+        absl::StrCat("storage: ", what, ": the connection to PostgreSQL at '", state.url,
+                     "' is lost: ", Trimmed(e.what()), " (calibd reconnects at the next call)"));
+  } catch (const pqxx::sql_error& e) {
+    return SqlStateError(e.sqlstate(), what, Trimmed(e.what()));
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrCat("storage: ", what, ": ", Trimmed(e.what())));
+  }
+}
+
+// `sql` with its `?` placeholders (outside string literals) numbered $1, $2, ...
+std::string NumberPlaceholders(absl::string_view sql) {
+  std::string out;
+  out.reserve(sql.size() + 16);
+  int n = 0;
+  bool quoted = false;
+  for (const char ch : sql) {
+    if (ch == '\'') quoted = !quoted;
+    if (ch == '?' && !quoted) {
+      absl::StrAppend(&out, "$", ++n);
+    } else {
+      out.push_back(ch);
+    }
+  }
+  return out;
+}
+
+// bytea input in hex format: "\x" and two hex digits a byte.
+std::string ByteaHex(const std::string& bytes) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string out(2 + 2 * bytes.size(), '\0');
+  out[0] = '\\';
+  out[1] = 'x';
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    const auto b = static_cast<unsigned char>(bytes[i]);
+    out[2 + 2 * i] = kDigits[b >> 4];
+    out[3 + 2 * i] = kDigits[b & 15];
+  }
+  return out;
+}
+
+class PostgresStmt final : public StmtImpl {
+ public:
+  PostgresStmt(PostgresConnection::State* state, absl::string_view sql)
+      : state_(state), sql_(NumberPlaceholders(sql)) {}
+
+  void BindInt(int i, int64_t v) override { Set(i, absl::StrCat(v)); }
+  // %.17g round-trips every double; PostgreSQL reads inf and nan too.
+  void BindDouble(int i, double v) override { Set(i, absl::StrFormat("%.17g", v)); }
+  void BindText(int i, const std::string& v) override {
+    if (v.find('\0') != std::string::npos && bind_error_.ok()) {
+      bind_error_ = absl::InvalidArgumentError(absl::StrFormat(
+          "storage: text parameter %d holds a NUL byte, which PostgreSQL cannot store: "
+          "remove it",
+          i));
+    }
+    Set(i, v);
+  }
+  void BindBlob(int i, const std::string& v) override { Set(i, ByteaHex(v)); }
+
+  absl::StatusOr<bool> Step() override {
+    if (!bind_error_.ok()) return bind_error_;
+    if (!executed_) {
+      executed_ = true;
+      if (state_->in_write && !state_->conn->is_open()) {
+        return absl::UnavailableError(
+            absl::StrCat("storage: the connection to PostgreSQL at '", state_->url,
+                         "' was lost during a write; nothing of it was stored: retry"));
+      }
+      RETURN_IF_ERROR(Guard(*state_, "statement", [&] {
+        pqxx::nontransaction tx(*state_->conn);
+        result_ = tx.exec_params(sql_, pqxx::prepare::make_dynamic_params(params_));
+      }));
+      state_->changes = static_cast<int>(result_.affected_rows());
+      row_ = 0;
+    } else {
+      ++row_;
+    }
+    return row_ < result_.size();
+  }
+
+  int64_t Int(int c) const override {
+    int64_t v = 0;
+    return absl::SimpleAtoi(Field(c), &v) ? v : 0;
+  }
+  double Double(int c) const override {
+    double v = 0;
+    return absl::SimpleAtod(Field(c), &v) ? v : 0;
+  }
+  std::string Text(int c) const override { return std::string(Field(c)); }
+  std::string Blob(int c) const override {
+    const pqxx::field f = result_[static_cast<pqxx::result::size_type>(row_)][c];
+    return f.is_null() ? std::string() : pqxx::binarystring(f).str();
+  }
+
+ private:
+  void Set(int i, std::string v) {
+    if (i < 1) return;
+    if (params_.size() < static_cast<std::size_t>(i)) params_.resize(i);
+    params_[i - 1] = std::move(v);
+  }
+  absl::string_view Field(int c) const {
+    const pqxx::field f = result_[static_cast<pqxx::result::size_type>(row_)][c];
+    return f.is_null() ? absl::string_view() : absl::string_view(f.c_str(), f.size());
+  }
+
+  PostgresConnection::State* state_;
+  const std::string sql_;
+  std::vector<std::string> params_;
+  absl::Status bind_error_;
+  bool executed_ = false;
+  pqxx::result result_;
+  std::size_t row_ = 0;
+};
+
+}  // namespace
+
+std::string RedactPostgresUrl(absl::string_view url) {
+  std::string out(url);
+  // postgresql://user:PASSWORD@host
+  const std::size_t scheme = out.find("://");
+  if (scheme != std::string::npos) {
+    const std::size_t at = out.find('@', scheme + 3);
+    const std::size_t colon = out.find(':', scheme + 3);
+    if (at != std::string::npos && colon != std::string::npos && colon < at) {
+      out.replace(colon + 1, at - colon - 1, "***");
+    }
+  }
+  // password=PASSWORD (a key=value string or a URI query parameter)
+  for (std::size_t p = out.find("password="); p != std::string::npos;
+       p = out.find("password=", p + 1)) {
+    const std::size_t begin = p + 9;
+    std::size_t end = out.find_first_of(" &", begin);
+    if (end == std::string::npos) end = out.size();
+    out.replace(begin, end - begin, "***");
+  }
+  return out;
+}
+
+PostgresConnection::PostgresConnection(std::unique_ptr<State> state) : state_(std::move(state)) {}
+PostgresConnection::~PostgresConnection() = default;
+
+absl::StatusOr<std::unique_ptr<PostgresConnection>> PostgresConnection::Open(const std::string& url,
+                                                                             int lock_timeout_ms) {
+  auto state = std::make_unique<State>();
+  state->url = RedactPostgresUrl(url);
+  char* parse_error = nullptr;
+  PQconninfoOption* parsed = PQconninfoParse(url.c_str(), &parse_error);
+  if (parsed == nullptr) {
+    absl::Status s = absl::InvalidArgumentError(absl::StrCat(
+        "database URL '", state->url,
+        "' is not valid: ", parse_error != nullptr ? Trimmed(parse_error) : "out of memory",
+        " (expected postgresql://USER@HOST:PORT/DATABASE)"));
+    PQfreemem(parse_error);
+    return s;
+  }
+  PQconninfoFree(parsed);
+  try {
+    state->conn = std::make_unique<pqxx::connection>(url);
+  } catch (const std::exception& e) {
+    return absl::UnavailableError(absl::StrCat(
+        "storage: cannot connect to PostgreSQL at '", state->url, "': ", Trimmed(e.what()),
+        " (check the URL, that the server is up and that it accepts this user)"));
+  }
+  // Remembered by libpqxx and set again when it reconnects.
+  RETURN_IF_ERROR(Guard(*state, "connection settings", [&] {
+    state->conn->set_variable("lock_timeout", absl::StrCat(lock_timeout_ms));
+    state->conn->set_variable("client_min_messages", "warning");
+  }));
+  return std::unique_ptr<PostgresConnection>(new PostgresConnection(std::move(state)));
+}
+
+absl::StatusOr<std::unique_ptr<StmtImpl>> PostgresConnection::PrepareImpl(absl::string_view sql) {
+  return std::make_unique<PostgresStmt>(state_.get(), sql);
+}
+
+absl::Status PostgresConnection::Exec(const std::string& sql) {
+  // Write() brackets its body with BeginSql() and COMMIT or ROLLBACK.
+  const bool begin = sql == BeginSql();
+  const bool end = sql == "COMMIT" || sql == "ROLLBACK";
+  // A COMMIT on a connection that broke during the write would run on a new one and
+  // "succeed" with nothing stored.
+  if ((state_->in_write || sql == "COMMIT") && !state_->conn->is_open()) {
+    state_->in_write = false;
+    return absl::UnavailableError(absl::StrCat("storage: the connection to PostgreSQL at '",
+                                               state_->url, "' was lost during a write"));
+  }
+  if (end) state_->in_write = false;
+  RETURN_IF_ERROR(Guard(*state_, sql.size() < 40 ? sql : sql.substr(0, 40), [&] {
+    pqxx::nontransaction tx(*state_->conn);
+    tx.exec(sql);
+  }));
+  if (begin) state_->in_write = true;
+  return absl::OkStatus();
+}
+
+int PostgresConnection::Changes() const { return state_->changes; }
+
+}  // namespace calib::storage
