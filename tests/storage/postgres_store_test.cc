@@ -1,0 +1,164 @@
+// The PostgreSQL backend: the Store contract suite (store_contract.h) on it, and what is
+// PostgreSQL's own (migrations, URLs, values it refuses, several stores on one database).
+// Needs the cluster of scripts/with-postgres.sh: CTest runs this binary under it; without
+// CALIB_TEST_POSTGRES_URL every test fails saying so.
+#include "calib/storage/postgres_store.h"
+
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "calib/base/status_macros.h"
+#include "calib/storage/store.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "storage_test_util.h"
+#include "store_contract.h"
+#include "support/postgres_test_db.h"
+
+namespace calib::storage {
+namespace {
+
+using ::calib::testing::PostgresDatabaseNameFor;
+using ::calib::testing::PostgresExec;
+using ::calib::testing::PostgresQueryInt;
+using ::calib::testing::PostgresTestDatabase;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using testutil::NewCapture;
+using testutil::NewSession;
+using testutil::TempDir;
+
+// The store of the database named after `dir` (one database per test directory).
+absl::StatusOr<std::unique_ptr<Store>> OpenForDir(const std::string& dir) {
+  ASSIGN_OR_RETURN(const std::string url, PostgresTestDatabase(PostgresDatabaseNameFor(dir)));
+  return OpenPostgresStore(url);
+}
+
+INSTANTIATE_TEST_SUITE_P(Postgres, StoreContractTest,
+                         ::testing::Values(StoreBackend{"postgres", OpenForDir}), StoreBackendName);
+
+// A fresh database of this test and its URL.
+class PostgresStoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    absl::StatusOr<std::string> url = PostgresTestDatabase(PostgresDatabaseNameFor(dir_.path()));
+    ASSERT_TRUE(url.ok()) << url.status();
+    url_ = *url;
+  }
+  int64_t QueryInt(const std::string& sql) {
+    absl::StatusOr<int64_t> v = PostgresQueryInt(url_, sql);
+    EXPECT_TRUE(v.ok()) << v.status();
+    return v.ok() ? *v : -2;
+  }
+  TempDir dir_;
+  std::string url_;
+};
+
+TEST_F(PostgresStoreTest, FreshDatabaseIsMigratedToLatestOnce) {
+  {
+    auto store = OpenPostgresStore(url_);
+    ASSERT_TRUE(store.ok()) << store.status();
+    EXPECT_EQ(*(*store)->SchemaVersion(), kLatestPostgresSchemaVersion);
+  }
+  auto again = OpenPostgresStore(url_);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(QueryInt("SELECT COUNT(*) FROM schema_version"), kLatestPostgresSchemaVersion);
+  EXPECT_EQ(QueryInt("SELECT COUNT(*) FROM information_schema.tables WHERE table_name IN "
+                     "('robots', 'sessions', 'captures', 'scans', 'jobs', 'results')"),
+            6);
+}
+
+TEST_F(PostgresStoreTest, StoresOpeningAtOnceMigrateOnce) {
+  std::vector<absl::Status> opened(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] { opened[t] = OpenPostgresStore(url_).status(); });
+  }
+  for (std::thread& th : threads) th.join();
+  for (const absl::Status& s : opened) EXPECT_TRUE(s.ok()) << s;
+  EXPECT_EQ(QueryInt("SELECT COUNT(*) FROM schema_version"), kLatestPostgresSchemaVersion);
+}
+
+TEST_F(PostgresStoreTest, RefusesANewerSchema) {
+  ASSERT_TRUE(OpenPostgresStore(url_).ok());
+  ASSERT_TRUE(PostgresExec(url_, "INSERT INTO schema_version VALUES (99, 0)").ok());
+  auto newer = OpenPostgresStore(url_);
+  EXPECT_EQ(newer.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(newer.status().message(), HasSubstr("schema version 99"));
+}
+
+TEST(PostgresStore, BadUrlsGetPreciseErrorsWithoutThePassword) {
+  auto malformed = OpenPostgresStore("postgresql://calib:s3cret@/db?nosuchoption=1");
+  EXPECT_EQ(malformed.status().code(), absl::StatusCode::kInvalidArgument) << malformed.status();
+  EXPECT_THAT(malformed.status().message(), Not(HasSubstr("s3cret")));
+
+  auto unreachable = OpenPostgresStore("postgresql://calib:s3cret@/db?host=/nonexistent/dir");
+  EXPECT_EQ(unreachable.status().code(), absl::StatusCode::kUnavailable) << unreachable.status();
+  EXPECT_THAT(unreachable.status().message(), HasSubstr("calib:***@"));
+  EXPECT_THAT(unreachable.status().message(), Not(HasSubstr("s3cret")));
+
+  OpenOptions bad;
+  bad.scan_compression_level = 0;
+  EXPECT_EQ(OpenPostgresStore("postgresql://calib@/db", bad).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(IsPostgresUrl("postgres://h/db"));
+  EXPECT_TRUE(IsPostgresUrl("postgresql://h/db"));
+  EXPECT_FALSE(IsPostgresUrl("/var/lib/calibd/calib.db"));
+}
+
+// PostgreSQL text cannot hold a NUL byte (SQLite's can): the write is refused with
+// InvalidArgument and stores nothing, instead of storing a cut string.
+TEST_F(PostgresStoreTest, TextWithANulByteIsRefusedWhole) {
+  auto store = OpenPostgresStore(url_);
+  ASSERT_TRUE(store.ok()) << store.status();
+  const std::string nul("a\0b", 3);
+  const absl::Status s = (*store)->CreateRobot({"arm", "model", nul, 0});
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  EXPECT_EQ((*store)->GetRobot("arm").status().code(), absl::StatusCode::kNotFound);
+}
+
+// Doubles are sent as text; every one must come back bit for bit.
+TEST_F(PostgresStoreTest, DoublesRoundTripExactly) {
+  auto opened = OpenPostgresStore(url_);
+  ASSERT_TRUE(opened.ok()) << opened.status();
+  Store& store = **opened;
+  const std::string sid = store.CreateSession(NewSession())->session_id;
+  const double values[][3] = {{1.0 / 3, -2.0 / 7, 1e300},
+                              {DBL_MIN, DBL_TRUE_MIN, -DBL_MAX},
+                              {0.1, 123.456789012345678, -0.0}};
+  for (int pose = 0; pose < 3; ++pose) {
+    CaptureRecord c = NewCapture(sid, pose);
+    for (int a = 0; a < 3; ++a) c.apex_mm[a] = values[pose][a];
+    ASSERT_TRUE(store.CreateCapture(c).ok());
+    auto got = store.GetCapture(sid, pose);
+    ASSERT_TRUE(got.ok()) << got.status();
+    EXPECT_EQ(std::memcmp(got->apex_mm, values[pose], sizeof(values[pose])), 0) << pose;
+    EXPECT_EQ(got->joints_deg, c.joints_deg);
+  }
+}
+
+// Two stores (two calibd) on one database see each other's writes; ids stay unique.
+TEST_F(PostgresStoreTest, TwoStoresShareOneDatabase) {
+  auto a = OpenPostgresStore(url_);
+  auto b = OpenPostgresStore(url_);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const std::string s1 = (*a)->CreateSession(NewSession())->session_id;
+  const std::string s2 = (*b)->CreateSession(NewSession())->session_id;
+  EXPECT_NE(s1, s2);
+  ASSERT_TRUE((*a)->CreateCapture(NewCapture(s2, 3), testutil::SyntheticScan(200, 5)).ok());
+  EXPECT_EQ((*b)->GetSession(s2)->capture_count, 1);
+  EXPECT_EQ(*(*b)->GetCaptureScan(s2, 3), testutil::SyntheticScan(200, 5));
+  EXPECT_EQ((*b)->CreateCapture(NewCapture(s2, 3)).status().code(),
+            absl::StatusCode::kAlreadyExists);
+}
+
+}  // namespace
+}  // namespace calib::storage
