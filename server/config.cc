@@ -21,6 +21,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
 #include "calib/base/status_macros.h"
+#include "calib/storage/postgres_store.h"
 
 namespace calib::server {
 namespace {
@@ -94,6 +95,7 @@ const ConfigKey kTopLevelKeys[] = {
     {"tls_client_ca", &ServerConfig::tls_client_ca_file},
     {"auth_tokens", &ServerConfig::auth_tokens_file},
     {"auth_open_methods", &ServerConfig::auth_open_methods},
+    {"database_url", &ServerConfig::database_url},
 };
 
 // The security flags: each a file name (or list) with its environment variable.
@@ -149,6 +151,11 @@ absl::Status ServerConfig::Validate() const {
   }
   if (bind.empty()) return absl::InvalidArgumentError("bind address is empty");
   if (data_dir.empty()) return absl::InvalidArgumentError("data_dir is empty");
+  if (!database_url.empty() && !storage::IsPostgresUrl(database_url)) {
+    return absl::InvalidArgumentError(
+        "database_url does not start with postgresql:// or postgres://: give a PostgreSQL URL "
+        "(postgresql://USER@HOST:PORT/DATABASE), or none for SQLite in data_dir");
+  }
   if (workers < 1 || workers > 256) {
     return absl::InvalidArgumentError(absl::StrFormat("workers %d is not in [1, 256]", workers));
   }
@@ -274,6 +281,7 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   std::optional<int> port;
   std::optional<std::string> bind;
   std::optional<std::string> data_dir;
+  std::optional<std::string> database_url;
   std::optional<std::string> config_file;
   std::optional<int> workers;
   std::optional<int64_t> max_scan_points;
@@ -284,6 +292,9 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   app.add_option("--bind", bind, "bind address (default 0.0.0.0) [CALIBD_BIND]");
   app.add_option("--data-dir", data_dir,
                  "directory of the SQLite store (default ./calib-data) [CALIBD_DATA_DIR]");
+  app.add_option("--database-url", database_url,
+                 "PostgreSQL store, postgresql://USER@HOST:PORT/DATABASE (default: SQLite in "
+                 "--data-dir) [CALIBD_DATABASE_URL]");
   app.add_option("--config", config_file, "YAML config file [CALIBD_CONFIG]");
   app.add_option("--workers", workers, "calibration job threads (default 2) [CALIBD_WORKERS]");
   app.add_option("--max-scan-points", max_scan_points,
@@ -302,10 +313,11 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
                    absl::StrCat(kSecurityFlags[i].help, " [", kSecurityFlags[i].env, "]"));
   }
   std::vector<std::string> open_methods;
-  CLI::Option* open_methods_flag = app.add_option("--auth-open-methods", open_methods,
-                 "comma-separated services or service/methods that need no token (default: "
-                 "health and reflection; \"\" = none) [CALIBD_AUTH_OPEN_METHODS]")
-      ->delimiter(',');
+  CLI::Option* open_methods_flag =
+      app.add_option("--auth-open-methods", open_methods,
+                     "comma-separated services or service/methods that need no token (default: "
+                     "health and reflection; \"\" = none) [CALIBD_AUTH_OPEN_METHODS]")
+          ->delimiter(',');
   app.set_version_flag("--version", "calibd 0.1.0");
 
   std::vector<std::string> rev(args.rbegin(), args.rend());
@@ -336,6 +348,7 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_PORT", c.port));
   EnvString(env, "CALIBD_BIND", c.bind);
   EnvString(env, "CALIBD_DATA_DIR", c.data_dir);
+  EnvString(env, "CALIBD_DATABASE_URL", c.database_url);
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_WORKERS", c.workers));
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_MAX_SCAN_POINTS", c.max_scan_points));
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_DRAIN_SECONDS", c.drain_seconds));
@@ -349,6 +362,7 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   if (port) c.port = *port;
   if (bind) c.bind = *bind;
   if (data_dir) c.data_dir = *data_dir;
+  if (database_url) c.database_url = *database_url;
   if (workers) c.workers = *workers;
   if (max_scan_points) c.max_scan_points = *max_scan_points;
   if (drain_seconds) c.drain_seconds = *drain_seconds;

@@ -18,6 +18,10 @@ struct ServerConfig {
   int port = 50051;  // 0 = pick a free port (tests)
   std::string bind = "0.0.0.0";
   std::string data_dir = "./calib-data";
+  // Empty: the SQLite store in data_dir/calib.db (the default). Else a PostgreSQL URL
+  // (postgresql://USER[:PASSWORD]@HOST[:PORT]/DATABASE): the store lives there, data_dir
+  // keeps only the LOCK.
+  std::string database_url;
   std::string config_file;  // where the YAML came from (empty: none)
   int workers = 2;          // calibration job threads
   int64_t max_scan_points = 5'000'000;
@@ -54,7 +58,7 @@ using EnvLookup = std::function<std::optional<std::string>(const std::string& na
 EnvLookup ProcessEnv();
 
 // Applies a YAML config file's keys onto `config`. Keys (all optional): port, bind,
-// data_dir, workers, max_scan_points, max_chunk_bytes, max_sessions, drain_seconds,
+// data_dir, database_url, workers, max_scan_points, max_chunk_bytes, max_sessions, drain_seconds,
 // job_timeout_seconds, max_job_deadline_seconds, max_job_attempts, log_level, tls_cert,
 // tls_key, tls_client_ca, auth_tokens, auth_open_methods (a list), feature: {strategy, seed,
 // default_jig_leg_length_mm}. Unknown keys are InvalidArgument (a typo must not be

@@ -18,10 +18,11 @@
 #include "absl/time/clock.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/sync.h"
+#include "calib/storage/postgres_store.h"
 #include "calib/storage/store.h"
-#include "server/data_dir_lock.h"
 #include "server/auth/auth_interceptor.h"
 #include "server/auth/server_security.h"
+#include "server/data_dir_lock.h"
 #include "server/job_runner.h"
 #include "server/robot_registry.h"
 #include "server/rpc_log.h"
@@ -80,7 +81,14 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   }
   ASSIGN_OR_RETURN(impl->lock, DataDirLock::Acquire(config.data_dir));
   const std::string db_path = (std::filesystem::path(config.data_dir) / "calib.db").string();
-  ASSIGN_OR_RETURN(impl->store, storage::Store::Open(db_path));
+  const std::string database =
+      config.database_url.empty() ? db_path : "PostgreSQL (--database-url)";
+  if (config.database_url.empty()) {
+    ASSIGN_OR_RETURN(impl->store, storage::Store::Open(db_path));
+  } else {
+    ASSIGN_OR_RETURN(impl->store, storage::OpenPostgresStore(config.database_url));
+  }
+  ASSIGN_OR_RETURN(const int schema_version, impl->store->SchemaVersion());
   impl->robots = std::make_unique<RobotRegistry>(impl->store.get());
   impl->runner = std::make_unique<JobRunner>(impl->store.get(), impl->robots.get(), config,
                                              std::move(hooks.runner));
@@ -145,8 +153,7 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
                  impl->security.authorizer->token_count(), config.auth_tokens_file);
   }
   spdlog::info("calibd listening on {}:{} (data {}, schema v{}, {} workers, {} job(s) recovered)",
-               config.bind, impl->port, db_path, storage::kLatestSchemaVersion, config.workers,
-               recovered);
+               config.bind, impl->port, database, schema_version, config.workers, recovered);
   return std::unique_ptr<CalibServer>(new CalibServer(std::move(impl)));
 }
 

@@ -37,6 +37,19 @@ if(TARGET calibd)
   target_compile_definitions(client_calibd_process_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>")
   add_dependencies(client_calibd_process_test calibd)
+  # calibd on PostgreSQL: one CTest test, the binary under scripts/with-postgres.sh.
+  add_executable(client_postgres_integration_test postgres_integration_test.cc)
+  target_link_libraries(client_postgres_integration_test PRIVATE calib_test_process
+    calib_test_postgres nlohmann_json::nlohmann_json absl::strings GTest::gtest GTest::gtest_main)
+  calib_set_warnings(client_postgres_integration_test)
+  target_compile_definitions(client_postgres_integration_test PRIVATE
+    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
+  add_dependencies(client_postgres_integration_test calibd calibctl)
+  add_test(NAME client_postgres_integration
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/with-postgres.sh
+                   $<TARGET_FILE:client_postgres_integration_test>)
+  set_tests_properties(client_postgres_integration PROPERTIES
+    LABELS "service;postgres" TIMEOUT 600)
   # TLS, mutual TLS, token roles, SIGHUP reload and audit, end to end (openssl at test time).
   calib_add_test(NAME client_security_test
     SOURCES security_test.cc

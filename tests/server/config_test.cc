@@ -116,7 +116,8 @@ TEST(Config, ErrorsNameTheProblem) {
             "cfg.yaml: unknown key 'prot' (line 1); known: port, bind, data_dir, workers, "
             "max_scan_points, max_chunk_bytes, max_sessions, drain_seconds, "
             "job_timeout_seconds, max_job_deadline_seconds, max_job_attempts, log_level, "
-            "tls_cert, tls_key, tls_client_ca, auth_tokens, auth_open_methods, feature");
+            "tls_cert, tls_key, tls_client_ca, auth_tokens, auth_open_methods, database_url, "
+            "feature");
   EXPECT_EQ(feature_typo.message(),
             "cfg.yaml: unknown key 'feature.sead' (line 2); known: strategy, seed, "
             "default_jig_leg_length_mm");
@@ -191,6 +192,32 @@ TEST(Config, MaxJobDeadlineFromFlagEnvAndItsBounds) {
   EXPECT_THAT(below.status().message(),
               HasSubstr("job_timeout_seconds 600 (the default job deadline) exceeds "
                         "max_job_deadline_seconds 599"));
+}
+
+// The store: SQLite in data_dir by default; a PostgreSQL URL from the file, the env
+// (CALIBD_DATABASE_URL) or --database-url, with the usual precedence; anything else is
+// refused.
+TEST_F(ConfigFileTest, DatabaseUrlFromFileEnvAndFlag) {
+  auto none = ParseCommandLine({"calibd"}, FakeEnv({}));
+  ASSERT_TRUE(none.ok()) << none.status();
+  EXPECT_EQ(none->config.database_url, "");
+  const std::string file =
+      WriteFile("calibd.yaml", "database_url: postgresql://calib@db.file/calib\n");
+  auto a = ParseCommandLine({"calibd", "--config", file}, FakeEnv({}));
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->config.database_url, "postgresql://calib@db.file/calib");
+  auto b = ParseCommandLine({"calibd", "--config", file},
+                            FakeEnv({{"CALIBD_DATABASE_URL", "postgres://calib@db.env/calib"}}));
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_EQ(b->config.database_url, "postgres://calib@db.env/calib");
+  auto c = ParseCommandLine(
+      {"calibd", "--config", file, "--database-url", "postgresql://calib@db.flag/calib"},
+      FakeEnv({{"CALIBD_DATABASE_URL", "postgres://calib@db.env/calib"}}));
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->config.database_url, "postgresql://calib@db.flag/calib");
+  auto bad = ParseCommandLine({"calibd", "--database-url", "mysql://h/db"}, FakeEnv({}));
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(bad.status().message(), HasSubstr("database_url"));
 }
 
 // The security keys: YAML (a list for auth_open_methods), env and flags, in the usual

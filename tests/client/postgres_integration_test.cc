@@ -1,0 +1,100 @@
+// calibd on PostgreSQL (--database-url), end to end through calibctl: a simulated cell's
+// scans uploaded, one calibration run, the data in the database (not in data_dir), and
+// all of it still there after a restart. Runs under scripts/with-postgres.sh (CTest does);
+// without CALIB_TEST_POSTGRES_URL it fails saying so.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/strip.h"
+#include "nlohmann/json.hpp"
+#include "process.h"
+#include "support/postgres_test_db.h"
+#include "support/temp_dir.h"
+
+namespace calib {
+namespace {
+
+using testing::CalibdProcess;
+using testing::RunProcess;
+using testing::RunResult;
+using testing::TempDir;
+
+const std::string kCalibd = CALIBD_PATH;
+const std::string kCalibctl = CALIBCTL_PATH;
+
+class PostgresIntegrationTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    absl::StatusOr<std::string> url =
+        testing::PostgresTestDatabase(testing::PostgresDatabaseNameFor(root_.path()));
+    ASSERT_TRUE(url.ok()) << url.status();
+    url_ = *url;
+    data_dir_ = root_.path() + "/data";
+    StartServer();
+  }
+  void TearDown() override {
+    if (HasFailure() && server_.running()) std::cerr << server_.ReadLog() << "\n";
+  }
+  void StartServer() {
+    absl::Status s = server_.Start(kCalibd, data_dir_, {"--database-url", url_});
+    ASSERT_TRUE(s.ok()) << s;
+  }
+  RunResult Calibctl(std::vector<std::string> args) {
+    args.insert(args.begin(), {"--server", server_.address(), "--quiet"});
+    return RunProcess(kCalibctl, args, {}, 180);
+  }
+  int64_t Count(const std::string& table) {
+    absl::StatusOr<int64_t> n = testing::PostgresQueryInt(url_, "SELECT COUNT(*) FROM " + table);
+    EXPECT_TRUE(n.ok()) << n.status();
+    return n.ok() ? *n : -1;
+  }
+
+  TempDir root_;
+  std::string url_;
+  std::string data_dir_;
+  CalibdProcess server_;
+};
+
+TEST_F(PostgresIntegrationTest, UploadAndCalibrateOneSession) {
+  const std::string dir = root_.path() + "/dataset";
+  RunResult sim = Calibctl({"simulate", dir, "--poses", "24", "--density", "1.5", "--seed", "5"});
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  RunResult up = Calibctl({"upload", dir, "--robot", "rb5-850", "-j", "2"});
+  ASSERT_EQ(up.exit_code, 0) << up.err;
+  const std::string session(absl::StripAsciiWhitespace(up.out));
+  ASSERT_FALSE(session.empty());
+
+  RunResult cal = Calibctl({"calibrate", "-s", session, "--wait", "--json"});
+  ASSERT_EQ(cal.exit_code, 0) << cal.err;
+  const nlohmann::json job = nlohmann::json::parse(cal.out);
+  EXPECT_EQ(job["state"], "JOB_STATE_SUCCEEDED");
+  ASSERT_TRUE(job["result"]["parameters"].is_array());
+  const std::string job_id = job["job_id"];
+
+  // The store is the database: every capture with its scan, the job and its result are
+  // rows there, and data_dir holds no SQLite file.
+  EXPECT_EQ(Count("captures"), 24);
+  EXPECT_EQ(Count("scans"), 24);
+  EXPECT_EQ(Count("jobs"), 1);
+  EXPECT_EQ(Count("results"), 1);
+  EXPECT_FALSE(std::filesystem::exists(data_dir_ + "/calib.db"));
+
+  // A restarted calibd (a new connection) serves the same session and result.
+  ASSERT_TRUE(server_.Stop().ok());
+  StartServer();
+  RunResult list = Calibctl({"captures", "list", "-s", session, "--json"});
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  EXPECT_EQ(nlohmann::json::parse(list.out).size(), 24u);
+  RunResult result = Calibctl({"result", job_id, "--json"});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_TRUE(nlohmann::json::parse(result.out)["parameters"].is_array());
+}
+
+}  // namespace
+}  // namespace calib
