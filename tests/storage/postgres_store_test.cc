@@ -114,14 +114,18 @@ TEST(PostgresStore, BadUrlsGetPreciseErrorsWithoutThePassword) {
   EXPECT_FALSE(IsPostgresUrl("/var/lib/calibd/calib.db"));
 }
 
-// PostgreSQL text cannot hold a NUL byte (SQLite's can): the write is refused with
-// InvalidArgument and stores nothing, instead of storing a cut string.
-TEST_F(PostgresStoreTest, TextWithANulByteIsRefusedWhole) {
+// PostgreSQL text cannot hold a NUL byte or invalid UTF-8 (SQLite's can): the write is
+// refused with InvalidArgument and stores nothing, instead of storing a cut string.
+TEST_F(PostgresStoreTest, TextPostgresCannotHoldIsRefusedWhole) {
   auto store = OpenPostgresStore(url_);
   ASSERT_TRUE(store.ok()) << store.status();
   const std::string nul("a\0b", 3);
   const absl::Status s = (*store)->CreateRobot({"arm", "model", nul, 0});
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  EXPECT_EQ((*store)->GetRobot("arm").status().code(), absl::StatusCode::kNotFound);
+  // Nor can it hold invalid UTF-8 (the database is UTF8).
+  const absl::Status utf8 = (*store)->CreateRobot({"arm", "model", "\xff\xfe", 0});
+  EXPECT_EQ(utf8.code(), absl::StatusCode::kInvalidArgument) << utf8;
   EXPECT_EQ((*store)->GetRobot("arm").status().code(), absl::StatusCode::kNotFound);
 }
 

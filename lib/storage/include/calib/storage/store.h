@@ -2,10 +2,10 @@
 //
 // A Store holds robot models, sessions, captures (joint angles, the measured apex, the
 // serialized feature result, and the raw scan, compressed), calibration jobs and their
-// results (records.h). Store is an interface: today the only backend is SQLite
-// (sqlite_store.h; Store::Open opens it), a later one is PostgreSQL. Every backend meets
-// the contract written on each method below, and tests/storage/store_contract_test.cc
-// checks it against any backend's factory.
+// results (records.h). Store is an interface with two backends: SQLite (sqlite_store.h;
+// Store::Open opens it; the default) and PostgreSQL (postgres_store.h). Every backend
+// meets the contract written on each method below, and tests/storage/store_contract_test.cc
+// checks it against each backend's factory.
 //
 // Guarantees of every backend:
 //   - Every write is one transaction: it happens whole or not at all (a failure rolls
@@ -15,13 +15,15 @@
 //     wrong and what to do: NotFound (no such robot/session/capture/job/result),
 //     AlreadyExists (pose already captured, robot name taken), FailedPrecondition (state
 //     forbids it, e.g. deleting a session with an active job), ResourceExhausted (session
-//     limit), InvalidArgument (bad record, page size or token), Unavailable (the database
-//     is locked by another process), Internal (a database failure, with its message),
+//     limit), InvalidArgument (bad record, page size or token, or a value the database
+//     cannot store), Unavailable (the database is locked by another process past the
+//     timeout, or cannot be reached: retry), Internal (a database failure, with its message),
 //     DataLoss (corrupt stored data).
-//   - The schema is versioned (kLatestSchemaVersion); opening migrates an older database
-//     and refuses a newer one (FailedPrecondition).
+//   - The schema is versioned, per backend (SQLite: kLatestSchemaVersion, PostgreSQL:
+//     kLatestPostgresSchemaVersion); opening migrates an older database and refuses a
+//     newer one (FailedPrecondition).
 //   - Ids are assigned by the store: sessions "s-000001", jobs "j-000001", never reused
-//     (also after deletes). Times are Unix epoch milliseconds (UTC).
+//     (also after deletes; a write that failed may leave a gap). Times are Unix epoch milliseconds (UTC).
 #ifndef CALIB_STORAGE_STORE_H_
 #define CALIB_STORAGE_STORE_H_
 
@@ -43,10 +45,11 @@ inline constexpr int kLatestSchemaVersion = 4;
 
 // How to open a store.
 struct OpenOptions {
-  // Migrate the database up to this version (tests use lower values to build old
+  // SQLite: migrate the database up to this version (tests use lower values to build old
   // databases); must be in [1, kLatestSchemaVersion].
   int target_schema_version = kLatestSchemaVersion;
-  // How long a call waits for a lock held by another process, milliseconds; >= 0.
+  // How long a call waits for a lock held by another process (PostgreSQL: lock_timeout),
+  // milliseconds; >= 0.
   int busy_timeout_ms = 5000;
   // zlib level for raw scans (1..9). Scans are byte-shuffled, then Huffman-coded.
   int scan_compression_level = 1;
@@ -69,8 +72,9 @@ class Store {
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
-  // The schema version of the open database (kLatestSchemaVersion unless opened with a
-  // lower OpenOptions::target_schema_version). Internal on a database failure.
+  // The schema version of the open database in its backend's history (SQLite:
+  // kLatestSchemaVersion unless opened with a lower OpenOptions::target_schema_version).
+  // Internal on a database failure.
   virtual absl::StatusOr<int> SchemaVersion() = 0;
 
   // --- Robot models (custom ones; presets live in calib::kinematics) -----------------
