@@ -13,20 +13,11 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/strip.h"
 #include "nlohmann/json.hpp"
-#include "process.h"
+#include "process_test.h"
 #include "support/postgres_test_db.h"
-#include "support/temp_dir.h"
 
 namespace calib {
 namespace {
-
-using testing::CalibdProcess;
-using testing::RunProcess;
-using testing::RunResult;
-using testing::TempDir;
-
-const std::string kCalibd = CALIBD_PATH;
-const std::string kCalibctl = CALIBCTL_PATH;
 
 class PostgresIntegrationTest : public ::testing::Test {
  protected:

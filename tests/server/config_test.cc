@@ -201,11 +201,9 @@ TEST_F(ConfigFileTest, DatabaseUrlFromFileEnvAndFlag) {
   auto none = ParseCommandLine({"calibd"}, FakeEnv({}));
   ASSERT_TRUE(none.ok()) << none.status();
   EXPECT_EQ(none->config.database_url, "");
-  const std::string file =
-      WriteFile("calibd.yaml", "database_url: postgresql://calib@db.file/calib\n");
-  auto a = ParseCommandLine({"calibd", "--config", file}, FakeEnv({}));
-  ASSERT_TRUE(a.ok()) << a.status();
-  EXPECT_EQ(a->config.database_url, "postgresql://calib@db.file/calib");
+  EXPECT_EQ(ParseFileOnly("database_url: postgresql://calib@db.file/calib\n").database_url,
+            "postgresql://calib@db.file/calib");
+  const std::string file = file_;
   auto b = ParseCommandLine({"calibd", "--config", file},
                             FakeEnv({{"CALIBD_DATABASE_URL", "postgres://calib@db.env/calib"}}));
   ASSERT_TRUE(b.ok()) << b.status();
