@@ -164,5 +164,38 @@ TEST_F(PostgresStoreTest, TwoStoresShareOneDatabase) {
             absl::StatusCode::kAlreadyExists);
 }
 
+// The server drops the store's connection (a restart, a failover, an idle timeout): the
+// call that meets the dropped connection fails with UNAVAILABLE at worst, a write in it
+// stores nothing, and the store reconnects by itself at the next call.
+TEST_F(PostgresStoreTest, ReconnectsAfterTheServerDropsTheConnection) {
+  auto opened = OpenPostgresStore(url_);
+  ASSERT_TRUE(opened.ok()) << opened.status();
+  Store& store = **opened;
+  const std::string sid = store.CreateSession(NewSession())->session_id;
+  const std::string db = PostgresDatabaseNameFor(dir_.path());
+  const std::string drop =
+      "SELECT COUNT(*) FROM (SELECT pg_terminate_backend(pid, 5000) FROM "
+      "pg_stat_activity WHERE datname = '" +
+      db + "' AND pid <> pg_backend_pid()) t";
+  ASSERT_EQ(QueryInt(drop), 1) << "the store holds one connection";
+  absl::StatusOr<SessionRecord> read = store.GetSession(sid);
+  if (!read.ok()) {
+    EXPECT_EQ(read.status().code(), absl::StatusCode::kUnavailable) << read.status();
+  }
+  absl::StatusOr<SessionRecord> again = store.GetSession(sid);
+  ASSERT_TRUE(again.ok()) << again.status() << " (first: " << read.status() << ")";
+
+  ASSERT_EQ(QueryInt(drop), 1);
+  const std::string scan = testutil::SyntheticScan(300, 2);
+  absl::StatusOr<CaptureRecord> write = store.CreateCapture(NewCapture(sid, 1), scan);
+  if (!write.ok()) {
+    EXPECT_EQ(write.status().code(), absl::StatusCode::kUnavailable) << write.status();
+    EXPECT_EQ(store.GetCapture(sid, 1).status().code(), absl::StatusCode::kNotFound);
+    ASSERT_TRUE(store.CreateCapture(NewCapture(sid, 1), scan).ok());
+  }
+  EXPECT_EQ(*store.GetCaptureScan(sid, 1), scan);
+  EXPECT_EQ(QueryInt("SELECT COUNT(*) FROM scans"), 1);
+}
+
 }  // namespace
 }  // namespace calib::storage

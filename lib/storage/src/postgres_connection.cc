@@ -26,7 +26,9 @@ namespace calib::storage {
 
 struct PostgresConnection::State {
   std::unique_ptr<pqxx::connection> conn;
-  std::string url;  // redacted, for messages
+  std::string connect_url;  // as given (never in a message)
+  std::string url;          // redacted, for messages
+  int lock_timeout_ms = 0;
   bool in_write = false;
   int changes = 0;
 };
@@ -71,6 +73,43 @@ absl::Status Guard(const PostgresConnection::State& state, absl::string_view wha
   } catch (const std::exception& e) {
     return absl::InternalError(absl::StrCat("storage: ", what, ": ", Trimmed(e.what())));
   }
+}
+
+// (Re)opens state.conn with the session settings. Unavailable when the server cannot be
+// reached or refuses the login.
+absl::Status Connect(PostgresConnection::State& state) {
+  try {
+    state.conn = std::make_unique<pqxx::connection>(state.connect_url);
+  } catch (const std::exception& e) {
+    return absl::UnavailableError(absl::StrCat(
+        "storage: cannot connect to PostgreSQL at '", state.url, "': ", Trimmed(e.what()),
+        " (check the URL, that the server is up and that it accepts this user)"));
+  }
+  return Guard(state, "connection settings", [&] {
+    state.conn->set_variable("lock_timeout", absl::StrCat(state.lock_timeout_ms));
+    state.conn->set_variable("client_min_messages", "warning");
+  });
+}
+
+// Runs `f` on the connection. Outside a write (`may_reconnect`) a lost connection is
+// reopened, before `f` or once after `f` met it; inside a write it fails the write.
+template <typename F>
+absl::Status Call(PostgresConnection::State& state, absl::string_view what, bool may_reconnect,
+                  F f) {
+  if (!state.conn->is_open()) {
+    if (!may_reconnect) {
+      return absl::UnavailableError(
+          absl::StrCat("storage: the connection to PostgreSQL at '", state.url,
+                       "' was lost during a write; nothing of it was stored: retry"));
+    }
+    RETURN_IF_ERROR(Connect(state));
+  }
+  absl::Status s = Guard(state, what, f);
+  if (s.code() == absl::StatusCode::kUnavailable && may_reconnect && !state.conn->is_open()) {
+    RETURN_IF_ERROR(Connect(state));
+    s = Guard(state, what, f);
+  }
+  return s;
 }
 
 // `sql` with its `?` placeholders (outside string literals) numbered $1, $2, ...
@@ -127,12 +166,7 @@ class PostgresStmt final : public StmtImpl {
     if (!bind_error_.ok()) return bind_error_;
     if (!executed_) {
       executed_ = true;
-      if (state_->in_write && !state_->conn->is_open()) {
-        return absl::UnavailableError(
-            absl::StrCat("storage: the connection to PostgreSQL at '", state_->url,
-                         "' was lost during a write; nothing of it was stored: retry"));
-      }
-      RETURN_IF_ERROR(Guard(*state_, "statement", [&] {
+      RETURN_IF_ERROR(Call(*state_, "statement", !state_->in_write, [&] {
         pqxx::nontransaction tx(*state_->conn);
         result_ = tx.exec_params(sql_, pqxx::prepare::make_dynamic_params(params_));
       }));
@@ -208,7 +242,9 @@ PostgresConnection::~PostgresConnection() = default;
 absl::StatusOr<std::unique_ptr<PostgresConnection>> PostgresConnection::Open(const std::string& url,
                                                                              int lock_timeout_ms) {
   auto state = std::make_unique<State>();
+  state->connect_url = url;
   state->url = RedactPostgresUrl(url);
+  state->lock_timeout_ms = lock_timeout_ms;
   char* parse_error = nullptr;
   PQconninfoOption* parsed = PQconninfoParse(url.c_str(), &parse_error);
   if (parsed == nullptr) {
@@ -220,18 +256,7 @@ absl::StatusOr<std::unique_ptr<PostgresConnection>> PostgresConnection::Open(con
     return s;
   }
   PQconninfoFree(parsed);
-  try {
-    state->conn = std::make_unique<pqxx::connection>(url);
-  } catch (const std::exception& e) {
-    return absl::UnavailableError(absl::StrCat(
-        "storage: cannot connect to PostgreSQL at '", state->url, "': ", Trimmed(e.what()),
-        " (check the URL, that the server is up and that it accepts this user)"));
-  }
-  // Remembered by libpqxx and set again when it reconnects.
-  RETURN_IF_ERROR(Guard(*state, "connection settings", [&] {
-    state->conn->set_variable("lock_timeout", absl::StrCat(lock_timeout_ms));
-    state->conn->set_variable("client_min_messages", "warning");
-  }));
+  RETURN_IF_ERROR(Connect(*state));
   return std::unique_ptr<PostgresConnection>(new PostgresConnection(std::move(state)));
 }
 
@@ -243,15 +268,13 @@ absl::Status PostgresConnection::Exec(const std::string& sql) {
   // Write() brackets its body with BeginSql() and COMMIT or ROLLBACK.
   const bool begin = sql == BeginSql();
   const bool end = sql == "COMMIT" || sql == "ROLLBACK";
-  // A COMMIT on a connection that broke during the write would run on a new one and
-  // "succeed" with nothing stored.
-  if ((state_->in_write || sql == "COMMIT") && !state_->conn->is_open()) {
-    state_->in_write = false;
-    return absl::UnavailableError(absl::StrCat("storage: the connection to PostgreSQL at '",
-                                               state_->url, "' was lost during a write"));
-  }
+  // Inside a write, and for its COMMIT, a lost connection is never reopened: a statement
+  // or COMMIT on a new connection would run outside the write (and "succeed" with nothing
+  // or only part of it stored). A ROLLBACK has nothing to undo on a new connection.
+  const bool may_reconnect = !state_->in_write && sql != "COMMIT";
   if (end) state_->in_write = false;
-  RETURN_IF_ERROR(Guard(*state_, sql.size() < 40 ? sql : sql.substr(0, 40), [&] {
+  if (sql == "ROLLBACK" && !state_->conn->is_open()) return absl::OkStatus();
+  RETURN_IF_ERROR(Call(*state_, sql.size() < 40 ? sql : sql.substr(0, 40), may_reconnect, [&] {
     pqxx::nontransaction tx(*state_->conn);
     tx.exec(sql);
   }));

@@ -4,7 +4,7 @@
 //
 // Statements run with parameters in text format (`?` becomes `$1`, `$2`, ...); blobs are
 // bytea, sent as hex text. Outside a write every statement is its own transaction. A
-// broken connection is reopened at the next statement outside a write; inside a write
+// lost connection is reopened (once per statement) outside a write; inside a write
 // the write fails (Unavailable) and nothing of it is stored.
 #ifndef CALIB_STORAGE_SRC_POSTGRES_CONNECTION_H_
 #define CALIB_STORAGE_SRC_POSTGRES_CONNECTION_H_
