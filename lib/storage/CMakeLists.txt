@@ -20,7 +20,8 @@ add_library(calib_storage
   src/robots.cc
   src/sessions.cc
   src/captures.cc
-  src/jobs.cc)
+  src/jobs.cc
+  src/job_leases.cc)
 add_library(calib::storage ALIAS calib_storage)
 target_include_directories(calib_storage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(calib_storage

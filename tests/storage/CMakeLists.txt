@@ -2,7 +2,8 @@ find_package(SQLite3 REQUIRED)
 # The storage tests: the scan codec, the Store contract suite (store_contract_test.cc,
 # run against every backend by that backend's file) and the backends.
 calib_add_test(NAME storage_test
-               SOURCES scan_codec_test.cc store_contract_test.cc sqlite_store_test.cc
+               SOURCES scan_codec_test.cc store_contract_test.cc store_contract_leases_test.cc
+                       sqlite_store_test.cc
                        storage_test_util.cc
                LIBS calib::storage SQLite::SQLite3 absl::strings calib_test_support
                LABELS service)
@@ -13,7 +14,8 @@ target_compile_definitions(storage_test
 # binary under scripts/with-postgres.sh (a throwaway cluster), so `ctest` and
 # scripts/test.sh cover it; run alone, the binary fails without CALIB_TEST_POSTGRES_URL.
 add_executable(storage_postgres_test
-  postgres_store_test.cc store_contract_test.cc storage_test_util.cc)
+  postgres_store_test.cc store_contract_test.cc store_contract_leases_test.cc
+  storage_test_util.cc)
 target_link_libraries(storage_postgres_test PRIVATE calib::storage calib::base SQLite::SQLite3
   absl::strings calib_test_support calib_test_postgres GTest::gtest GTest::gmock GTest::gtest_main)
 calib_set_warnings(storage_postgres_test)

@@ -108,7 +108,7 @@ TEST(SqliteStore, MigratesVersion3SessionsToOwnerless) {
             0);
   auto store = OpenOrDie(path);
   ASSERT_NE(store, nullptr);
-  EXPECT_EQ(*store->SchemaVersion(), 4);
+  EXPECT_EQ(*store->SchemaVersion(), kLatestSchemaVersion);
   EXPECT_EQ(store->GetSession(old_id)->owner, "");
   SessionRecord owned = NewSession();
   owned.owner = "cell-07";

@@ -40,6 +40,8 @@ class PostgresConnection final : public Connection {
     return "SELECT nextval(pg_get_serial_sequence(?, 'seq'))";
   }
 
+  const char* LockRowsSkipLockedSql() const override { return " FOR UPDATE SKIP LOCKED"; }
+
   struct State;  // the libpqxx connection and the write state (postgres_connection.cc)
 
  protected:

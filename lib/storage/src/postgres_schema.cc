@@ -83,6 +83,12 @@ CREATE TABLE results (
   result_data BYTEA
 );
 )sql",
+    // 2: job leases (Store::ClaimJob): who holds a RUNNING job and until when (0: no
+    // lease, a job started by StartJob).
+    R"sql(
+ALTER TABLE jobs ADD COLUMN lease_owner TEXT NOT NULL DEFAULT '';
+ALTER TABLE jobs ADD COLUMN lease_expires_ms BIGINT NOT NULL DEFAULT 0;
+)sql",
 };
 static_assert(std::size(kMigrations) == kLatestPostgresSchemaVersion,
               "one migration per schema version");

@@ -100,6 +100,12 @@ ALTER TABLE results DROP COLUMN result_json;
     R"sql(
 ALTER TABLE sessions ADD COLUMN owner TEXT NOT NULL DEFAULT '';
 )sql",
+    // 5: job leases (Store::ClaimJob): who holds a RUNNING job and until when (0: no
+    // lease, a job started by StartJob).
+    R"sql(
+ALTER TABLE jobs ADD COLUMN lease_owner TEXT NOT NULL DEFAULT '';
+ALTER TABLE jobs ADD COLUMN lease_expires_ms INTEGER NOT NULL DEFAULT 0;
+)sql",
 };
 static_assert(std::size(kMigrations) == kLatestSchemaVersion, "one migration per schema version");
 

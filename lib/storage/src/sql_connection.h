@@ -116,6 +116,11 @@ class Connection {
   // table's INTEGER `seq` column (never a value used before, also after deletes).
   virtual const char* NextSeqSql() const = 0;
 
+  // Appended to a SELECT inside a write: locks the rows it returns for the rest of the
+  // write and skips rows another write has locked (" FOR UPDATE SKIP LOCKED"); empty
+  // where writes are serialized anyway (SQLite).
+  virtual const char* LockRowsSkipLockedSql() const = 0;
+
   // The next Write() fails (Internal) just before its `statement_index`-th Prepare.
   void FailBeforeStatement(int statement_index) { fail_at_ = statement_index; }
 

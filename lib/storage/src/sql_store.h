@@ -6,7 +6,7 @@
 // One connection, serialized by mu_; every write runs in Connection::Write (BEGIN ...
 // COMMIT, ROLLBACK on any failure). The methods are defined one entity per file:
 // sql_store.cc (schema version, testing hook), robots.cc, sessions.cc, captures.cc,
-// jobs.cc (jobs and results).
+// jobs.cc (jobs and results), job_leases.cc (ClaimJob, RenewJobLease).
 #ifndef CALIB_STORAGE_SRC_SQL_STORE_H_
 #define CALIB_STORAGE_SRC_SQL_STORE_H_
 
@@ -76,6 +76,10 @@ class SqlStore final : public Store {
                                       const absl::Status& error,
                                       const std::optional<ResultRecord>& result) override;
   absl::Status RequeueJob(const std::string& job_id, const std::string& stage) override;
+  absl::StatusOr<std::optional<JobRecord>> ClaimJob(const std::string& owner,
+                                                    int64_t lease_ms) override;
+  absl::Status RenewJobLease(const std::string& job_id, const std::string& owner,
+                             int64_t lease_ms) override;
   absl::StatusOr<ResultRecord> GetResult(const std::string& job_id) override;
 
   void FailNextWriteForTesting(int statement_index) override;

@@ -33,6 +33,8 @@ class SqliteConnection final : public Connection {
   const char* NextSeqSql() const override {
     return "SELECT COALESCE((SELECT seq FROM sqlite_sequence WHERE name = ?), 0) + 1";
   }
+  // BEGIN IMMEDIATE already serializes every write.
+  const char* LockRowsSkipLockedSql() const override { return ""; }
 
  protected:
   absl::StatusOr<std::unique_ptr<StmtImpl>> PrepareImpl(absl::string_view sql) override;

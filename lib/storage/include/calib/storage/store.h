@@ -23,10 +23,12 @@
 //     kLatestPostgresSchemaVersion); opening migrates an older database and refuses a
 //     newer one (FailedPrecondition).
 //   - Ids are assigned by the store: sessions "s-000001", jobs "j-000001", never reused
-//     (also after deletes; a write that failed may leave a gap). Times are Unix epoch milliseconds (UTC).
+//     (also after deletes; a write that failed may leave a gap). Times are Unix epoch milliseconds
+//     (UTC).
 #ifndef CALIB_STORAGE_STORE_H_
 #define CALIB_STORAGE_STORE_H_
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -39,9 +41,10 @@
 
 namespace calib::storage {
 
-// The newest schema version this library writes. Version history: 1 the initial tables,
-// 2 job indexes, 3 results without the second (JSON) copy of the result.
-inline constexpr int kLatestSchemaVersion = 4;
+// The newest SQLite schema version this library writes. Version history: 1 the initial
+// tables, 2 job indexes, 3 results without the second (JSON) copy of the result, 4 the
+// session owner, 5 job leases (ClaimJob).
+inline constexpr int kLatestSchemaVersion = 5;
 
 // How to open a store.
 struct OpenOptions {
@@ -179,6 +182,24 @@ class Store {
   // RUNNING -> QUEUED (a job interrupted by a restart) with `stage`, keeping `attempt`
   // and clearing the progress. NotFound; FailedPrecondition when it is not RUNNING.
   virtual absl::Status RequeueJob(const std::string& job_id, const std::string& stage) = 0;
+  // Job leases, for several processes sharing one database: each claims jobs for itself
+  // and holds a lease it renews; a job whose holder died is claimed again once its lease
+  // has expired. (A job started with StartJob has no lease and is never claimed.)
+  //
+  // Claims the oldest job that is QUEUED, or RUNNING with a lease that expired before now,
+  // for `owner`: it becomes RUNNING under owner's lease until now + lease_ms, with
+  // start_time_ms, attempt += 1 and the progress cleared (stage "starting"), and is
+  // returned; nullopt when there is none. Concurrent claimers, in this process or others,
+  // never get the same job (PostgreSQL: SELECT ... FOR UPDATE SKIP LOCKED; SQLite: writes
+  // are serialized). InvalidArgument (empty owner, lease_ms <= 0).
+  virtual absl::StatusOr<std::optional<JobRecord>> ClaimJob(const std::string& owner,
+                                                            int64_t lease_ms) = 0;
+  // Extends the lease of a RUNNING job that `owner` holds to now + lease_ms. NotFound;
+  // FailedPrecondition when owner does not hold it (never did, its lease expired and
+  // another claimed it, or the job ended); InvalidArgument (lease_ms <= 0).
+  virtual absl::Status RenewJobLease(const std::string& job_id, const std::string& owner,
+                                     int64_t lease_ms) = 0;
+
   // The result of a SUCCEEDED job. NotFound when the job has none.
   virtual absl::StatusOr<ResultRecord> GetResult(const std::string& job_id) = 0;
 
