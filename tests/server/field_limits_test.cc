@@ -136,7 +136,7 @@ TEST(RequestFieldLimits, EveryFieldOfEveryRequestHasAnEntryAndEveryEntryIsAField
       CollectLimitedFields(*service.method(m)->input_type(), fields, seen);
     }
   }
-  EXPECT_EQ(methods, 3 + 4 + 6 + 6);
+  EXPECT_EQ(methods, 3 + 4 + 6 + 7);  // robots, sessions, captures, jobs (with GetJobReport)
   const FieldLimits& table = RequestFieldLimits();
   for (const std::string& f : fields) EXPECT_TRUE(table.contains(f)) << f << " has no limit";
   for (const auto& [name, limit] : table) {
