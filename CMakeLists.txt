@@ -54,6 +54,12 @@ endforeach()
 if(CALIB_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # One target a test label: calib_tests_service builds the binaries of `ctest -L service`.
+  get_property(calib_service_tests GLOBAL PROPERTY CALIB_TESTS_LABEL_service)
+  add_custom_target(calib_tests_service)
+  if(calib_service_tests)
+    add_dependencies(calib_tests_service ${calib_service_tests})
+  endif()
 endif()
 
 if(CALIB_BUILD_BENCH AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")

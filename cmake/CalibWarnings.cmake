@@ -34,6 +34,11 @@ function(calib_add_test)
   set(properties TIMEOUT 600)
   if(T_LABELS)
     list(APPEND properties LABELS "${T_LABELS}")
+    # calib_tests_<label> builds every test binary with that label (scripts/sanitize.sh
+    # builds calib_tests_service for the TSan run): see the end of the top-level CMakeLists.
+    foreach(label ${T_LABELS})
+      set_property(GLOBAL APPEND PROPERTY CALIB_TESTS_LABEL_${label} ${T_NAME})
+    endforeach()
   endif()
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()

@@ -1,25 +1,25 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (clang, ASan + UBSan, own build folder) and runs each for a
+# Builds the libFuzzer targets (clang, ASan + UBSan, in build-asan/, shared with
+# scripts/sanitize.sh asan) and runs each for a
 # bounded time on a copy of its seed corpus (tests/fuzz/corpus/<name>/) plus the saved
 # regressions (tests/fuzz/regressions/<name>/).
 #   scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     (default 30 s, every target)
 # A crash, leak, timeout or sanitizer report fails the script; the input is kept under
 # $BUILD_DIR/artifacts/<name>/: copy it into tests/fuzz/regressions/<name>/ and it becomes a
 # regression test of the normal suite (the fuzz_corpus.<name> CTest tests).
-# Warnings are not errors here: -Werror is enforced by the gcc build; clang warns differently.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-30}
 shift || true
-BUILD_DIR=${CALIB_FUZZ_BUILD_DIR:-build-fuzz}
+# shellcheck source=scripts/sanitizer-env.sh
+source scripts/sanitizer-env.sh
+BUILD_DIR=$CALIB_ASAN_BUILD_DIR   # shared with scripts/sanitize.sh asan
 ALL=(scan_ply scan_pcd scan_xyz model_yaml model_json dataset config_yaml upload)
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")
 
 command -v clang++ >/dev/null || { echo "fuzz: clang++ missing: run scripts/install-deps.sh" >&2; exit 1; }
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_COMPILER=clang++ -DCALIB_FUZZ=ON -DCALIB_SANITIZE=address,undefined \
-  -DCALIB_BUILD_BENCH=OFF -DCALIB_WERROR=OFF >/dev/null
+calib_configure_sanitizer_build asan "$BUILD_DIR"
 cmake --build "$BUILD_DIR" -j "${CALIB_JOBS:-$(nproc)}" --target "${TARGETS[@]/#/fuzz_}"
 
 failed=()

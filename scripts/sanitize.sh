@@ -1,40 +1,37 @@
 #!/usr/bin/env bash
-# The test suite under sanitizers, each in its own build folder.
-#   scripts/sanitize.sh asan   ASan + UBSan (gcc), the whole CTest suite   (build-asan/)
-#   scripts/sanitize.sh tsan   TSan (gcc), the service tests: server, storage, client (build-tsan/)
-# Extra arguments go to ctest (e.g. -R server). Findings abort the test (no recovery), so a
-# report fails the run. Suppressions: tests/sanitizers/*.supp (each entry says why).
+# The test suite under sanitizers, each in its own build folder, built with clang at -O1
+# (a sanitizer build of the whole tree at gcc -O3 does not fit CI's time on 2 cores).
+#   scripts/sanitize.sh asan   ASan + UBSan, the whole CTest suite             (build-asan/)
+#   scripts/sanitize.sh tsan   TSan, the service tests: server, storage, client (build-tsan/)
+# build-asan/ is also the fuzzers' folder (CALIB_FUZZ=ON: every object carries libFuzzer's
+# coverage instrumentation, and the fuzz_* targets are libFuzzer binaries): scripts/fuzz.sh
+# and this script share one sanitizer build. Extra arguments go to ctest (e.g. -R server).
+# Findings abort the test (no recovery), so a report fails the run. Suppressions:
+# tests/sanitizers/*.supp (each entry says why). Warnings are errors in the gcc build
+# (scripts/build.sh), not here: clang 14 warns differently.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 MODE=${1:?usage: scripts/sanitize.sh asan|tsan [ctest args]}
 shift
 JOBS=${CALIB_JOBS:-$(nproc)}
 SUPP="$PWD/tests/sanitizers"
+# shellcheck source=scripts/sanitizer-env.sh
+source scripts/sanitizer-env.sh
+command -v clang++ >/dev/null || { echo "sanitize: clang++ missing: run scripts/install-deps.sh" >&2; exit 1; }
 case "$MODE" in
-  asan)
-    BUILD_DIR=${CALIB_ASAN_BUILD_DIR:-build-asan}
-    SAN=address,undefined
-    TARGETS=()
-    export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1"
-    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$SUPP/ubsan.supp"
-    export LSAN_OPTIONS="suppressions=$SUPP/lsan.supp"
-    ;;
-  tsan)
-    BUILD_DIR=${CALIB_TSAN_BUILD_DIR:-build-tsan}
-    SAN=thread
-    export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$SUPP/tsan.supp"
-    ;;
+  asan) BUILD_DIR=$CALIB_ASAN_BUILD_DIR ;;
+  tsan) BUILD_DIR=${CALIB_TSAN_BUILD_DIR:-build-tsan} ;;
   *) echo "sanitize: unknown mode '$MODE' (asan or tsan)" >&2; exit 2 ;;
 esac
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCALIB_SANITIZE="$SAN" \
-  -DCALIB_BUILD_BENCH=OFF >/dev/null
+calib_configure_sanitizer_build "$MODE" "$BUILD_DIR"
 if [ "$MODE" = tsan ]; then
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$SUPP/tsan.supp"
   # The tests labelled "service" (calib_add_test ... LABELS service): the ones with threads.
-  # The integration test runs calibd and calibctl (built here with TSan) as processes.
-  cmake --build "$BUILD_DIR" -j "$JOBS" --target server_test server_ingest_test \
-    server_upload_assembler_test storage_test client_test client_integration_test
+  # The integration tests run calibd and calibctl (built here with TSan) as processes.
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target calib_tests_service
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L service "$@"
 else
+  calib_asan_env
   cmake --build "$BUILD_DIR" -j "$JOBS"
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" "$@"
 fi

@@ -81,9 +81,11 @@ int RunEstimate(const EstimateArgs& args) {
 }  // namespace
 
 void AddEstimateCommand(CLI::App& app, Context& ctx) {
-  const auto [cmd, args] = AddSubcommand(
+  const auto added = AddSubcommand(
       app, "estimate", "estimate the jig apex of a scan file, offline (no server needed)", "FILE",
       &EstimateArgs::file, "scan file: .ply, .pcd, .xyz/.txt");
+  CLI::App* const cmd = added.cmd;
+  const auto args = added.args;  // a named copy: lambdas below capture it
   cmd->add_flag("--json", args->json,
                 "print the calib.v1.FeatureResult as JSON (apex_mm, face_normals, figures)");
   cmd->add_option("--strategy", args->strategy, "refined | paper")->capture_default_str();

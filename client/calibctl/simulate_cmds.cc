@@ -140,9 +140,11 @@ void AddSimOptions(CLI::App* cmd, SimArgs& a) {
 }  // namespace
 
 void AddSimulateCommands(CLI::App& app, Context& ctx) {
-  const auto [sim, a] = AddSubcommand(
+  const auto added = AddSubcommand(
       app, "simulate", "write the dataset of a virtual RB5-850 cell (rendered scans + truth)",
       "OUTDIR", &SimArgs::out_dir, "output directory");
+  CLI::App* const sim = added.cmd;
+  const auto a = added.args;  // a named copy: lambdas below capture it
   AddSimOptions(sim, *a);
   BindAction(sim, ctx, [&ctx, a] { return RunSimulate(*a, ctx); });
 

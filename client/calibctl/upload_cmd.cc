@@ -106,9 +106,11 @@ struct UploadOptions {
 }  // namespace
 
 void AddUploadCommand(CLI::App& app, Context& ctx) {
-  const auto [up, a] = AddSubcommand(
+  const auto added = AddSubcommand(
       app, "upload", "upload a whole dataset directory (poses.csv + scans, or points.csv)", "DIR",
       &UploadOptions::file, "dataset directory");
+  CLI::App* const up = added.cmd;
+  const auto a = added.args;  // a named copy: lambdas below capture it
   up->add_option("-s,--session", a->session, "session id (default: create one)");
   up->add_option("--robot", a->robot, "robot model of a new session")->capture_default_str();
   up->add_option("--name", a->name, "display name of a new session");
