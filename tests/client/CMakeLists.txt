@@ -50,6 +50,8 @@ if(TARGET calibd)
                    $<TARGET_FILE:client_postgres_integration_test>)
   set_tests_properties(client_postgres_integration PROPERTIES
     LABELS "service;postgres" TIMEOUT 600)
+  # In calib_tests_service (the TSan build) like the calib_add_test binaries labelled service.
+  set_property(GLOBAL APPEND PROPERTY CALIB_TESTS_LABEL_service client_postgres_integration_test)
   # TLS, mutual TLS, token roles, SIGHUP reload and audit, end to end (openssl at test time).
   calib_add_test(NAME client_security_test
     SOURCES security_test.cc

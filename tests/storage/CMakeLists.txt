@@ -23,3 +23,5 @@ add_test(NAME storage_postgres
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/with-postgres.sh
                  $<TARGET_FILE:storage_postgres_test>)
 set_tests_properties(storage_postgres PROPERTIES LABELS "service;postgres" TIMEOUT 600)
+# In calib_tests_service (the TSan build) like the calib_add_test binaries labelled service.
+set_property(GLOBAL APPEND PROPERTY CALIB_TESTS_LABEL_service storage_postgres_test)
