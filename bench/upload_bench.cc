@@ -12,6 +12,13 @@
 // fails on time.
 //
 //   build/bench/upload_bench [--points 1000000] [--reps 5] [--uploads 8] [--server H:P]
+//
+// Memory mode (--concurrent N, N >= 1; needs the calibd it starts): N clients upload one
+// scan each at the same time, then the program prints calibd's peak RSS (VmHWM of
+// /proc/PID/status) above its idle peak, and exits. Each run starts a fresh calibd, so
+// the peak is that of this run only:
+//
+//   build/bench/upload_bench --points 5000000 --concurrent 4
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -25,6 +32,7 @@
 
 #include "calib/client/client.h"
 #include "calib/sim/scanner.h"
+#include "proc_memory.h"
 #include "process.h"
 
 namespace {
@@ -37,6 +45,7 @@ struct Args {
   std::size_t points = 1'000'000;
   int reps = 5;
   int uploads = 8;  // per throughput run, split over the clients
+  int concurrent = 0;  // > 0: memory mode
   std::string server;
   std::string calibd = CALIBD_PATH;
 };
@@ -53,6 +62,8 @@ int main(int argc, char** argv) {
       args.reps = std::stoi(v);
     else if (k == "--uploads")
       args.uploads = std::stoi(v);
+    else if (k == "--concurrent")
+      args.concurrent = std::stoi(v);
     else if (k == "--server")
       args.server = v;
     else if (k == "--calibd")
@@ -112,6 +123,39 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::atomic<int> next_pose{0};
+
+  if (args.concurrent > 0) {
+    if (!calibd.running()) {
+      std::fprintf(stderr, "--concurrent measures the calibd this program starts: drop --server\n");
+      return 2;
+    }
+    const double idle_mb = calib::bench::ProcStatusMb(calibd.pid(), "VmHWM");
+    std::atomic<int> failures{0};
+    std::vector<std::thread> threads;
+    const auto t0 = Clock::now();
+    for (int k = 0; k < args.concurrent; ++k) {
+      threads.emplace_back([&] {
+        absl::StatusOr<calib::client::Client> c = calib::client::Client::Connect(address);
+        absl::StatusOr<calib::v1::Capture> cap =
+            c.ok() ? c->UploadCapture(session->session_id(), next_pose++, joints, xyz)
+                   : absl::StatusOr<calib::v1::Capture>(c.status());
+        if (!cap.ok()) {
+          std::fprintf(stderr, "upload: %s\n", cap.status().ToString().c_str());
+          ++failures;
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+    const double peak_mb = calib::bench::ProcStatusMb(calibd.pid(), "VmHWM");
+    std::printf(
+        "memory: %d concurrent upload%s of %zu points (%.1f MB packed each) in %.2f s, %d "
+        "failed: calibd peak RSS %.1f MB above idle (VmHWM idle %.1f MB, after %.1f MB) = "
+        "%.2f x the bytes in flight\n",
+        args.concurrent, args.concurrent == 1 ? "" : "s", pts.size(), mb,
+        Ms(Clock::now() - t0) / 1e3, failures.load(), peak_mb - idle_mb, idle_mb, peak_mb,
+        (peak_mb - idle_mb) / (mb * args.concurrent));
+    return failures > 0 ? 1 : 0;
+  }
 
   std::printf("upload_bench: calibd at %s, scan of %zu points (%.1f MB packed), %u cores\n",
               address.c_str(), pts.size(), mb, std::thread::hardware_concurrency());
