@@ -17,6 +17,8 @@ add_library(calib_server_core STATIC
   data_dir_lock.cc
   ingest/ingest.cc
   ingest/upload_assembler.cc
+  ingest/upload_budget.cc
+  ingest/idle_watchdog.cc
   job_runner.cc
   robot_registry.cc
   validation.cc)

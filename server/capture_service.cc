@@ -1,12 +1,17 @@
 // calib.v1.CaptureService: captures of a session. The logic lives in the gRPC-free ingest
 // core (server/ingest/ingest.h); these methods move messages between gRPC and it.
+#include <grpc/grpc.h>
+
 #include <memory>
 #include <utility>
+
+#include "absl/strings/str_format.h"
 
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
 #include "calib/v1/capture.grpc.pb.h"
 #include "server/access.h"
+#include "server/alloc_guard.h"
 #include "server/convert.h"
 #include "server/ingest/ingest.h"
 #include "server/services.h"
@@ -26,16 +31,22 @@ grpc::Status AnswerCapture(const absl::StatusOr<storage::CaptureRecord>& capture
 class CaptureService final : public v1::CaptureService::Service {
  public:
   explicit CaptureService(ServiceContext* ctx)
-      : ctx_(ctx), ingest_{.store = ctx->store, .config = ctx->config, .estimate_apex = {}} {}
+      : ctx_(ctx),
+        ingest_{.store = ctx->store,
+                .config = ctx->config,
+                .estimate_apex = ctx->estimate_apex,
+                .upload_budget = ctx->upload_budget} {}
 
   // The header is checked (BeginScanUpload) before any chunk is read; then the chunks
   // until the client half-closes.
   grpc::Status UploadCapture(grpc::ServerContext* context,
                              grpc::ServerReader<v1::UploadCaptureRequest>* reader,
                              v1::UploadCaptureResponse* resp) override {
-    const absl::StatusOr<storage::CaptureRecord> stored = ReceiveUpload(context, reader);
-    if (ctx_->on_upload_finished) ctx_->on_upload_finished(stored.status());
-    return AnswerCapture(stored, resp->mutable_capture());
+    return GuardAllocation("UploadCapture", [&] {
+      const absl::StatusOr<storage::CaptureRecord> stored = ReceiveUpload(context, reader);
+      if (ctx_->on_upload_finished) ctx_->on_upload_finished(stored.status());
+      return AnswerCapture(stored, resp->mutable_capture());
+    });
   }
 
   grpc::Status AddMeasuredCapture(grpc::ServerContext* context,
@@ -78,8 +89,10 @@ class CaptureService final : public v1::CaptureService::Service {
                                 const v1::ReprocessCaptureRequest* req,
                                 v1::Capture* resp) override {
     CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    return AnswerCapture(server::ReprocessCapture(ingest_, req->session_id(), req->pose_id()),
-                         resp);
+    return GuardAllocation("ReprocessCapture", [&] {
+      return AnswerCapture(server::ReprocessCapture(ingest_, req->session_id(), req->pose_id()),
+                           resp);
+    });
   }
 
  private:
@@ -88,15 +101,40 @@ class CaptureService final : public v1::CaptureService::Service {
     // Refused before the first message is read; a cell token's upload is refused after
     // the header (whose session it names), before any chunk.
     ASSIGN_OR_RETURN(const auth::Caller caller, CallerOf(*ctx_, context));
+    // A stream silent for upload_idle_timeout_seconds is cancelled with DEADLINE_EXCEEDED
+    // (the blocked Read returns false); the budget goes back when `upload` is dropped.
+    std::unique_ptr<IdleWatchdog::Watch> idle;
+    if (ctx_->upload_watchdog != nullptr) {
+      idle = ctx_->upload_watchdog->Start([context, this] {
+        grpc_call_cancel_with_status(context->c_call(), GRPC_STATUS_DEADLINE_EXCEEDED,
+                                     IdleMessage().c_str(), nullptr);
+      });
+    }
     v1::UploadCaptureRequest msg;
-    const bool got_first = reader->Read(&msg);
+    auto read = [&] {
+      const bool got = reader->Read(&msg);
+      if (idle != nullptr) idle->Touch();
+      return got;
+    };
+    const bool got_first = read();
+    if (idle != nullptr && idle->fired()) return absl::DeadlineExceededError(IdleMessage());
     ASSIGN_OR_RETURN(ScanUpload upload, BeginScanUpload(ingest_, got_first ? &msg : nullptr));
     RETURN_IF_ERROR(CheckSessionAccess(*ctx_, context, caller, upload.session));
-    while (reader->Read(&msg)) RETURN_IF_ERROR(upload.assembler.Add(msg));
+    if (ctx_->on_upload_begun) ctx_->on_upload_begun();
+    while (read()) RETURN_IF_ERROR(upload.assembler.Add(msg));
+    if (idle != nullptr && idle->fired()) return absl::DeadlineExceededError(IdleMessage());
+    idle.reset();  // the stream is over: the estimate and the store may take their time
     if (context->IsCancelled()) {
       return absl::CancelledError("the upload was cancelled by the client; nothing was stored");
     }
     return FinishScanUpload(ingest_, std::move(upload));
+  }
+
+  std::string IdleMessage() const {
+    return absl::StrFormat(
+        "the upload sent nothing for %g s (the server's upload_idle_timeout_seconds) and was "
+        "ended; nothing was stored: send the chunks without pausing, then close the stream",
+        ctx_->config.upload_idle_timeout_seconds);
   }
 
   ServiceContext* ctx_;

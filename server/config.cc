@@ -26,6 +26,7 @@ namespace calib::server {
 namespace {
 
 const char* const kLogLevels[] = {"trace", "debug", "info", "warn", "error", "off"};
+constexpr int64_t kBytesPerScanPoint = 12;  // packed float32 x, y, z
 
 template <typename T>
 absl::Status ReadScalar(const YAML::Node& node, const std::string& key, const std::string& origin,
@@ -88,6 +89,10 @@ const ConfigKey kTopLevelKeys[] = {
     {"job_timeout_seconds", &ServerConfig::job_timeout_seconds},
     {"max_job_deadline_seconds", &ServerConfig::max_job_deadline_seconds},
     {"max_job_attempts", &ServerConfig::max_job_attempts},
+    {"max_upload_bytes_in_flight", &ServerConfig::max_upload_bytes_in_flight},
+    {"upload_idle_timeout_seconds", &ServerConfig::upload_idle_timeout_seconds},
+    {"grpc_memory_bytes", &ServerConfig::grpc_memory_bytes},
+    {"grpc_max_threads", &ServerConfig::grpc_max_threads},
     {"log_level", &ServerConfig::log_level},
     {"tls_cert", &ServerConfig::tls_cert_file},
     {"tls_key", &ServerConfig::tls_key_file},
@@ -114,6 +119,29 @@ const SecurityFlag kSecurityFlags[] = {
      "YAML token file (name, role, sha256 per token): require 'authorization: Bearer TOKEN'; "
      "re-read on SIGHUP"},
 };
+// The memory limits: each a number with its flag and environment variable.
+struct LimitFlag {
+  const char* flag;
+  const char* env;
+  std::variant<int ServerConfig::*, int64_t ServerConfig::*, double ServerConfig::*> field;
+  const char* help;
+};
+const LimitFlag kLimitFlags[] = {
+    {"--max-upload-bytes-in-flight", "CALIBD_MAX_UPLOAD_BYTES_IN_FLIGHT",
+     &ServerConfig::max_upload_bytes_in_flight,
+     "server-wide budget of upload bytes in flight (12 per declared point); an upload beyond "
+     "it gets RESOURCE_EXHAUSTED at once (default 536870912 = 512 MiB)"},
+    {"--upload-idle-timeout-seconds", "CALIBD_UPLOAD_IDLE_TIMEOUT_SECONDS",
+     &ServerConfig::upload_idle_timeout_seconds,
+     "an upload stream that sends nothing for this long ends with DEADLINE_EXCEEDED "
+     "(default 30)"},
+    {"--grpc-memory-bytes", "CALIBD_GRPC_MEMORY_BYTES", &ServerConfig::grpc_memory_bytes,
+     "gRPC resource quota: transport memory (default 268435456 = 256 MiB)"},
+    {"--grpc-max-threads", "CALIBD_GRPC_MAX_THREADS", &ServerConfig::grpc_max_threads,
+     "gRPC resource quota: threads serving calls; beyond it calls get RESOURCE_EXHAUSTED "
+     "(default 64)"},
+};
+
 const ConfigKey kFeatureKeys[] = {
     {"strategy", &ServerConfig::feature_strategy},
     {"seed", &ServerConfig::feature_seed},
@@ -186,6 +214,27 @@ absl::Status ServerConfig::Validate() const {
   if (max_job_attempts < 1 || max_job_attempts > 100) {
     return absl::InvalidArgumentError(
         absl::StrFormat("max_job_attempts %d is not in [1, 100]", max_job_attempts));
+  }
+  if (max_upload_bytes_in_flight < kBytesPerScanPoint * max_scan_points ||
+      max_upload_bytes_in_flight > (int64_t{1} << 40)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "max_upload_bytes_in_flight %d is not in [%d, %d]: at least one scan of "
+        "max_scan_points (%d points x 12 bytes) must fit",
+        max_upload_bytes_in_flight, kBytesPerScanPoint * max_scan_points, int64_t{1} << 40,
+        max_scan_points));
+  }
+  if (!(upload_idle_timeout_seconds > 0 && upload_idle_timeout_seconds <= 3600)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "upload_idle_timeout_seconds %g is not in (0, 3600]", upload_idle_timeout_seconds));
+  }
+  if (grpc_memory_bytes < (int64_t{16} << 20) || grpc_memory_bytes > (int64_t{1} << 40)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "grpc_memory_bytes %d is not in [16777216 (16 MiB), %d]", grpc_memory_bytes,
+        int64_t{1} << 40));
+  }
+  if (grpc_max_threads < 2 || grpc_max_threads > 4096) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("grpc_max_threads %d is not in [2, 4096]", grpc_max_threads));
   }
   bool level_ok = false;
   for (const char* l : kLogLevels) level_ok = level_ok || log_level == l;
@@ -301,6 +350,11 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
     app.add_option(kSecurityFlags[i].flag, security[i],
                    absl::StrCat(kSecurityFlags[i].help, " [", kSecurityFlags[i].env, "]"));
   }
+  std::optional<std::string> limits[std::size(kLimitFlags)];
+  for (std::size_t i = 0; i < std::size(kLimitFlags); ++i) {
+    app.add_option(kLimitFlags[i].flag, limits[i],
+                   absl::StrCat(kLimitFlags[i].help, " [", kLimitFlags[i].env, "]"));
+  }
   std::vector<std::string> open_methods;
   CLI::Option* open_methods_flag = app.add_option("--auth-open-methods", open_methods,
                  "comma-separated services or service/methods that need no token (default: "
@@ -342,6 +396,10 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_MAX_JOB_DEADLINE_SECONDS", c.max_job_deadline_seconds));
   EnvString(env, "CALIBD_LOG_LEVEL", c.log_level);
   for (const SecurityFlag& f : kSecurityFlags) EnvString(env, f.env, c.*f.field);
+  for (const LimitFlag& f : kLimitFlags) {
+    RETURN_IF_ERROR(std::visit([&](auto member) { return EnvNumber(env, f.env, c.*member); },
+                               f.field));
+  }
   if (std::optional<std::string> v = env("CALIBD_AUTH_OPEN_METHODS"); v.has_value()) {
     c.auth_open_methods = absl::StrSplit(*v, ',', absl::SkipEmpty());
   }
@@ -356,6 +414,21 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   if (log_level) c.log_level = *log_level;
   for (std::size_t i = 0; i < std::size(kSecurityFlags); ++i) {
     if (security[i]) c.*kSecurityFlags[i].field = *security[i];
+  }
+  for (std::size_t i = 0; i < std::size(kLimitFlags); ++i) {
+    if (!limits[i]) continue;
+    // The flag's text parsed like its environment variable (same rules, same message).
+    const std::string value = *limits[i];
+    const EnvLookup flag_value = [&](const std::string&) -> std::optional<std::string> {
+      return value;
+    };
+    const absl::Status parsed = std::visit(
+        [&](auto member) { return EnvNumber(flag_value, kLimitFlags[i].flag, c.*member); },
+        kLimitFlags[i].field);
+    if (!parsed.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(kLimitFlags[i].flag, " ", value, ": not a number (calibd --help)"));
+    }
   }
   if (open_methods_flag->count() > 0) {
     c.auth_open_methods.clear();

@@ -28,6 +28,15 @@ struct ServerConfig {
   // Largest deadline_seconds a SubmitCalibration may ask for (and >= job_timeout_seconds).
   double max_job_deadline_seconds = 86400;
   int max_job_attempts = 2;        // restarts of an interrupted job before FAILED
+  // Memory limits (docs/server.md "Limits"). Upload bytes in flight, server-wide: an
+  // upload reserves 12 x its header's point_count before any chunk is read; beyond the
+  // budget it gets RESOURCE_EXHAUSTED at once. At least 12 x max_scan_points.
+  int64_t max_upload_bytes_in_flight = int64_t{512} << 20;
+  // An upload stream that sends nothing for this long ends with DEADLINE_EXCEEDED.
+  double upload_idle_timeout_seconds = 30;
+  // gRPC's resource quota: transport memory (bytes) and threads of the sync server.
+  int64_t grpc_memory_bytes = int64_t{256} << 20;
+  int grpc_max_threads = 64;
   std::string log_level = "info";  // trace, debug, info, warn, error, off
   // Feature estimation (calib::feature::ApexOptions subset).
   std::string feature_strategy = "refined";
@@ -55,7 +64,9 @@ EnvLookup ProcessEnv();
 
 // Applies a YAML config file's keys onto `config`. Keys (all optional): port, bind,
 // data_dir, workers, max_scan_points, max_chunk_bytes, max_sessions, drain_seconds,
-// job_timeout_seconds, max_job_deadline_seconds, max_job_attempts, log_level, tls_cert,
+// job_timeout_seconds, max_job_deadline_seconds, max_job_attempts,
+// max_upload_bytes_in_flight, upload_idle_timeout_seconds, grpc_memory_bytes,
+// grpc_max_threads, log_level, tls_cert,
 // tls_key, tls_client_ca, auth_tokens, auth_open_methods (a list), feature: {strategy, seed,
 // default_jig_leg_length_mm}. Unknown keys are InvalidArgument (a typo must not be
 // silently ignored); NotFound when the file is missing.

@@ -3,6 +3,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/resource_quota.h>
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
@@ -20,6 +21,8 @@
 #include "calib/base/sync.h"
 #include "calib/storage/store.h"
 #include "server/data_dir_lock.h"
+#include "server/ingest/idle_watchdog.h"
+#include "server/ingest/upload_budget.h"
 #include "server/auth/auth_interceptor.h"
 #include "server/auth/server_security.h"
 #include "server/job_runner.h"
@@ -43,6 +46,8 @@ struct CalibServer::Impl {
   std::unique_ptr<JobRunner> runner;
   auth::ServerSecurity security;
   std::unique_ptr<auth::AuthGate> auth_gate;
+  std::unique_ptr<UploadBudget> upload_budget;
+  std::unique_ptr<IdleWatchdog> upload_watchdog;
   ServiceContext context;
   std::vector<std::unique_ptr<grpc::Service>> services;
   std::unique_ptr<grpc::Server> server;
@@ -93,6 +98,13 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   impl->context.config = config;
   impl->context.auth = impl->auth_gate.get();
   impl->context.on_upload_finished = std::move(hooks.on_upload_finished);
+  impl->context.estimate_apex = std::move(hooks.estimate_apex);
+  impl->context.on_upload_begun = std::move(hooks.on_upload_begun);
+  impl->upload_budget = std::make_unique<UploadBudget>(config.max_upload_bytes_in_flight);
+  impl->upload_watchdog =
+      std::make_unique<IdleWatchdog>(absl::Seconds(config.upload_idle_timeout_seconds));
+  impl->context.upload_budget = impl->upload_budget.get();
+  impl->context.upload_watchdog = impl->upload_watchdog.get();
   impl->services.push_back(NewRobotService(&impl->context));
   impl->services.push_back(NewSessionService(&impl->context));
   impl->services.push_back(NewCaptureService(&impl->context));
@@ -109,6 +121,12 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   // Chunks above max_chunk_bytes get our RESOURCE_EXHAUSTED with a message; gRPC's own
   // limit stays at 4 MiB.
   builder.SetMaxReceiveMessageSize(4 << 20);
+  // gRPC's own limits: transport memory and the threads that serve calls (a call beyond
+  // the threads gets RESOURCE_EXHAUSTED from gRPC). docs/server.md "Limits".
+  grpc::ResourceQuota quota("calibd");
+  quota.Resize(static_cast<size_t>(config.grpc_memory_bytes));
+  quota.SetMaxThreads(config.grpc_max_threads);
+  builder.SetResourceQuota(quota);
   // gRPC sets SO_REUSEPORT by default: a second calibd on the same port would silently
   // share it (and the requests). Refuse instead.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);

@@ -11,6 +11,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "server/config.h"
+#include "server/ingest/ingest.h"
 #include "server/job_runner.h"
 
 namespace calib::server {
@@ -25,6 +26,10 @@ struct ServerHooks {
   // Called by Shutdown() once health has shown NOT_SERVING for its window, just before the
   // gRPC server stops accepting calls and starts draining the ones in flight.
   std::function<void()> on_drain_started;
+  // Replaces the apex estimator of uploads (e.g. one that throws std::bad_alloc).
+  ApexEstimator estimate_apex;
+  // Called when an upload's header was accepted (its budget reserved), before its chunks.
+  std::function<void()> on_upload_begun;
 };
 
 class CalibServer {

@@ -10,6 +10,9 @@
 #include "calib/base/status_macros.h"
 #include "calib/storage/store.h"
 #include "server/config.h"
+#include "server/ingest/idle_watchdog.h"
+#include "server/ingest/ingest.h"
+#include "server/ingest/upload_budget.h"
 #include "server/job_runner.h"
 #include "server/robot_registry.h"
 
@@ -29,6 +32,14 @@ struct ServiceContext {
   // Test hook (empty in production): called with the outcome of every UploadCapture call,
   // on the call's thread, before the status is sent to the client.
   std::function<void(const absl::Status&)> on_upload_finished;
+  // Memory limits of the uploads (owned by CalibServer; null: none). See
+  // ingest/upload_budget.h and ingest/idle_watchdog.h.
+  UploadBudget* upload_budget = nullptr;
+  IdleWatchdog* upload_watchdog = nullptr;
+  // Test hooks (empty in production): the apex estimator of the uploads; called when an
+  // upload's header was accepted, before its chunks are read.
+  ApexEstimator estimate_apex;
+  std::function<void()> on_upload_begun;
 };
 
 // A List response from one page of the store: `add(record)` appends one item to `resp`,

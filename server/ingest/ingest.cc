@@ -81,20 +81,25 @@ absl::StatusOr<ScanUpload> BeginScanUpload(const IngestContext& ctx,
   const UploadLimits limits{ctx.config.max_scan_points, ctx.config.max_chunk_bytes};
   ASSIGN_OR_RETURN(UploadAssembler assembler, UploadAssembler::Create(header, limits));
   RETURN_IF_ERROR(CheckPoseFree(*ctx.store, header.session_id(), header.pose_id()));
-  return ScanUpload{header, std::move(session), std::move(assembler), absl::Now()};
+  UploadBudget::Reservation reservation;
+  if (ctx.upload_budget != nullptr) {
+    ASSIGN_OR_RETURN(reservation,
+                     ctx.upload_budget->Reserve(kBytesPerPoint * header.point_count()));
+  }
+  return ScanUpload{header, std::move(session), std::move(assembler), absl::Now(),
+                    std::move(reservation)};
 }
 
 absl::StatusOr<storage::CaptureRecord> FinishScanUpload(const IngestContext& ctx,
                                                         ScanUpload upload) {
   const absl::Time t_received = absl::Now();
-  ASSIGN_OR_RETURN(const PackedPoints points, std::move(upload.assembler).Finish());
+  ASSIGN_OR_RETURN(PackedPoints points, std::move(upload.assembler).Finish());
+  // Validated in place: the assembled cloud is the one the estimator reads and whose
+  // bytes the store compresses (no copy of the scan).
   cloud::ValidationOptions validation;
   validation.max_points = static_cast<size_t>(ctx.config.max_scan_points);
-  absl::StatusOr<cloud::PointCloud> cloud = cloud::CloudFromPackedXyz(
-      points.xyz.data(), static_cast<size_t>(points.point_count), validation);
-  if (!cloud.ok()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(cloud.status().message(), "; nothing was stored"));
+  if (const absl::Status valid = cloud::ValidateCloud(points.cloud, validation); !valid.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(valid.message(), "; nothing was stored"));
   }
 
   const calib::v1::UploadCaptureHeader& header = upload.header;
@@ -105,7 +110,7 @@ absl::StatusOr<storage::CaptureRecord> FinishScanUpload(const IngestContext& ctx
   rec.source = storage::CaptureSource::kScan;
   rec.point_count = header.point_count();
   const absl::Time t_estimate = absl::Now();
-  RETURN_IF_ERROR(NothingStored(EstimateInto(ctx, *cloud, upload.session, &rec)));
+  RETURN_IF_ERROR(NothingStored(EstimateInto(ctx, points.cloud, upload.session, &rec)));
   const absl::Time t_store = absl::Now();
   ASSIGN_OR_RETURN(storage::CaptureRecord stored, ctx.store->CreateCapture(rec, points.bytes()));
   spdlog::debug(
@@ -167,14 +172,16 @@ absl::StatusOr<storage::CaptureRecord> ReprocessCapture(const IngestContext& ctx
                         "apex: it has no scan to re-process",
                         pose_id, session_id));
   }
-  ASSIGN_OR_RETURN(const std::string raw, ctx.store->GetCaptureScan(session_id, pose_id));
-  const size_t n = raw.size() / kBytesPerPoint;
-  std::vector<float> xyz(3 * n);
-  std::memcpy(xyz.data(), raw.data(), kBytesPerPoint * n);
+  cloud::PointCloud cloud;
+  {
+    ASSIGN_OR_RETURN(const std::string raw, ctx.store->GetCaptureScan(session_id, pose_id));
+    cloud.points.resize(raw.size() / kBytesPerPoint);
+    std::memcpy(static_cast<void*>(cloud.points.data()), raw.data(),
+                kBytesPerPoint * cloud.points.size());
+  }  // the raw bytes are freed before the estimate
   cloud::ValidationOptions validation;
-  validation.max_points = std::max<size_t>(n, 1);
-  ASSIGN_OR_RETURN(const cloud::PointCloud cloud,
-                   cloud::CloudFromPackedXyz(xyz.data(), n, validation));
+  validation.max_points = std::max<size_t>(cloud.size(), 1);
+  RETURN_IF_ERROR(cloud::ValidateCloud(cloud, validation));
   RETURN_IF_ERROR(EstimateInto(ctx, cloud, session, &rec));
   return ctx.store->UpdateCaptureFeature(rec);
 }

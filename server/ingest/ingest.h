@@ -23,6 +23,7 @@
 #include "calib/v1/capture.pb.h"
 #include "server/config.h"
 #include "server/ingest/upload_assembler.h"
+#include "server/ingest/upload_budget.h"
 
 namespace calib::server {
 
@@ -37,6 +38,8 @@ struct IngestContext {
   ServerConfig config;
   // Empty: feature::EstimateApex.
   ApexEstimator estimate_apex;
+  // The server's budget of upload bytes in flight (must outlive the calls); null: none.
+  UploadBudget* upload_budget = nullptr;
 };
 
 // An upload whose header passed BeginScanUpload: feed its chunks to `assembler`, then
@@ -46,6 +49,8 @@ struct ScanUpload {
   storage::SessionRecord session;
   UploadAssembler assembler;
   absl::Time start;  // when the header was accepted (for the timing log)
+  // 12 x point_count of the upload budget, held until the upload is dropped.
+  UploadBudget::Reservation reservation;
 };
 
 // Checks the first message of an upload stream (nullptr: the stream was empty), before
@@ -54,7 +59,8 @@ struct ScanUpload {
 // robot (CheckJoints); point format and count (UploadAssembler::Create: InvalidArgument,
 // ResourceExhausted above max_scan_points); the pose is free (InvalidArgument for a
 // negative pose_id, AlreadyExists when it has an accepted capture) - so a duplicate is
-// refused before the client sends the scan.
+// refused before the client sends the scan; last, 12 x point_count bytes of the upload
+// budget are reserved (ResourceExhausted when they do not fit now: retry later).
 absl::StatusOr<ScanUpload> BeginScanUpload(const IngestContext& ctx,
                                            const calib::v1::UploadCaptureRequest* first);
 

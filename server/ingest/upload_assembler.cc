@@ -14,14 +14,15 @@ static_assert(std::endian::native == std::endian::little,
               "POINT_FORMAT_XYZ_F32_LE is read in place: a little-endian host is required");
 
 absl::string_view PackedPoints::bytes() const {
-  return absl::string_view(reinterpret_cast<const char*>(xyz.data()),
+  return absl::string_view(reinterpret_cast<const char*>(cloud.points.data()),
                            static_cast<size_t>(point_count * kBytesPerPoint));
 }
 
 UploadAssembler::UploadAssembler(int64_t point_count, const UploadLimits& limits)
     : point_count_(point_count), expected_bytes_(point_count * kBytesPerPoint), limits_(limits) {
-  // The first 4 MiB are reserved at once; beyond that the buffer grows with the data.
-  xyz_.reserve(static_cast<size_t>(std::min<int64_t>(expected_bytes_, 4 << 20) / 4));
+  // The whole scan at once: growing the buffer would copy it (and briefly hold two).
+  // Untouched pages of the reservation cost no resident memory.
+  cloud_.points.reserve(static_cast<size_t>(point_count));
 }
 
 absl::StatusOr<UploadAssembler> UploadAssembler::Create(
@@ -69,9 +70,11 @@ absl::Status UploadAssembler::AddChunk(absl::string_view chunk) {
         "carries more than that (at least %d bytes); nothing was stored",
         point_count_, expected_bytes_, received_ + size));
   }
-  const auto need_floats = static_cast<size_t>(received_ + size + 3) / 4;
-  if (need_floats > xyz_.size()) xyz_.resize(need_floats);
-  std::memcpy(reinterpret_cast<char*>(xyz_.data()) + received_, chunk.data(), chunk.size());
+  const auto need_points = static_cast<size_t>((received_ + size + kBytesPerPoint - 1) /
+                                               kBytesPerPoint);
+  if (need_points > cloud_.points.size()) cloud_.points.resize(need_points);  // within reserve
+  std::memcpy(reinterpret_cast<char*>(cloud_.points.data()) + received_, chunk.data(),
+              chunk.size());
   received_ += size;
   return absl::OkStatus();
 }
@@ -87,8 +90,7 @@ absl::StatusOr<PackedPoints> UploadAssembler::Finish() && {
   int64_t non_finite = 0;
   int64_t first_bad = -1;
   for (int64_t i = 0; i < point_count_; ++i) {
-    const float* p = xyz_.data() + 3 * i;
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
+    if (!cloud_.points[static_cast<size_t>(i)].allFinite()) {
       if (first_bad < 0) first_bad = i;
       ++non_finite;
     }
@@ -100,7 +102,7 @@ absl::StatusOr<PackedPoints> UploadAssembler::Finish() && {
         non_finite, first_bad));
   }
   PackedPoints out;
-  out.xyz = std::move(xyz_);
+  out.cloud = std::move(cloud_);
   out.point_count = point_count_;
   return out;
 }

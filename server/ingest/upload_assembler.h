@@ -9,9 +9,12 @@
 //   for (const std::string& chunk : chunks) RETURN_IF_ERROR(upload.AddChunk(chunk));
 //   ASSIGN_OR_RETURN(PackedPoints points, std::move(upload).Finish());
 //
-// Chunks may split a point anywhere. Memory grows with the bytes actually received, so a
-// header announcing a large scan costs nothing until its points arrive. After an error
-// the upload is over: the caller drops the assembler (nothing was stored).
+// Chunks may split a point anywhere. The chunks are copied once, straight into the point
+// cloud that the estimator and the store then use (no second copy of the scan). Its
+// buffer is reserved for the header's point count at Create (the server's upload budget,
+// upload_budget.h, has accounted for those bytes), but a reservation is address space
+// only: resident memory grows with the bytes actually received. After an error the upload
+// is over: the caller drops the assembler (nothing was stored).
 #ifndef CALIB_SERVER_INGEST_UPLOAD_ASSEMBLER_H_
 #define CALIB_SERVER_INGEST_UPLOAD_ASSEMBLER_H_
 
@@ -21,6 +24,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "calib/cloud/point_cloud.h"
 #include "calib/v1/capture.pb.h"
 
 namespace calib::server {
@@ -34,9 +38,9 @@ struct UploadLimits {
   int64_t max_chunk_bytes = 1 << 20;
 };
 
-// The points of a complete upload: x, y, z (mm) of point i at xyz[3 i .. 3 i + 2].
+// The points of a complete upload (mm, scanner frame), in the order sent.
 struct PackedPoints {
-  std::vector<float> xyz;
+  cloud::PointCloud cloud;
   int64_t point_count = 0;
   // The same points as the raw little-endian bytes the client sent (what the store keeps).
   absl::string_view bytes() const;
@@ -73,7 +77,7 @@ class UploadAssembler {
   int64_t point_count_;
   int64_t expected_bytes_;
   UploadLimits limits_;
-  std::vector<float> xyz_;
+  cloud::PointCloud cloud_;  // ceil(received_ / 12) points; the last may be partial
   int64_t received_ = 0;
   int64_t chunks_ = 0;
 };

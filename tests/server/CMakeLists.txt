@@ -19,4 +19,6 @@ calib_add_test(NAME server_data_dir_lock_test SOURCES data_dir_lock_test.cc
                LIBS calib_server_core calib_server_test_util LABELS service)
 calib_add_test(NAME server_job_control_test SOURCES job_control_test.cc
                LIBS calib_server_lib calib_server_test_util calib::sim LABELS service)
+calib_add_test(NAME server_limits_test SOURCES limits_test.cc
+               LIBS calib_server_lib calib_server_test_util LABELS service)
 add_subdirectory(auth)

@@ -55,7 +55,11 @@ TEST(UploadAssembler, ChunksThatCutPointsGiveThePointsBack) {
     absl::StatusOr<PackedPoints> p = std::move(*a).Finish();
     ASSERT_TRUE(p.ok()) << p.status();
     EXPECT_EQ(p->point_count, 500);
-    EXPECT_EQ(p->xyz, xyz) << "chunk " << chunk;
+    ASSERT_EQ(p->cloud.size(), 500u);
+    for (size_t i = 0; i < 500; ++i) {
+      ASSERT_EQ(p->cloud.points[i], Eigen::Vector3f(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]))
+          << "chunk " << chunk << " point " << i;
+    }
     EXPECT_EQ(p->bytes(), bytes);
   }
 }

@@ -93,7 +93,7 @@ absl::StatusOr<CaptureRecord> SqliteStore::CreateCapture(const CaptureRecord& ca
     ASSIGN_OR_RETURN(Stmt sc, db_->Prepare("INSERT INTO scans(session_id, pose_id, codec, "
                                            "raw_size, data) VALUES(?, ?, ?, ?, ?)"));
     sc.Bind(1, out.session_id).Bind(2, out.pose_id).Bind(3, std::string(kScanCodecName));
-    sc.Bind(4, static_cast<int64_t>(scan_xyz_f32.size())).BindBlob(5, compressed);
+    sc.Bind(4, static_cast<int64_t>(scan_xyz_f32.size())).BindBlobNoCopy(5, compressed);
     return sc.Run();
   });
   RETURN_IF_ERROR(written);

@@ -5,6 +5,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -20,24 +21,9 @@ namespace {
 
 constexpr std::size_t kLanes = 4;  // bytes per float32
 
-// One pass over the input: each float's 4 bytes go to the 4 planes.
-std::string Shuffle(absl::string_view raw) {
-  const std::size_t n = raw.size() / kLanes;
-  std::string out(raw.size(), '\0');
-  unsigned char* d = reinterpret_cast<unsigned char*>(out.data());
-  const char* src = raw.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    uint32_t v;
-    std::memcpy(&v, src + i * kLanes, kLanes);
-    d[i] = static_cast<unsigned char>(v);
-    d[n + i] = static_cast<unsigned char>(v >> 8);
-    d[2 * n + i] = static_cast<unsigned char>(v >> 16);
-    d[3 * n + i] = static_cast<unsigned char>(v >> 24);
-  }
-  // A tail that is not a whole float is copied as is.
-  for (std::size_t i = n * kLanes; i < raw.size(); ++i) out[i] = raw[i];
-  return out;
-}
+// The shuffle is not materialised: CompressScan feeds deflate one block of one plane at a
+// time (kBlockFloats bytes), so compressing holds the input, the output and one block.
+constexpr std::size_t kBlockFloats = 64 * 1024;
 
 std::string Unshuffle(const std::string& shuffled) {
   const std::size_t n = shuffled.size() / kLanes;
@@ -61,7 +47,6 @@ absl::StatusOr<std::string> CompressScan(absl::string_view raw, int level) {
     return absl::InvalidArgumentError(
         absl::StrFormat("scan compression level %d is not in [1, 9]", level));
   }
-  const std::string shuffled = Shuffle(raw);
   // Huffman-only deflate: after the shuffle the redundancy is in the byte statistics of
   // each plane (exponents, high mantissa bytes), not in repeated strings, so LZ77 matching
   // costs ~3x the time for a slightly worse ratio (measured on 1M noisy points: 0.797 vs
@@ -70,13 +55,30 @@ absl::StatusOr<std::string> CompressScan(absl::string_view raw, int level) {
   if (deflateInit2(&z, level, Z_DEFLATED, 15, 8, Z_HUFFMAN_ONLY) != Z_OK) {
     return absl::InternalError("zlib deflateInit2 failed");
   }
-  uLong bound = deflateBound(&z, static_cast<uLong>(shuffled.size()));
+  uLong bound = deflateBound(&z, static_cast<uLong>(raw.size()));
   std::string out(bound, '\0');
-  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(shuffled.data()));
-  z.avail_in = static_cast<uInt>(shuffled.size());
   z.next_out = reinterpret_cast<Bytef*>(out.data());
   z.avail_out = static_cast<uInt>(out.size());
-  const int rc = deflate(&z, Z_FINISH);
+  const std::size_t n = raw.size() / kLanes;
+  const auto* src = reinterpret_cast<const unsigned char*>(raw.data());
+  std::string block(kBlockFloats, '\0');
+  auto feed = [&](const unsigned char* data, std::size_t size, int flush) {
+    z.next_in = const_cast<Bytef*>(data);
+    z.avail_in = static_cast<uInt>(size);
+    return deflate(&z, flush);
+  };
+  int rc = Z_OK;
+  // Plane p holds byte p of every float (little-endian order of the packed input).
+  for (std::size_t lane = 0; lane < kLanes && rc == Z_OK; ++lane) {
+    for (std::size_t first = 0; first < n && rc == Z_OK; first += kBlockFloats) {
+      const std::size_t count = std::min(kBlockFloats, n - first);
+      auto* d = reinterpret_cast<unsigned char*>(block.data());
+      for (std::size_t i = 0; i < count; ++i) d[i] = src[(first + i) * kLanes + lane];
+      rc = feed(d, count, Z_NO_FLUSH);
+    }
+  }
+  // A tail that is not a whole float is kept as is.
+  if (rc == Z_OK) rc = feed(src + n * kLanes, raw.size() - n * kLanes, Z_FINISH);
   bound = z.total_out;
   deflateEnd(&z);
   if (rc != Z_STREAM_END) {

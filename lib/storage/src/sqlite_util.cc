@@ -63,6 +63,11 @@ Stmt& Stmt::BindBlob(int i, const std::string& v) {
   return *this;
 }
 
+Stmt& Stmt::BindBlobNoCopy(int i, const std::string& v) {
+  Check(sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_STATIC));
+  return *this;
+}
+
 absl::StatusOr<bool> Stmt::Step() {
   if (bind_rc_ != SQLITE_OK) return SqlError(db_, "bind");
   const int rc = sqlite3_step(stmt_);

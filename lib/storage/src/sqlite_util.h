@@ -40,6 +40,9 @@ class Stmt {
   Stmt& Bind(int i, double v);
   Stmt& Bind(int i, const std::string& v);  // TEXT
   Stmt& BindBlob(int i, const std::string& v);
+  // Without SQLite's copy: `v` must stay alive and unchanged until the statement's last
+  // Step (for a large blob, e.g. a compressed scan).
+  Stmt& BindBlobNoCopy(int i, const std::string& v);
 
   // True when a row is available, false when done. Unavailable when another process
   // holds the lock past the busy timeout; Internal for any other failure.

@@ -1,0 +1,340 @@
+// The memory limits of calibd (issue 8 defect 6, docs/server.md "Limits"): the budget of
+// upload bytes in flight, the idle-stream timeout, std::bad_alloc at the service boundary,
+// gRPC's thread quota, and their configuration. In-process servers on loopback.
+#include <grpcpp/grpcpp.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <new>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/time/clock.h"
+#include "calib/base/sync.h"
+#include "calib/feature/apex.h"
+#include "calib/v1/capture.grpc.pb.h"
+#include "calib/v1/session.grpc.pb.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "server/config.h"
+#include "server/ingest/upload_budget.h"
+#include "server/server.h"
+#include "test_util.h"
+
+namespace calib::server {
+namespace {
+
+using ::testing::HasSubstr;
+namespace v1 = ::calib::v1;
+
+constexpr absl::Duration kPatience = absl::Seconds(60);
+
+TEST(UploadBudget, ReservesUpToTheBudgetAndReleasesOnDestructionAndMove) {
+  UploadBudget budget(1000);
+  absl::StatusOr<UploadBudget::Reservation> a = budget.Reserve(600);
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(budget.in_flight_bytes(), 600);
+  absl::StatusOr<UploadBudget::Reservation> b = budget.Reserve(401);
+  ASSERT_EQ(b.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(b.status().message(), HasSubstr("retry later"));
+  EXPECT_THAT(b.status().message(), HasSubstr("budget of 1000 bytes"));
+  EXPECT_EQ(budget.in_flight_bytes(), 600) << "a refused reservation holds nothing";
+  {
+    absl::StatusOr<UploadBudget::Reservation> c = budget.Reserve(400);
+    ASSERT_TRUE(c.ok()) << c.status();
+    EXPECT_EQ(budget.in_flight_bytes(), 1000);
+  }
+  EXPECT_EQ(budget.in_flight_bytes(), 600);
+  UploadBudget::Reservation moved = *std::move(a);
+  EXPECT_EQ(budget.in_flight_bytes(), 600) << "a move transfers, it does not release";
+  moved = UploadBudget::Reservation();
+  EXPECT_EQ(budget.in_flight_bytes(), 0);
+}
+
+// The outcomes of the server's UploadCapture calls, in order (ServerHooks).
+class Outcomes {
+ public:
+  void Add(const absl::Status& s) {
+    std::lock_guard<std::mutex> lock(mu_);
+    all_.push_back(s);
+    cv_.notify_all();
+  }
+  // The n-th (1-based); DeadlineExceeded("never") when it has not come after kPatience.
+  absl::Status Nth(size_t n) {
+    std::unique_lock<std::mutex> lock(mu_);
+    const absl::Time deadline = absl::Now() + kPatience;
+    while (all_.size() < n) {
+      if (base::WaitUntil(cv_, lock, deadline) && all_.size() < n) {
+        return absl::DeadlineExceededError("never");
+      }
+    }
+    return all_[n - 1];
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<absl::Status> all_;
+};
+
+class LimitsTest : public testutil::TestWithTempDir {
+ protected:
+  static void SetUpTestSuite() { spdlog::set_level(spdlog::level::off); }
+
+  LimitsTest() : scan_(testutil::JigScan(Eigen::Vector3d(0, 0, 700), 3)) {
+    config_.port = 0;
+    config_.bind = "127.0.0.1";
+    config_.data_dir = TempPath("data");
+    config_.workers = 1;
+    config_.drain_seconds = 0;
+    // Budget: exactly one scan of scan_'s size (the largest scan allowed).
+    config_.max_scan_points = scan_.points;
+    config_.max_upload_bytes_in_flight = 12 * scan_.points;
+    hooks_.on_upload_finished = [this](const absl::Status& s) { outcomes_.Add(s); };
+    hooks_.on_upload_begun = [this] { begun_.Add(absl::OkStatus()); };
+  }
+
+  void Start() {
+    absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config_, hooks_);
+    ASSERT_TRUE(s.ok()) << s.status();
+    server_ = *std::move(s);
+    channel_ = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
+    captures_ = v1::CaptureService::NewStub(channel_);
+    grpc::ClientContext ctx;
+    v1::CreateSessionRequest req;
+    req.set_robot_model("rb5-850");
+    v1::Session session;
+    const grpc::Status st = v1::SessionService::NewStub(channel_)->CreateSession(&ctx, req, &session);
+    ASSERT_TRUE(st.ok()) << st.error_message();
+    session_ = session.session_id();
+  }
+
+  // An upload stream: the header is sent at once; chunks by Send; Finish ends it.
+  struct Stream {
+    grpc::ClientContext ctx;
+    v1::UploadCaptureResponse resp;
+    std::unique_ptr<grpc::ClientWriter<v1::UploadCaptureRequest>> writer;
+    bool Send(const std::string& bytes) {
+      v1::UploadCaptureRequest m;
+      m.set_chunk(bytes);
+      return writer->Write(m);
+    }
+    grpc::Status Finish(bool writes_done = true) {
+      if (writes_done) writer->WritesDone();
+      return writer->Finish();
+    }
+  };
+  std::unique_ptr<Stream> Open(int pose, int64_t points) {
+    auto s = std::make_unique<Stream>();
+    s->writer = captures_->UploadCapture(&s->ctx, &s->resp);
+    v1::UploadCaptureRequest m;
+    v1::UploadCaptureHeader* h = m.mutable_header();
+    h->set_session_id(session_);
+    h->set_pose_id(pose);
+    for (int j = 0; j < 6; ++j) h->add_joints_deg(10.0 * j);
+    h->set_point_format(v1::POINT_FORMAT_XYZ_F32_LE);
+    h->set_point_count(points);
+    s->writer->Write(m);
+    return s;
+  }
+  grpc::Status UploadWhole(int pose) {
+    std::unique_ptr<Stream> s = Open(pose, scan_.points);
+    for (size_t off = 0; off < scan_.bytes.size(); off += 65536) {
+      if (!s->Send(scan_.bytes.substr(off, 65536))) break;
+    }
+    return s->Finish();
+  }
+  int Captures() {
+    grpc::ClientContext ctx;
+    v1::ListCapturesRequest req;
+    req.set_session_id(session_);
+    v1::ListCapturesResponse resp;
+    EXPECT_TRUE(captures_->ListCaptures(&ctx, req, &resp).ok());
+    return resp.captures_size();
+  }
+
+  testutil::Scan scan_;
+  ServerConfig config_;
+  ServerHooks hooks_;
+  Outcomes outcomes_;
+  Outcomes begun_;  // one OK per upload whose header was accepted
+  std::unique_ptr<CalibServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::CaptureService::Stub> captures_;
+  std::string session_;
+};
+
+TEST_F(LimitsTest, AnUploadBeyondTheBudgetIsRefusedAtOnceAndTheBudgetComesBackOnEveryPath) {
+  Start();
+  // A holds the whole budget (its header declares one full scan) and sends nothing yet.
+  std::unique_ptr<Stream> a = Open(0, scan_.points);
+  ASSERT_TRUE(a->Send(scan_.bytes.substr(0, 1200)));
+  ASSERT_TRUE(begun_.Nth(1).ok()) << "the server never accepted A's header";
+  // B is refused right after its header: no chunk is read (WritesDone without any chunk
+  // would otherwise be a point count mismatch).
+  std::unique_ptr<Stream> b = Open(1, 100);
+  const grpc::Status refused = b->Finish();
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << refused.error_message();
+  EXPECT_THAT(refused.error_message(), HasSubstr("retry later"));
+  EXPECT_THAT(refused.error_message(),
+              HasSubstr(absl::StrCat("max_upload_bytes_in_flight budget of ", 12 * scan_.points)));
+  // Cancel path: A goes away; its reservation is released.
+  a->ctx.TryCancel();
+  a->Finish(false);
+  ASSERT_FALSE(outcomes_.Nth(2).ok());  // 1: B refused, 2: A ended
+  // Error path: a wrong chunk ends C; then success path: the whole scan, twice in a row
+  // (each needs the whole budget, so each must have been released).
+  std::unique_ptr<Stream> c = Open(2, scan_.points);
+  c->Send(std::string(12 * scan_.points + 12, '\0'));
+  EXPECT_EQ(c->Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  for (int pose : {3, 4}) {
+    const grpc::Status ok = UploadWhole(pose);
+    EXPECT_TRUE(ok.ok()) << pose << ": " << ok.error_message();
+  }
+  EXPECT_EQ(Captures(), 2);
+}
+
+TEST_F(LimitsTest, AnIdleStreamEndsWithDeadlineExceededStoresNothingAndReleasesTheBudget) {
+  config_.upload_idle_timeout_seconds = 0.3;
+  Start();
+  std::unique_ptr<Stream> idle = Open(0, scan_.points);
+  ASSERT_TRUE(idle->Send(scan_.bytes.substr(0, scan_.bytes.size() / 2)));
+  // The client neither sends nor closes; the server ends the call. (The client's own
+  // deadline is only a backstop against a hang; its message differs.)
+  idle->ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  const grpc::Status st = idle->Finish(false);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_THAT(st.error_message(), HasSubstr("upload_idle_timeout_seconds"));
+  const absl::Status server_side = outcomes_.Nth(1);
+  EXPECT_EQ(server_side.code(), absl::StatusCode::kDeadlineExceeded) << server_side;
+  EXPECT_THAT(server_side.message(), HasSubstr("nothing was stored"));
+  EXPECT_EQ(Captures(), 0);
+  // The budget (one scan) is free again.
+  const grpc::Status whole = UploadWhole(0);
+  EXPECT_TRUE(whole.ok()) << whole.error_message();
+}
+
+TEST_F(LimitsTest, BadAllocInTheHandlerIsResourceExhaustedAndStoresNothing) {
+  auto calls = std::make_shared<std::atomic<int>>(0);
+  hooks_.estimate_apex = [calls](const cloud::PointCloud& cloud,
+                                 const feature::ApexOptions& options) {
+    if (calls->fetch_add(1) == 0) throw std::bad_alloc();
+    return feature::EstimateApex(cloud, options);
+  };
+  Start();
+  const grpc::Status st = UploadWhole(0);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << st.error_message();
+  EXPECT_THAT(st.error_message(), HasSubstr("out of memory"));
+  EXPECT_EQ(Captures(), 0);
+  // The budget was released by the unwinding: the next upload (same pose) is stored.
+  const grpc::Status again = UploadWhole(0);
+  EXPECT_TRUE(again.ok()) << again.error_message();
+  EXPECT_EQ(Captures(), 1);
+}
+
+TEST_F(LimitsTest, CallsBeyondGrpcMaxThreadsAreRefused) {
+  config_.grpc_max_threads = 2;
+  config_.upload_idle_timeout_seconds = 2;  // ends the streams that were let in
+  config_.max_upload_bytes_in_flight = 12 * 8 * scan_.points;
+  Start();
+  constexpr int kStreams = 6;
+  std::vector<std::unique_ptr<Stream>> streams;
+  for (int i = 0; i < kStreams; ++i) streams.push_back(Open(i, scan_.points));
+  std::vector<grpc::Status> results(kStreams);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kStreams; ++i) {
+    threads.emplace_back([&, i] { results[i] = streams[i]->Finish(false); });
+  }
+  for (std::thread& t : threads) t.join();
+  std::map<grpc::StatusCode, int> codes;
+  for (const grpc::Status& s : results) ++codes[s.error_code()];
+  EXPECT_GE(codes[grpc::StatusCode::RESOURCE_EXHAUSTED], 1) << "every stream got a thread";
+  EXPECT_GE(codes[grpc::StatusCode::DEADLINE_EXCEEDED], 1) << "no stream got a thread";
+  EXPECT_EQ(codes[grpc::StatusCode::RESOURCE_EXHAUSTED] + codes[grpc::StatusCode::DEADLINE_EXCEEDED],
+            kStreams);
+  // Once they are over, the server serves again.
+  EXPECT_EQ(Captures(), 0);
+}
+
+std::optional<std::string> NoEnv(const std::string&) { return std::nullopt; }
+
+TEST(LimitsConfig, DefaultsFitThePodAndEveryLimitHasAKeyAFlagAndAnEnvVar) {
+  absl::StatusOr<ParsedCommandLine> d = ParseCommandLine({"calibd"}, NoEnv);
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->config.max_upload_bytes_in_flight, int64_t{512} << 20);
+  EXPECT_EQ(d->config.upload_idle_timeout_seconds, 30);
+  EXPECT_EQ(d->config.grpc_memory_bytes, int64_t{256} << 20);
+  EXPECT_EQ(d->config.grpc_max_threads, 64);
+  // Budget + gRPC memory stay well under the 2 GiB pod limit of deploy/.
+  EXPECT_LT(d->config.max_upload_bytes_in_flight + d->config.grpc_memory_bytes, int64_t{1} << 30);
+
+  ServerConfig file;
+  ASSERT_TRUE(ApplyConfigYaml("max_upload_bytes_in_flight: 100000000\n"
+                              "upload_idle_timeout_seconds: 5.5\n"
+                              "grpc_memory_bytes: 33554432\ngrpc_max_threads: 9\n",
+                              "test.yaml", file)
+                  .ok());
+  EXPECT_EQ(file.max_upload_bytes_in_flight, 100'000'000);
+  EXPECT_EQ(file.upload_idle_timeout_seconds, 5.5);
+  EXPECT_EQ(file.grpc_memory_bytes, 33'554'432);
+  EXPECT_EQ(file.grpc_max_threads, 9);
+
+  const std::map<std::string, std::string> env = {
+      {"CALIBD_MAX_UPLOAD_BYTES_IN_FLIGHT", "200000000"},
+      {"CALIBD_UPLOAD_IDLE_TIMEOUT_SECONDS", "7"},
+      {"CALIBD_GRPC_MEMORY_BYTES", "50000000"},
+      {"CALIBD_GRPC_MAX_THREADS", "11"}};
+  const EnvLookup fake = [&](const std::string& n) -> std::optional<std::string> {
+    auto it = env.find(n);
+    return it == env.end() ? std::nullopt : std::optional<std::string>(it->second);
+  };
+  absl::StatusOr<ParsedCommandLine> e = ParseCommandLine({"calibd"}, fake);
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_EQ(e->config.max_upload_bytes_in_flight, 200'000'000);
+  EXPECT_EQ(e->config.upload_idle_timeout_seconds, 7);
+  EXPECT_EQ(e->config.grpc_memory_bytes, 50'000'000);
+  EXPECT_EQ(e->config.grpc_max_threads, 11);
+  // Flags over env.
+  absl::StatusOr<ParsedCommandLine> f = ParseCommandLine(
+      {"calibd", "--max-upload-bytes-in-flight", "300000000", "--upload-idle-timeout-seconds",
+       "8", "--grpc-memory-bytes", "60000000", "--grpc-max-threads", "12"},
+      fake);
+  ASSERT_TRUE(f.ok()) << f.status();
+  EXPECT_EQ(f->config.max_upload_bytes_in_flight, 300'000'000);
+  EXPECT_EQ(f->config.upload_idle_timeout_seconds, 8);
+  EXPECT_EQ(f->config.grpc_memory_bytes, 60'000'000);
+  EXPECT_EQ(f->config.grpc_max_threads, 12);
+}
+
+TEST(LimitsConfig, OutOfRangeLimitsNameTheKey) {
+  struct Bad {
+    std::vector<std::string> args;
+    std::string key;
+  };
+  const Bad bad[] = {
+      // Below one scan of the default max_scan_points (5M points x 12 bytes).
+      {{"--max-upload-bytes-in-flight", "59999999"}, "max_upload_bytes_in_flight"},
+      {{"--max-upload-bytes-in-flight", "lots"}, "--max-upload-bytes-in-flight"},
+      {{"--upload-idle-timeout-seconds", "0"}, "upload_idle_timeout_seconds"},
+      {{"--grpc-memory-bytes", "1000"}, "grpc_memory_bytes"},
+      {{"--grpc-max-threads", "1"}, "grpc_max_threads"},
+  };
+  for (const Bad& b : bad) {
+    std::vector<std::string> args = {"calibd"};
+    args.insert(args.end(), b.args.begin(), b.args.end());
+    absl::StatusOr<ParsedCommandLine> p = ParseCommandLine(args, NoEnv);
+    EXPECT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument) << b.key;
+    EXPECT_THAT(p.status().message(), HasSubstr(b.key));
+  }
+  EXPECT_TRUE(ParseCommandLine({"calibd", "--max-upload-bytes-in-flight", "60000000"}, NoEnv).ok());
+}
+
+}  // namespace
+}  // namespace calib::server
