@@ -33,6 +33,16 @@ if(TARGET calibd AND TARGET calib::client)
   target_compile_definitions(upload_bench PRIVATE CALIBD_PATH="$<TARGET_FILE:calibd>")
   add_dependencies(upload_bench calibd)
   calib_set_warnings(upload_bench)
+
+  # load_bench: 16 cells x 64 scans at once against one calibd, then 16 calibrations;
+  # errors, wall times, calibd's peak RSS.
+  add_executable(load_bench load_bench.cc ${PROJECT_SOURCE_DIR}/tests/client/process.cc)
+  target_include_directories(load_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/client
+                             ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(load_bench PRIVATE calib::client calib::sim absl::strings)
+  target_compile_definitions(load_bench PRIVATE CALIBD_PATH="$<TARGET_FILE:calibd>")
+  add_dependencies(load_bench calibd)
+  calib_set_warnings(load_bench)
 endif()
 
 # scan_bench: synthetic scanner render times and scan file read/write times.

@@ -131,8 +131,12 @@ class LimitsTest : public testutil::TestWithTempDir {
       return writer->Finish();
     }
   };
-  std::unique_ptr<Stream> Open(int pose, int64_t points) {
+  // `backstop_s` > 0: the client's own deadline (set before the call starts).
+  std::unique_ptr<Stream> Open(int pose, int64_t points, int backstop_s = 0) {
     auto s = std::make_unique<Stream>();
+    if (backstop_s > 0) {
+      s->ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(backstop_s));
+    }
     s->writer = captures_->UploadCapture(&s->ctx, &s->resp);
     v1::UploadCaptureRequest m;
     v1::UploadCaptureHeader* h = m.mutable_header();
@@ -204,11 +208,11 @@ TEST_F(LimitsTest, AnUploadBeyondTheBudgetIsRefusedAtOnceAndTheBudgetComesBackOn
 TEST_F(LimitsTest, AnIdleStreamEndsWithDeadlineExceededStoresNothingAndReleasesTheBudget) {
   config_.upload_idle_timeout_seconds = 0.3;
   Start();
-  std::unique_ptr<Stream> idle = Open(0, scan_.points);
+  // The client's own deadline (20 s) is only a backstop against a hang; its message and
+  // the server-side outcome (CANCELLED) differ from the server's timeout.
+  std::unique_ptr<Stream> idle = Open(0, scan_.points, 20);
   ASSERT_TRUE(idle->Send(scan_.bytes.substr(0, scan_.bytes.size() / 2)));
-  // The client neither sends nor closes; the server ends the call. (The client's own
-  // deadline is only a backstop against a hang; its message differs.)
-  idle->ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  // The client neither sends nor closes; the server ends the call.
   const grpc::Status st = idle->Finish(false);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   EXPECT_THAT(st.error_message(), HasSubstr("upload_idle_timeout_seconds"));
@@ -246,7 +250,7 @@ TEST_F(LimitsTest, CallsBeyondGrpcMaxThreadsAreRefused) {
   Start();
   constexpr int kStreams = 6;
   std::vector<std::unique_ptr<Stream>> streams;
-  for (int i = 0; i < kStreams; ++i) streams.push_back(Open(i, scan_.points));
+  for (int i = 0; i < kStreams; ++i) streams.push_back(Open(i, scan_.points, 30));
   std::vector<grpc::Status> results(kStreams);
   std::vector<std::thread> threads;
   for (int i = 0; i < kStreams; ++i) {
