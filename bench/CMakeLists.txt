@@ -23,26 +23,24 @@ add_executable(calibration_bench calibration_bench.cc)
 target_link_libraries(calibration_bench PRIVATE calib::calibration calib::sim)
 calib_set_warnings(calibration_bench)
 
-# upload_bench: calibd on loopback through calib::client (latency of a 1M-point upload +
-# estimate, MB/s with 1 and 4 clients). Starts the built calibd as a separate process.
-if(TARGET calibd AND TARGET calib::client)
-  add_executable(upload_bench upload_bench.cc ${PROJECT_SOURCE_DIR}/tests/client/process.cc)
-  target_include_directories(upload_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/client
-                           ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(upload_bench PRIVATE calib::client calib::sim absl::strings)
-  target_compile_definitions(upload_bench PRIVATE CALIBD_PATH="$<TARGET_FILE:calibd>")
-  add_dependencies(upload_bench calibd)
-  calib_set_warnings(upload_bench)
-
-  # load_bench: 16 cells x 64 scans at once against one calibd, then 16 calibrations;
-  # errors, wall times, calibd's peak RSS.
-  add_executable(load_bench load_bench.cc ${PROJECT_SOURCE_DIR}/tests/client/process.cc)
-  target_include_directories(load_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/client
+# Benches that start the built calibd as a separate process (tests/client/process.cc) and
+# talk to it through calib::client.
+function(calib_add_calibd_bench name)
+  add_executable(${name} ${name}.cc ${PROJECT_SOURCE_DIR}/tests/client/process.cc)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/client
                              ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(load_bench PRIVATE calib::client calib::sim absl::strings)
-  target_compile_definitions(load_bench PRIVATE CALIBD_PATH="$<TARGET_FILE:calibd>")
-  add_dependencies(load_bench calibd)
-  calib_set_warnings(load_bench)
+  target_link_libraries(${name} PRIVATE calib::client calib::sim absl::strings)
+  target_compile_definitions(${name} PRIVATE CALIBD_PATH="$<TARGET_FILE:calibd>")
+  add_dependencies(${name} calibd)
+  calib_set_warnings(${name})
+endfunction()
+if(TARGET calibd AND TARGET calib::client)
+  # upload_bench: latency of a 1M-point upload + estimate, MB/s with 1 and 4 clients;
+  # --concurrent N: calibd's peak RSS with N uploads at once.
+  calib_add_calibd_bench(upload_bench)
+  # load_bench: 16 cells x 64 scans at once, then 16 calibrations; errors, wall times,
+  # calibd's peak RSS.
+  calib_add_calibd_bench(load_bench)
 endif()
 
 # scan_bench: synthetic scanner render times and scan file read/write times.
