@@ -65,12 +65,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto points = std::move(*upload).Finish();
   if (!points.ok()) return 0;
   const auto count = static_cast<std::size_t>(header.point_count());
-  if (points->point_count != header.point_count() || points->xyz.size() < 3 * count ||
+  if (points->point_count != header.point_count() || points->cloud.size() != count ||
       std::string(points->bytes()) != sent || sent.size() != 12 * count) {
     std::abort();
   }
-  for (std::size_t i = 0; i < 3 * count; ++i) {
-    if (!std::isfinite(points->xyz[i])) std::abort();
+  for (const Eigen::Vector3f& p : points->cloud.points) {
+    if (!p.allFinite()) std::abort();
   }
   return 0;
 }
