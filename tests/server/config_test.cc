@@ -115,8 +115,10 @@ TEST(Config, ErrorsNameTheProblem) {
   EXPECT_EQ(typo.message(),
             "cfg.yaml: unknown key 'prot' (line 1); known: port, bind, data_dir, workers, "
             "max_scan_points, max_chunk_bytes, max_sessions, drain_seconds, "
-            "job_timeout_seconds, max_job_deadline_seconds, max_job_attempts, log_level, "
-            "tls_cert, tls_key, tls_client_ca, auth_tokens, auth_open_methods, feature");
+            "job_timeout_seconds, max_job_deadline_seconds, max_job_attempts, "
+            "max_upload_bytes_in_flight, upload_idle_timeout_seconds, grpc_memory_bytes, "
+            "grpc_max_threads, log_level, tls_cert, tls_key, tls_client_ca, auth_tokens, "
+            "auth_open_methods, feature");
   EXPECT_EQ(feature_typo.message(),
             "cfg.yaml: unknown key 'feature.sead' (line 2); known: strategy, seed, "
             "default_jig_leg_length_mm");
