@@ -1,5 +1,7 @@
 #include "calib/storage/scan_codec.h"
 
+#include <zlib.h>
+
 #include <cstdint>
 #include <string>
 
@@ -26,6 +28,29 @@ TEST(ScanCodec, RoundTripsAndCompresses) {
   absl::StatusOr<std::string> c2 = CompressScan(odd, 6);
   ASSERT_TRUE(c2.ok());
   EXPECT_EQ(*DecompressScan(*c2, 1001), odd);
+}
+
+// The stored format, checked with plain zlib and a shuffle written out here: the stream
+// inflates to byte plane 0 of every float, then plane 1, 2, 3, then the tail. (Scans stored
+// before the compressor fed deflate block by block must still read back, and a scan of
+// several blocks must not be cut at block borders.)
+TEST(ScanCodec, TheStreamIsTheByteShuffleOfTheFloats) {
+  const std::string raw = SyntheticScan(70000, 3) + "xyz";  // 210000 floats: 4 blocks a plane
+  absl::StatusOr<std::string> c = CompressScan(raw, 1);
+  ASSERT_TRUE(c.ok()) << c.status();
+  std::string inflated(raw.size(), '\0');
+  uLongf size = static_cast<uLongf>(inflated.size());
+  ASSERT_EQ(uncompress(reinterpret_cast<Bytef*>(inflated.data()), &size,
+                       reinterpret_cast<const Bytef*>(c->data()), static_cast<uLong>(c->size())),
+            Z_OK);
+  ASSERT_EQ(size, raw.size());
+  const size_t n = raw.size() / 4;
+  std::string expected;
+  for (size_t lane = 0; lane < 4; ++lane) {
+    for (size_t i = 0; i < n; ++i) expected += raw[4 * i + lane];
+  }
+  expected += raw.substr(4 * n);
+  EXPECT_EQ(inflated, expected);
 }
 
 TEST(ScanCodec, CorruptDataIsDataLoss) {
