@@ -32,7 +32,8 @@ if [ "$MODE" = tsan ]; then
   # The tests labelled "service" (calib_add_test ... LABELS service): the ones with threads.
   # The integration test runs calibd and calibctl (built here with TSan) as processes.
   cmake --build "$BUILD_DIR" -j "$JOBS" --target server_test server_ingest_test \
-    server_upload_assembler_test storage_test client_test client_integration_test
+    server_upload_assembler_test server_limits_test storage_test client_test \
+    client_integration_test
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L service "$@"
 else
   cmake --build "$BUILD_DIR" -j "$JOBS"
