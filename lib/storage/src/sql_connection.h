@@ -34,6 +34,9 @@ class StmtImpl {
   virtual void BindDouble(int i, double v) = 0;
   virtual void BindText(int i, const std::string& v) = 0;
   virtual void BindBlob(int i, const std::string& v) = 0;
+  // Without the engine's own copy where it can (SQLite); `v` must stay alive and unchanged
+  // until the statement's last Step. Engines that must copy anyway keep this default.
+  virtual void BindBlobNoCopy(int i, const std::string& v) { BindBlob(i, v); }
   virtual absl::StatusOr<bool> Step() = 0;
   virtual int64_t Int(int c) const = 0;
   virtual double Double(int c) const = 0;
@@ -64,6 +67,11 @@ class Stmt {
   }
   Stmt& BindBlob(int i, const std::string& v) {
     impl_->BindBlob(i, v);
+    return *this;
+  }
+  // For a large blob (a compressed scan): see StmtImpl::BindBlobNoCopy.
+  Stmt& BindBlobNoCopy(int i, const std::string& v) {
+    impl_->BindBlobNoCopy(i, v);
     return *this;
   }
 

@@ -43,6 +43,9 @@ class SqliteStmt final : public StmtImpl {
   void BindBlob(int i, const std::string& v) override {
     Check(sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT));
   }
+  void BindBlobNoCopy(int i, const std::string& v) override {
+    Check(sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_STATIC));
+  }
 
   absl::StatusOr<bool> Step() override {
     if (bind_rc_ != SQLITE_OK) return SqlError(db_, "bind");
