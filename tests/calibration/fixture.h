@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "calib/base/random.h"
 #include "calib/calibration/calibrate.h"
 #include "calib/kinematics/presets.h"
 #include "calib/sim/cell.h"
@@ -86,7 +87,7 @@ inline std::vector<double> SpreadOverStdError(const sim::VirtualCell& clean,
   std::vector<double> reported;
   for (int d = 0; d < draws; ++d) {
     auto obs = ToObservations(clean);
-    for (auto& ob : obs) ob.apex_mm += Eigen::Vector3d(g(rng), g(rng), g(rng));
+    for (auto& ob : obs) ob.apex_mm += base::DrawVector3(g, rng);
     auto r = Calibrate(clean.nominal, obs, options);
     EXPECT_TRUE(r.ok()) << r.status();
     if (!r.ok()) return {};

@@ -46,8 +46,10 @@ if(TARGET calibd)
   add_dependencies(client_security_test calibd calibctl)
 endif()
 
-# The installed package (find_package(calib) -> calib::client) builds a consumer.
-if(TARGET cell_controller)
+# The installed package (find_package(calib) -> calib::client) builds a consumer. Not in the
+# sanitizer builds: the consumer is an ordinary (unsanitized) project and cannot link a
+# sanitized libcalib_client; the plain build (scripts/test.sh, CI's first step) runs it.
+if(TARGET cell_controller AND NOT CALIB_SANITIZE)
   add_test(NAME client_package_test
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test

@@ -23,6 +23,10 @@
 namespace calib {
 namespace {
 
+// How long a connect that must fail waits before it reports (its outcome does not depend on
+// the machine's speed, only how long the refusal takes to show).
+constexpr absl::Duration kRefusedConnect = absl::Seconds(3);
+
 using client::Client;
 using client::ConnectionOptions;
 using ::testing::HasSubstr;
@@ -85,10 +89,13 @@ class SecurityTest : public ::testing::Test {
     return {"--tls-cert", pki_.server_cert, "--tls-key", pki_.server_key};
   }
 
-  // Options of a TLS client that trusts the test CA and presents `token`.
-  ConnectionOptions Options(const std::string& token, bool tls = true) const {
+  // Options of a TLS client that trusts the test CA and presents `token`. The connect
+  // timeout is generous: calibd under ASan or TSan on a loaded 2-core machine can take
+  // seconds for a TLS handshake. Connects that must fail use kRefusedConnect instead.
+  ConnectionOptions Options(const std::string& token, bool tls = true,
+                            absl::Duration connect_timeout = absl::Seconds(30)) const {
     ConnectionOptions o;
-    o.connect_timeout = absl::Seconds(3);
+    o.connect_timeout = connect_timeout;
     if (tls) o.tls_ca_file = pki_.ca_cert;
     o.token = token;
     return o;
@@ -96,7 +103,10 @@ class SecurityTest : public ::testing::Test {
   Client ConnectOrDie(const ConnectionOptions& o) {
     absl::StatusOr<Client> c = Client::Connect(server_.address(), o);
     EXPECT_TRUE(c.ok()) << c.status();
-    return c.ok() ? *c : Client(nullptr);
+    if (c.ok()) return *c;
+    // Not connected: a client whose calls fail (the test goes on and reports them), never
+    // one over a null connection.
+    return Client(*client::MakeConnection(server_.address(), o));
   }
 
   // calibctl against the server; `token` through CALIB_TOKEN unless empty.
@@ -143,13 +153,14 @@ TEST_F(SecurityTest, TlsServesTheLibraryAndCalibctl) {
 
 TEST_F(SecurityTest, AClientWithoutTheCaFailsWithUnavailableAndSaysWhatToCheck) {
   Start(TlsArgs());
-  absl::StatusOr<Client> plain = Client::Connect(server_.address(), Options("", /*tls=*/false));
+  absl::StatusOr<Client> plain =
+      Client::Connect(server_.address(), Options("", /*tls=*/false, kRefusedConnect));
   ASSERT_FALSE(plain.ok());
   EXPECT_EQ(plain.status().code(), absl::StatusCode::kUnavailable);
   EXPECT_THAT(plain.status().message(), HasSubstr("plaintext: if calibd serves TLS"));
   EXPECT_THAT(plain.status().message(), HasSubstr("--tls-ca"));
 
-  ConnectionOptions wrong_ca = Options("");
+  ConnectionOptions wrong_ca = Options("", /*tls=*/true, kRefusedConnect);
   wrong_ca.tls_ca_file = pki_.other_ca_cert;
   absl::StatusOr<Client> untrusted = Client::Connect(server_.address(), wrong_ca);
   ASSERT_FALSE(untrusted.ok());
@@ -170,7 +181,8 @@ TEST_F(SecurityTest, MutualTlsRefusesAClientWithoutACertificate) {
   std::vector<std::string> args = TlsArgs();
   args.insert(args.end(), {"--tls-client-ca", pki_.ca_cert});
   Start(args);
-  absl::StatusOr<Client> anonymous = Client::Connect(server_.address(), Options(""));
+  absl::StatusOr<Client> anonymous =
+      Client::Connect(server_.address(), Options("", /*tls=*/true, kRefusedConnect));
   ASSERT_FALSE(anonymous.ok());
   EXPECT_EQ(anonymous.status().code(), absl::StatusCode::kUnavailable);
 
@@ -480,11 +492,13 @@ TEST_F(SecurityTest, SighupReloadAddsAndRemovesTokensAndABadFileKeepsTheOldOnes)
 // health service does not ask the gate: the interceptor's backstop refuses the call.)
 TEST_F(SecurityTest, WithNoOpenMethodsHealthNeedsAToken) {
   Start({"--auth-tokens", tokens_file_, "--auth-open-methods", ""});
+  // The known client first: its Connect waits until calibd answers, so the anonymous call
+  // below meets a running server (UNAUTHENTICATED), not a starting one (UNAVAILABLE).
+  Client engineer = ConnectOrDie(Options(kEngineer.token, /*tls=*/false));
   absl::StatusOr<Client> anonymous =
       Client(*client::MakeConnection(server_.address(), Options("", /*tls=*/false)));
   EXPECT_EQ(anonymous->CheckHealth().status().code(), UN);
-  absl::StatusOr<client::HealthState> known =
-      ConnectOrDie(Options(kEngineer.token, /*tls=*/false)).CheckHealth();
+  absl::StatusOr<client::HealthState> known = engineer.CheckHealth();
   ASSERT_TRUE(known.ok()) << known.status();
   EXPECT_EQ(*known, client::HealthState::kServing);
   const RunResult r = Calibctl({"health"}, "", /*tls=*/false);

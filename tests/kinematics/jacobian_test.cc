@@ -1,4 +1,5 @@
 // Analytic identification Jacobians vs central finite differences of the FK.
+#include "calib/base/random.h"
 #include "calib/kinematics/jacobian.h"
 
 #include <gtest/gtest.h>
@@ -28,7 +29,7 @@ RobotModel RandomModel(std::mt19937_64& rng, int n) {
     l.beta_deg = 10 * u(rng);
     m.links.push_back(l);
   }
-  m.tool_mm = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 100;
+  m.tool_mm = base::DrawVector3(u, rng) * 100;
   return m;
 }
 

@@ -1,3 +1,4 @@
+#include "calib/base/random.h"
 #include "calib/kinematics/robot_model.h"
 
 #include <gtest/gtest.h>
@@ -93,7 +94,7 @@ TEST(ForwardKinematics, MatchesIndependentTransformProduct) {
       l.theta_offset_deg += 10 * u(rng);
       l.beta_deg = 5 * u(rng);
     }
-    m.tool_mm += Eigen::Vector3d(u(rng), u(rng), u(rng)) * 30;
+    m.tool_mm += base::DrawVector3(u, rng) * 30;
     std::vector<double> q(6);
     for (double& v : q) v = 180 * u(rng);
     auto pose = ToolPose(m, q);

@@ -24,6 +24,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "calib/base/random.h"
 #include "calib/base/grpc_status.h"
 #include "calib/base/sync.h"
 #include "calib/calibration/calibrate.h"
@@ -74,7 +75,7 @@ std::vector<Pose> TruePoses(int n, double noise_mm, unsigned seed) {
     Pose p;
     for (int j = 0; j < 6; ++j) p.joints_deg.push_back(home[j] + 30 * u(rng));
     const Eigen::Vector3d base = *kinematics::ToolPosition(truth, p.joints_deg);
-    p.apex_mm = scanner_from_base * base + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    p.apex_mm = scanner_from_base * base + base::DrawVector3(noise, rng);
     out.push_back(p);
   }
   return out;

@@ -1,3 +1,4 @@
+#include "calib/base/random.h"
 #include "calib/sim/cell.h"
 
 #include <Eigen/Cholesky>
@@ -190,8 +191,10 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
   while (static_cast<int>(cell.poses.size()) < options.num_poses && tries < max_tries) {
     ++tries;
     // Target apex and jig orientation in the scanner frame.
-    const Vector3d apex_s(half_lat * (2 * uni(rng) - 1), half_lat * (2 * uni(rng) - 1),
-                          wd + half_depth * (2 * uni(rng) - 1));
+    // Drawn z, y, x in this order on every compiler (calib/base/random.h says why).
+    const Vector3d unit_box = base::DrawVector3(uni, rng);
+    const Vector3d apex_s(half_lat * (2 * unit_box.x() - 1), half_lat * (2 * unit_box.y() - 1),
+                          wd + half_depth * (2 * unit_box.z() - 1));
     const Vector3d view = apex_s.normalized();
     const double spin = options.max_spin_deg * (2 * uni(rng) - 1) * kDegToRad;
     const double tilt = options.max_tilt_deg * uni(rng) * kDegToRad;
@@ -238,7 +241,7 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
     for (double& v : pose.joints_deg) v += options.joint_noise_deg * gauss(rng);
     pose.true_apex_mm = true_apex_s;
     pose.measured_apex_mm =
-        true_apex_s + options.apex_noise_mm * Vector3d(gauss(rng), gauss(rng), gauss(rng));
+        true_apex_s + options.apex_noise_mm * base::DrawVector3(gauss, rng);
     pose.true_jig_pose = jig_pose;
     if (options.render_scans) {
       ScanOptions so = options.scan;
