@@ -1,5 +1,4 @@
 // Analytic identification Jacobians vs central finite differences of the FK.
-#include "calib/base/random.h"
 #include "calib/kinematics/jacobian.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "calib/base/random.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
 

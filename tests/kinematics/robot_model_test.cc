@@ -1,4 +1,3 @@
-#include "calib/base/random.h"
 #include "calib/kinematics/robot_model.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +7,7 @@
 #include <numbers>
 #include <random>
 
+#include "calib/base/random.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
 

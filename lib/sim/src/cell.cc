@@ -1,4 +1,3 @@
-#include "calib/base/random.h"
 #include "calib/sim/cell.h"
 
 #include <Eigen/Cholesky>
@@ -9,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/random.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
@@ -240,8 +240,7 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
     pose.joints_deg = q;
     for (double& v : pose.joints_deg) v += options.joint_noise_deg * gauss(rng);
     pose.true_apex_mm = true_apex_s;
-    pose.measured_apex_mm =
-        true_apex_s + options.apex_noise_mm * base::DrawVector3(gauss, rng);
+    pose.measured_apex_mm = true_apex_s + options.apex_noise_mm * base::DrawVector3(gauss, rng);
     pose.true_jig_pose = jig_pose;
     if (options.render_scans) {
       ScanOptions so = options.scan;
