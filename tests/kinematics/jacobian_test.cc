@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "calib/base/random.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
 
@@ -28,7 +29,7 @@ RobotModel RandomModel(std::mt19937_64& rng, int n) {
     l.beta_deg = 10 * u(rng);
     m.links.push_back(l);
   }
-  m.tool_mm = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 100;
+  m.tool_mm = base::DrawVector3(u, rng) * 100;
   return m;
 }
 
