@@ -81,19 +81,19 @@ int RunEstimate(const EstimateArgs& args) {
 }  // namespace
 
 void AddEstimateCommand(CLI::App& app, Context& ctx) {
-  const auto added = AddSubcommand(
-      app, "estimate", "estimate the jig apex of a scan file, offline (no server needed)", "FILE",
-      &EstimateArgs::file, "scan file: .ply, .pcd, .xyz/.txt");
-  CLI::App* const cmd = added.cmd;
-  const auto args = added.args;  // a named copy: lambdas below capture it
-  cmd->add_flag("--json", args->json,
-                "print the calib.v1.FeatureResult as JSON (apex_mm, face_normals, figures)");
-  cmd->add_option("--strategy", args->strategy, "refined | paper")->capture_default_str();
-  cmd->add_option("--leg-length-mm", args->leg_length_mm, "jig edge length, mm")
+  const auto est = AddSubcommand(app, "estimate",
+                                 "estimate the jig apex of a scan file, offline (no server needed)",
+                                 "FILE", &EstimateArgs::file, "scan file: .ply, .pcd, .xyz/.txt");
+  est.cmd->add_flag("--json", est.args->json,
+                    "print the calib.v1.FeatureResult as JSON (apex_mm, face_normals, figures)");
+  est.cmd->add_option("--strategy", est.args->strategy, "refined | paper")->capture_default_str();
+  est.cmd->add_option("--leg-length-mm", est.args->leg_length_mm, "jig edge length, mm")
       ->capture_default_str();
-  cmd->add_option("--seed", args->seed, "seed of the estimator's sampling")->capture_default_str();
-  cmd->add_option("--format", args->format, "ply | pcd | xyz (default: from the extension)");
-  BindAction(cmd, ctx, [args] { return RunEstimate(*args); });
+  est.cmd->add_option("--seed", est.args->seed, "seed of the estimator's sampling")
+      ->capture_default_str();
+  est.cmd->add_option("--format", est.args->format,
+                      "ply | pcd | xyz (default: from the extension)");
+  BindAction(est.cmd, ctx, [args = est.args] { return RunEstimate(*args); });
 }
 
 }  // namespace calibctl

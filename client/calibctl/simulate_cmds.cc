@@ -140,23 +140,22 @@ void AddSimOptions(CLI::App* cmd, SimArgs& a) {
 }  // namespace
 
 void AddSimulateCommands(CLI::App& app, Context& ctx) {
-  const auto added = AddSubcommand(
+  const auto sim = AddSubcommand(
       app, "simulate", "write the dataset of a virtual RB5-850 cell (rendered scans + truth)",
       "OUTDIR", &SimArgs::out_dir, "output directory");
-  CLI::App* const sim = added.cmd;
-  const auto a = added.args;  // a named copy: lambdas below capture it
-  AddSimOptions(sim, *a);
-  BindAction(sim, ctx, [&ctx, a] { return RunSimulate(*a, ctx); });
+  AddSimOptions(sim.cmd, *sim.args);
+  BindAction(sim.cmd, ctx, [&ctx, a = sim.args] { return RunSimulate(*a, ctx); });
 
   CLI::App* demo = app.add_subcommand(
       "demo", "simulate a cell, upload it to calibd, calibrate and print the result");
-  demo->add_option("--dir", a->out_dir, "dataset directory (default: a temporary one)");
-  demo->add_flag("--keep", a->keep, "keep the temporary dataset directory");
-  demo->add_option("--robot", a->robot, "robot model of the session")->capture_default_str();
-  demo->add_option("-j,--parallel", a->parallel, "concurrent uploads")->capture_default_str();
-  demo->add_flag("--json", a->json, "print the finished job as JSON");
-  AddSimOptions(demo, *a);
-  BindAction(demo, ctx, [&ctx, a] { return RunDemo(*a, ctx); });
+  demo->add_option("--dir", sim.args->out_dir, "dataset directory (default: a temporary one)");
+  demo->add_flag("--keep", sim.args->keep, "keep the temporary dataset directory");
+  demo->add_option("--robot", sim.args->robot, "robot model of the session")->capture_default_str();
+  demo->add_option("-j,--parallel", sim.args->parallel, "concurrent uploads")
+      ->capture_default_str();
+  demo->add_flag("--json", sim.args->json, "print the finished job as JSON");
+  AddSimOptions(demo, *sim.args);
+  BindAction(demo, ctx, [&ctx, a = sim.args] { return RunDemo(*a, ctx); });
 }
 
 }  // namespace calibctl

@@ -106,22 +106,21 @@ struct UploadOptions {
 }  // namespace
 
 void AddUploadCommand(CLI::App& app, Context& ctx) {
-  const auto added = AddSubcommand(
+  const auto up = AddSubcommand(
       app, "upload", "upload a whole dataset directory (poses.csv + scans, or points.csv)", "DIR",
       &UploadOptions::file, "dataset directory");
-  CLI::App* const up = added.cmd;
-  const auto a = added.args;  // a named copy: lambdas below capture it
-  up->add_option("-s,--session", a->session, "session id (default: create one)");
-  up->add_option("--robot", a->robot, "robot model of a new session")->capture_default_str();
-  up->add_option("--name", a->name, "display name of a new session");
-  up->add_option("--leg-length-mm", a->leg_length_mm, "jig edge length of a new session");
-  up->add_option("-j,--parallel", a->parallel, "concurrent uploads")
+  up.cmd->add_option("-s,--session", up.args->session, "session id (default: create one)");
+  up.cmd->add_option("--robot", up.args->robot, "robot model of a new session")
+      ->capture_default_str();
+  up.cmd->add_option("--name", up.args->name, "display name of a new session");
+  up.cmd->add_option("--leg-length-mm", up.args->leg_length_mm, "jig edge length of a new session");
+  up.cmd->add_option("-j,--parallel", up.args->parallel, "concurrent uploads")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
-  up->add_flag("--use-points", a->use_points,
-               "send points.csv's measured apexes even where a scan exists");
-  up->add_flag("--json", a->json, "print the summary as JSON");
-  BindConnected(up, ctx, [a, &ctx](Client& c) {
+  up.cmd->add_flag("--use-points", up.args->use_points,
+                   "send points.csv's measured apexes even where a scan exists");
+  up.cmd->add_flag("--json", up.args->json, "print the summary as JSON");
+  BindConnected(up.cmd, ctx, [a = up.args, &ctx](Client& c) {
     absl::StatusOr<std::vector<calib::dataset::CaptureSource>> dataset =
         calib::dataset::ReadCaptureSources(a->file, a->use_points);
     if (!dataset.ok()) return Fail(dataset.status());
