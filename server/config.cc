@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -103,14 +104,19 @@ const ConfigKey kTopLevelKeys[] = {
     {"database_url", &ServerConfig::database_url},
 };
 
-// The security flags: each a file name (or list) with its environment variable.
-struct SecurityFlag {
+// The flags CLI11 reads as text, each with its environment variable and the ServerConfig
+// field it sets: the security flags (a file name or list, taken as it is) and the memory
+// limits (a number, the flag's text parsed like its environment variable).
+struct TextFlag {
   const char* flag;
   const char* env;
-  std::string ServerConfig::*field;
+  std::variant<std::string ServerConfig::*, int ServerConfig::*, int64_t ServerConfig::*,
+               double ServerConfig::*>
+      field;
   const char* help;
 };
-const SecurityFlag kSecurityFlags[] = {
+const TextFlag kTextFlags[] = {
+    // Security.
     {"--tls-cert", "CALIBD_TLS_CERT", &ServerConfig::tls_cert_file,
      "PEM certificate (chain) of the server; with --tls-key: serve TLS only"},
     {"--tls-key", "CALIBD_TLS_KEY", &ServerConfig::tls_key_file,
@@ -120,15 +126,7 @@ const SecurityFlag kSecurityFlags[] = {
     {"--auth-tokens", "CALIBD_AUTH_TOKENS", &ServerConfig::auth_tokens_file,
      "YAML token file (name, role, sha256 per token): require 'authorization: Bearer TOKEN'; "
      "re-read on SIGHUP"},
-};
-// The memory limits: each a number with its flag and environment variable.
-struct LimitFlag {
-  const char* flag;
-  const char* env;
-  std::variant<int ServerConfig::*, int64_t ServerConfig::*, double ServerConfig::*> field;
-  const char* help;
-};
-const LimitFlag kLimitFlags[] = {
+    // Memory limits.
     {"--max-upload-bytes-in-flight", "CALIBD_MAX_UPLOAD_BYTES_IN_FLIGHT",
      &ServerConfig::max_upload_bytes_in_flight,
      "server-wide budget of upload bytes in flight (12 per declared point); an upload beyond "
@@ -143,6 +141,22 @@ const LimitFlag kLimitFlags[] = {
      "gRPC resource quota: threads serving calls; beyond it calls get RESOURCE_EXHAUSTED "
      "(default 64)"},
 };
+
+// Sets the field of `f` from `lookup(name)` when that is set and not empty: a string as it
+// is, a number parsed by EnvNumber (InvalidArgument naming `name` when it is not one).
+absl::Status ApplyTextFlag(const TextFlag& f, const EnvLookup& lookup, const char* name,
+                           ServerConfig& c) {
+  return std::visit(
+      [&](auto member) {
+        if constexpr (std::is_same_v<decltype(member), std::string ServerConfig::*>) {
+          EnvString(lookup, name, c.*member);
+          return absl::OkStatus();
+        } else {
+          return EnvNumber(lookup, name, c.*member);
+        }
+      },
+      f.field);
+}
 
 const ConfigKey kFeatureKeys[] = {
     {"strategy", &ServerConfig::feature_strategy},
@@ -337,34 +351,41 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   std::optional<double> drain_seconds;
   std::optional<double> max_job_deadline_seconds;
   std::optional<std::string> log_level;
-  app.add_option("--port", port, "TCP port (default 50051; 0 = any free port) [CALIBD_PORT]");
-  app.add_option("--bind", bind, "bind address (default 0.0.0.0) [CALIBD_BIND]");
-  app.add_option("--data-dir", data_dir,
-                 "directory of the SQLite store (default ./calib-data) [CALIBD_DATA_DIR]");
-  app.add_option("--database-url", database_url,
-                 "PostgreSQL store, postgresql://USER@HOST:PORT/DATABASE (default: SQLite in "
-                 "--data-dir) [CALIBD_DATABASE_URL]");
-  app.add_option("--config", config_file, "YAML config file [CALIBD_CONFIG]");
-  app.add_option("--workers", workers, "calibration job threads (default 2) [CALIBD_WORKERS]");
-  app.add_option("--max-scan-points", max_scan_points,
-                 "largest accepted scan, points (default 5000000) [CALIBD_MAX_SCAN_POINTS]");
-  app.add_option("--drain-seconds", drain_seconds,
-                 "on SIGTERM/SIGINT, how long in-flight calls may finish (default 10) "
-                 "[CALIBD_DRAIN_SECONDS]");
-  app.add_option("--max-job-deadline-seconds", max_job_deadline_seconds,
-                 "largest deadline_seconds a calibration job may ask for (default 86400) "
-                 "[CALIBD_MAX_JOB_DEADLINE_SECONDS]");
-  app.add_option("--log-level", log_level,
-                 "trace|debug|info|warn|error|off (default info) [CALIBD_LOG_LEVEL]");
-  std::optional<std::string> security[std::size(kSecurityFlags)];
-  for (std::size_t i = 0; i < std::size(kSecurityFlags); ++i) {
-    app.add_option(kSecurityFlags[i].flag, security[i],
-                   absl::StrCat(kSecurityFlags[i].help, " [", kSecurityFlags[i].env, "]"));
+  // The typed flags, in --help's order; each help names its environment variable.
+  using FlagValue = std::variant<std::optional<int>*, std::optional<int64_t>*,
+                                 std::optional<double>*, std::optional<std::string>*>;
+  const struct {
+    const char* flag;
+    FlagValue value;
+    const char* help;
+  } typed_flags[] = {
+      {"--port", &port, "TCP port (default 50051; 0 = any free port) [CALIBD_PORT]"},
+      {"--bind", &bind, "bind address (default 0.0.0.0) [CALIBD_BIND]"},
+      {"--data-dir", &data_dir,
+       "directory of the SQLite store (default ./calib-data) [CALIBD_DATA_DIR]"},
+      {"--database-url", &database_url,
+       "PostgreSQL store, postgresql://USER@HOST:PORT/DATABASE (default: SQLite in "
+       "--data-dir) [CALIBD_DATABASE_URL]"},
+      {"--config", &config_file, "YAML config file [CALIBD_CONFIG]"},
+      {"--workers", &workers, "calibration job threads (default 2) [CALIBD_WORKERS]"},
+      {"--max-scan-points", &max_scan_points,
+       "largest accepted scan, points (default 5000000) [CALIBD_MAX_SCAN_POINTS]"},
+      {"--drain-seconds", &drain_seconds,
+       "on SIGTERM/SIGINT, how long in-flight calls may finish (default 10) "
+       "[CALIBD_DRAIN_SECONDS]"},
+      {"--max-job-deadline-seconds", &max_job_deadline_seconds,
+       "largest deadline_seconds a calibration job may ask for (default 86400) "
+       "[CALIBD_MAX_JOB_DEADLINE_SECONDS]"},
+      {"--log-level", &log_level,
+       "trace|debug|info|warn|error|off (default info) [CALIBD_LOG_LEVEL]"},
+  };
+  for (const auto& f : typed_flags) {
+    std::visit([&](auto* value) { app.add_option(f.flag, *value, f.help); }, f.value);
   }
-  std::optional<std::string> limits[std::size(kLimitFlags)];
-  for (std::size_t i = 0; i < std::size(kLimitFlags); ++i) {
-    app.add_option(kLimitFlags[i].flag, limits[i],
-                   absl::StrCat(kLimitFlags[i].help, " [", kLimitFlags[i].env, "]"));
+  std::optional<std::string> text_values[std::size(kTextFlags)];
+  for (std::size_t i = 0; i < std::size(kTextFlags); ++i) {
+    app.add_option(kTextFlags[i].flag, text_values[i],
+                   absl::StrCat(kTextFlags[i].help, " [", kTextFlags[i].env, "]"));
   }
   std::vector<std::string> open_methods;
   CLI::Option* open_methods_flag =
@@ -408,10 +429,8 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_DRAIN_SECONDS", c.drain_seconds));
   RETURN_IF_ERROR(EnvNumber(env, "CALIBD_MAX_JOB_DEADLINE_SECONDS", c.max_job_deadline_seconds));
   EnvString(env, "CALIBD_LOG_LEVEL", c.log_level);
-  for (const SecurityFlag& f : kSecurityFlags) EnvString(env, f.env, c.*f.field);
-  for (const LimitFlag& f : kLimitFlags) {
-    RETURN_IF_ERROR(std::visit([&](auto member) { return EnvNumber(env, f.env, c.*member); },
-                               f.field));
+  for (const TextFlag& f : kTextFlags) {
+    RETURN_IF_ERROR(ApplyTextFlag(f, env, f.env, c));
   }
   if (std::optional<std::string> v = env("CALIBD_AUTH_OPEN_METHODS"); v.has_value()) {
     c.auth_open_methods = absl::StrSplit(*v, ',', absl::SkipEmpty());
@@ -426,22 +445,21 @@ absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string
   if (drain_seconds) c.drain_seconds = *drain_seconds;
   if (max_job_deadline_seconds) c.max_job_deadline_seconds = *max_job_deadline_seconds;
   if (log_level) c.log_level = *log_level;
-  for (std::size_t i = 0; i < std::size(kSecurityFlags); ++i) {
-    if (security[i]) c.*kSecurityFlags[i].field = *security[i];
-  }
-  for (std::size_t i = 0; i < std::size(kLimitFlags); ++i) {
-    if (!limits[i]) continue;
-    // The flag's text parsed like its environment variable (same rules, same message).
-    const std::string value = *limits[i];
+  for (std::size_t i = 0; i < std::size(kTextFlags); ++i) {
+    if (!text_values[i]) continue;
+    const TextFlag& f = kTextFlags[i];
+    const std::string value = *text_values[i];
+    if (const auto* text = std::get_if<std::string ServerConfig::*>(&f.field)) {
+      c.** text = value;  // as it is, even empty
+      continue;
+    }
+    // A number: the flag's text parsed like its environment variable (same rules).
     const EnvLookup flag_value = [&](const std::string&) -> std::optional<std::string> {
       return value;
     };
-    const absl::Status parsed = std::visit(
-        [&](auto member) { return EnvNumber(flag_value, kLimitFlags[i].flag, c.*member); },
-        kLimitFlags[i].field);
-    if (!parsed.ok()) {
+    if (!ApplyTextFlag(f, flag_value, f.flag, c).ok()) {
       return absl::InvalidArgumentError(
-          absl::StrCat(kLimitFlags[i].flag, " ", value, ": not a number (calibd --help)"));
+          absl::StrCat(f.flag, " ", value, ": not a number (calibd --help)"));
     }
   }
   if (open_methods_flag->count() > 0) {
