@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "bench_flags.h"
 #include "calib/client/client.h"
 #include "calib/sim/cell.h"
 #include "proc_memory.h"
@@ -43,6 +44,13 @@ struct Args {
   std::size_t points = 200'000;
   std::string calibd = CALIBD_PATH;
   std::vector<std::string> calibd_flags;
+};
+
+const calib::bench::Flag<Args> kFlags[] = {
+    {"--cells", &Args::cells},
+    {"--scans", &Args::scans},
+    {"--points", &Args::points},
+    {"--calibd", &Args::calibd},
 };
 
 // Errors by status code, shared by the cell threads.
@@ -73,30 +81,7 @@ class ErrorCount {
 
 int main(int argc, char** argv) {
   Args args;
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    if (k == "--") {
-      args.calibd_flags.assign(argv + i + 1, argv + argc);
-      break;
-    }
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "flag %s needs a value\n", k.c_str());
-      return 2;
-    }
-    const std::string v = argv[++i];
-    if (k == "--cells")
-      args.cells = std::stoi(v);
-    else if (k == "--scans")
-      args.scans = std::stoi(v);
-    else if (k == "--points")
-      args.points = std::stoul(v);
-    else if (k == "--calibd")
-      args.calibd = v;
-    else {
-      std::fprintf(stderr, "unknown flag %s\n", k.c_str());
-      return 2;
-    }
-  }
+  if (!calib::bench::ParseFlags<Args>(argc, argv, kFlags, args, &args.calibd_flags)) return 2;
 
   // 1. The cell. ScanOptions::target_points counts the jig's faces.
   calib::sim::CellOptions cell_options;

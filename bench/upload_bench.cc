@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_flags.h"
 #include "calib/client/client.h"
 #include "calib/sim/scanner.h"
 #include "proc_memory.h"
@@ -50,29 +51,20 @@ struct Args {
   std::string calibd = CALIBD_PATH;
 };
 
+const calib::bench::Flag<Args> kFlags[] = {
+    {"--points", &Args::points},
+    {"--reps", &Args::reps},
+    {"--uploads", &Args::uploads},
+    {"--concurrent", &Args::concurrent},
+    {"--server", &Args::server},
+    {"--calibd", &Args::calibd},
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Args args;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--points")
-      args.points = std::stoul(v);
-    else if (k == "--reps")
-      args.reps = std::stoi(v);
-    else if (k == "--uploads")
-      args.uploads = std::stoi(v);
-    else if (k == "--concurrent")
-      args.concurrent = std::stoi(v);
-    else if (k == "--server")
-      args.server = v;
-    else if (k == "--calibd")
-      args.calibd = v;
-    else {
-      std::fprintf(stderr, "unknown flag %s\n", k.c_str());
-      return 2;
-    }
-  }
+  if (!calib::bench::ParseFlags<Args>(argc, argv, kFlags, args)) return 2;
 
   // The scan: one jig, cluttered like a real cell scan (flange plate, 2 % outliers).
   calib::sim::ScanOptions scan_options;
