@@ -40,11 +40,7 @@ class JobControlTest : public testutil::TestWithTempDir {
   static void SetUpTestSuite() { spdlog::set_level(spdlog::level::off); }
 
   JobControlTest() {
-    config_.port = 0;
-    config_.bind = "127.0.0.1";
-    config_.data_dir = TempPath("data");
-    config_.workers = 1;
-    config_.drain_seconds = 0;
+    config_ = LocalServerConfig();
     config_.max_job_deadline_seconds = 3600;
   }
   ~JobControlTest() override {

@@ -58,42 +58,12 @@ TEST(UploadBudget, ReservesUpToTheBudgetAndReleasesOnDestructionAndMove) {
   EXPECT_EQ(budget.in_flight_bytes(), 0);
 }
 
-// The outcomes of the server's UploadCapture calls, in order (ServerHooks).
-class Outcomes {
- public:
-  void Add(const absl::Status& s) {
-    std::lock_guard<std::mutex> lock(mu_);
-    all_.push_back(s);
-    cv_.notify_all();
-  }
-  // The n-th (1-based); DeadlineExceeded("never") when it has not come after kPatience.
-  absl::Status Nth(size_t n) {
-    std::unique_lock<std::mutex> lock(mu_);
-    const absl::Time deadline = absl::Now() + kPatience;
-    while (all_.size() < n) {
-      if (base::WaitUntil(cv_, lock, deadline) && all_.size() < n) {
-        return absl::DeadlineExceededError("never");
-      }
-    }
-    return all_[n - 1];
-  }
-
- private:
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::vector<absl::Status> all_;
-};
-
 class LimitsTest : public testutil::TestWithTempDir {
  protected:
   static void SetUpTestSuite() { spdlog::set_level(spdlog::level::off); }
 
   LimitsTest() : scan_(testutil::JigScan(Eigen::Vector3d(0, 0, 700), 3)) {
-    config_.port = 0;
-    config_.bind = "127.0.0.1";
-    config_.data_dir = TempPath("data");
-    config_.workers = 1;
-    config_.drain_seconds = 0;
+    config_ = LocalServerConfig();
     // Budget: exactly one scan of scan_'s size (the largest scan allowed).
     config_.max_scan_points = scan_.points;
     config_.max_upload_bytes_in_flight = 12 * scan_.points;
@@ -167,8 +137,8 @@ class LimitsTest : public testutil::TestWithTempDir {
   testutil::Scan scan_;
   ServerConfig config_;
   ServerHooks hooks_;
-  Outcomes outcomes_;
-  Outcomes begun_;  // one OK per upload whose header was accepted
+  testutil::UploadOutcomes outcomes_;
+  testutil::UploadOutcomes begun_;  // one OK per upload whose header was accepted
   std::unique_ptr<CalibServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::CaptureService::Stub> captures_;
@@ -180,7 +150,7 @@ TEST_F(LimitsTest, AnUploadBeyondTheBudgetIsRefusedAtOnceAndTheBudgetComesBackOn
   // A holds the whole budget (its header declares one full scan) and sends nothing yet.
   std::unique_ptr<Stream> a = Open(0, scan_.points);
   ASSERT_TRUE(a->Send(scan_.bytes.substr(0, 1200)));
-  ASSERT_TRUE(begun_.Nth(1).ok()) << "the server never accepted A's header";
+  ASSERT_TRUE(begun_.WaitFor(1, kPatience).ok()) << "the server never accepted A's header";
   // B is refused right after its header: no chunk is read (WritesDone without any chunk
   // would otherwise be a point count mismatch).
   std::unique_ptr<Stream> b = Open(1, 100);
@@ -192,7 +162,7 @@ TEST_F(LimitsTest, AnUploadBeyondTheBudgetIsRefusedAtOnceAndTheBudgetComesBackOn
   // Cancel path: A goes away; its reservation is released.
   a->ctx.TryCancel();
   a->Finish(false);
-  ASSERT_FALSE(outcomes_.Nth(2).ok());  // 1: B refused, 2: A ended
+  ASSERT_FALSE(outcomes_.WaitFor(2, kPatience).ok());  // 1: B refused, 2: A ended
   // Error path: a wrong chunk ends C; then success path: the whole scan, twice in a row
   // (each needs the whole budget, so each must have been released).
   std::unique_ptr<Stream> c = Open(2, scan_.points);
@@ -216,7 +186,7 @@ TEST_F(LimitsTest, AnIdleStreamEndsWithDeadlineExceededStoresNothingAndReleasesT
   const grpc::Status st = idle->Finish(false);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   EXPECT_THAT(st.error_message(), HasSubstr("upload_idle_timeout_seconds"));
-  const absl::Status server_side = outcomes_.Nth(1);
+  const absl::Status server_side = outcomes_.WaitFor(1, kPatience);
   EXPECT_EQ(server_side.code(), absl::StatusCode::kDeadlineExceeded) << server_side;
   EXPECT_THAT(server_side.message(), HasSubstr("nothing was stored"));
   EXPECT_EQ(Captures(), 0);

@@ -81,34 +81,6 @@ std::vector<Pose> TruePoses(int n, double noise_mm, unsigned seed) {
   return out;
 }
 
-// Collects the outcomes of the server's UploadCapture calls (ServerHooks), so that a
-// test can wait until the server is done with an upload instead of sleeping.
-class UploadOutcomes {
- public:
-  void Add(const absl::Status& status) {
-    std::lock_guard<std::mutex> lock(mu_);
-    statuses_.push_back(status);
-    added_.notify_all();
-  }
-  // The outcome of the n-th upload (1-based), or DeadlineExceeded after `timeout`.
-  absl::Status WaitFor(size_t n, absl::Duration timeout) {
-    std::unique_lock<std::mutex> lock(mu_);
-    const absl::Time deadline = absl::Now() + timeout;
-    while (statuses_.size() < n) {
-      if (base::WaitUntil(added_, lock, deadline) && statuses_.size() < n) {
-        return absl::DeadlineExceededError(absl::StrCat("the server did not finish upload ", n,
-                                                        " within ", absl::FormatDuration(timeout)));
-      }
-    }
-    return statuses_[n - 1];
-  }
-
- private:
-  std::mutex mu_;  // std, not absl: seen by TSan (calib/base/sync.h)
-  std::condition_variable added_;
-  std::vector<absl::Status> statuses_ ABSL_GUARDED_BY(mu_);
-};
-
 // How long a test waits for something the server does at once, before failing.
 constexpr absl::Duration kPatience = absl::Seconds(30);
 
@@ -121,13 +93,9 @@ class ServerTest : public testutil::TestWithTempDir {
   }
 
   void SetUp() override {
-    config_.port = 0;
-    config_.bind = "127.0.0.1";
-    config_.data_dir = TempPath("data");
-    config_.workers = 1;
+    config_ = LocalServerConfig();
     config_.max_sessions = 20;
     config_.max_scan_points = 200'000;
-    config_.drain_seconds = 0;
     StartServer();
   }
 
@@ -730,7 +698,7 @@ TEST_F(ServerTest, ScanWithoutJigIsStoredRejectedAndCanBeReplaced) {
 
 TEST_F(ServerTest, CancelledUploadStoresNothing) {
   StopServer();
-  auto outcomes = std::make_shared<UploadOutcomes>();
+  auto outcomes = std::make_shared<testutil::UploadOutcomes>();
   hooks_.on_upload_finished = [outcomes](const absl::Status& s) { outcomes->Add(s); };
   StartServer();
   const std::unique_ptr<OpenJigUpload> upload = StartJigUpload(4, 2);

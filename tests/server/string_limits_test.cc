@@ -47,13 +47,7 @@ class StringLimitsTest : public testutil::TestWithTempDir {
     logger->set_level(spdlog::level::debug);
     spdlog::set_default_logger(logger);
 
-    ServerConfig config;
-    config.port = 0;
-    config.bind = "127.0.0.1";
-    config.data_dir = TempPath("data");
-    config.workers = 1;
-    config.drain_seconds = 0;
-    absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config);
+    absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(LocalServerConfig());
     ASSERT_TRUE(s.ok()) << s.status();
     server_ = *std::move(s);
     // A default client: 4 MiB receive limit, 8 KiB metadata limit.
@@ -74,6 +68,14 @@ class StringLimitsTest : public testutil::TestWithTempDir {
     grpc::ClientContext ctx;
     Response out;
     return (Stub<Service>().get()->*rpc)(&ctx, req, &out);
+  }
+
+  // A `Request` whose string field `field` (its mutable_ accessor) holds `value`.
+  template <typename Request>
+  static Request With(std::string* (Request::*field)(), const std::string& value) {
+    Request req;
+    *(req.*field)() = value;
+    return req;
   }
 
   void TearDown() override {
@@ -125,18 +127,14 @@ TEST_F(StringLimitsTest, ALongDisplayNameIsRefusedNamingTheFieldAndNothingIsStor
 TEST_F(StringLimitsTest, ANineKilobyteIdGetsAShortAnswerAndTheChannelStaysUsable) {
   const std::string id(9 * 1024, 'i');
   std::vector<grpc::Status> answers;
-  v1::GetSessionRequest get_session;
-  get_session.set_session_id(id);
-  answers.push_back(Call<v1::SessionService>(&v1::SessionService::Stub::GetSession, get_session));
-  v1::GetJobRequest get_job;
-  get_job.set_job_id(id);
-  answers.push_back(Call<v1::CalibrationService>(&v1::CalibrationService::Stub::GetJob, get_job));
-  v1::GetCaptureRequest get_capture;
-  get_capture.set_session_id(id);
-  answers.push_back(Call<v1::CaptureService>(&v1::CaptureService::Stub::GetCapture, get_capture));
-  v1::GetRobotModelRequest get_model;
-  get_model.set_name(id);
-  answers.push_back(Call<v1::RobotService>(&v1::RobotService::Stub::GetRobotModel, get_model));
+  answers.push_back(Call<v1::SessionService>(&v1::SessionService::Stub::GetSession,
+                                             With(&v1::GetSessionRequest::mutable_session_id, id)));
+  answers.push_back(Call<v1::CalibrationService>(&v1::CalibrationService::Stub::GetJob,
+                                                 With(&v1::GetJobRequest::mutable_job_id, id)));
+  answers.push_back(Call<v1::CaptureService>(&v1::CaptureService::Stub::GetCapture,
+                                             With(&v1::GetCaptureRequest::mutable_session_id, id)));
+  answers.push_back(Call<v1::RobotService>(&v1::RobotService::Stub::GetRobotModel,
+                                           With(&v1::GetRobotModelRequest::mutable_name, id)));
   {
     grpc::ClientContext ctx;
     v1::UploadCaptureResponse out;

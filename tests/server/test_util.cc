@@ -1,10 +1,23 @@
 #include "test_util.h"
 
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "calib/base/sync.h"
 #include "calib/feature/jig.h"
 #include "calib/sim/scanner.h"
 #include "gtest/gtest.h"
 
 namespace calib::server::testutil {
+
+ServerConfig TestWithTempDir::LocalServerConfig() const {
+  ServerConfig config;
+  config.port = 0;
+  config.bind = "127.0.0.1";
+  config.data_dir = TempPath("data");
+  config.workers = 1;
+  config.drain_seconds = 0;
+  return config;
+}
 
 Scan JigScan(const Eigen::Vector3d& apex_mm, unsigned seed, bool with_jig) {
   feature::CubeCornerJig jig;
@@ -27,6 +40,25 @@ Scan JigScan(const Eigen::Vector3d& apex_mm, unsigned seed, bool with_jig) {
                  static_cast<size_t>(s.points) * 12);
   s.true_apex_mm = pose.apex_mm;
   return s;
+}
+
+void UploadOutcomes::Add(const absl::Status& status) {
+  std::lock_guard<std::mutex> lock(mu_);
+  statuses_.push_back(status);
+  added_.notify_all();
+}
+
+absl::Status UploadOutcomes::WaitFor(size_t n, absl::Duration timeout) {
+  std::unique_lock<std::mutex> lock(mu_);
+  const absl::Time deadline = absl::Now() + timeout;
+  while (statuses_.size() < n) {
+    if (base::WaitUntil(added_, lock, deadline) && statuses_.size() < n) {
+      return absl::DeadlineExceededError(absl::StrCat("the server finished ", statuses_.size(),
+                                                      " uploads, not ", n, ", within ",
+                                                      absl::FormatDuration(timeout)));
+    }
+  }
+  return statuses_[n - 1];
 }
 
 }  // namespace calib::server::testutil
