@@ -40,8 +40,7 @@ class CalibrationService final : public v1::CalibrationService::Service {
 
   grpc::Status GetJob(grpc::ServerContext* context, const v1::GetJobRequest* req,
                       v1::Job* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    return AnswerJob(context, req->job_id(), resp,
+    return AnswerJob(context, *req, resp,
                      [&](const std::string& id) { return ctx_->store->GetJob(id); });
   }
 
@@ -65,8 +64,7 @@ class CalibrationService final : public v1::CalibrationService::Service {
 
   grpc::Status CancelJob(grpc::ServerContext* context, const v1::CancelJobRequest* req,
                          v1::Job* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    return AnswerJob(context, req->job_id(), resp,
+    return AnswerJob(context, *req, resp,
                      [&](const std::string& id) { return ctx_->runner->Cancel(id); });
   }
 
@@ -99,10 +97,12 @@ class CalibrationService final : public v1::CalibrationService::Service {
   }
 
  private:
-  // GetJob / CancelJob: the job as `act(job_id)` leaves it, for a caller that may see it.
-  template <typename Act>
-  grpc::Status AnswerJob(grpc::ServerContext* context, const std::string& job_id, v1::Job* resp,
-                         Act act) {
+  // GetJob / CancelJob: after the request's limits, the job as `act(req.job_id())` leaves
+  // it, for a caller that may see it.
+  template <typename Request, typename Act>
+  grpc::Status AnswerJob(grpc::ServerContext* context, const Request& req, v1::Job* resp, Act act) {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(req));
+    const std::string& job_id = req.job_id();
     CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, job_id).status());
     absl::Status s = RequireNonEmpty(job_id, "job_id");
     if (s.ok()) s = FillJob(*ctx_->store, act(job_id), resp);
