@@ -1,7 +1,7 @@
 add_library(calib_server_test_util STATIC test_util.cc)
 target_link_libraries(calib_server_test_util
   PUBLIC Eigen3::Eigen absl::strings absl::status absl::time GTest::gtest calib_test_support
-         calib::base calib_server_core
+         calib::base calib_server_lib
   PRIVATE calib::sim calib::feature)
 calib_set_warnings(calib_server_test_util)
 

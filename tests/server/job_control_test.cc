@@ -70,10 +70,9 @@ class JobControlTest : public testutil::TestWithTempDir {
   }
 
   void Start() {
-    absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config_, hooks_);
-    ASSERT_TRUE(s.ok()) << s.status();
-    server_ = *std::move(s);
-    auto channel = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
+    std::shared_ptr<grpc::Channel> channel;
+    const absl::Status started = testutil::StartLocalServer(config_, hooks_, &server_, &channel);
+    ASSERT_TRUE(started.ok()) << started;
     sessions_ = v1::SessionService::NewStub(channel);
     captures_ = v1::CaptureService::NewStub(channel);
     jobs_ = v1::CalibrationService::NewStub(channel);

@@ -72,10 +72,8 @@ class LimitsTest : public testutil::TestWithTempDir {
   }
 
   void Start() {
-    absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config_, hooks_);
-    ASSERT_TRUE(s.ok()) << s.status();
-    server_ = *std::move(s);
-    channel_ = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
+    const absl::Status started = testutil::StartLocalServer(config_, hooks_, &server_, &channel_);
+    ASSERT_TRUE(started.ok()) << started;
     captures_ = v1::CaptureService::NewStub(channel_);
     grpc::ClientContext ctx;
     v1::CreateSessionRequest req;
@@ -125,14 +123,7 @@ class LimitsTest : public testutil::TestWithTempDir {
     }
     return s->Finish();
   }
-  int Captures() {
-    grpc::ClientContext ctx;
-    v1::ListCapturesRequest req;
-    req.set_session_id(session_);
-    v1::ListCapturesResponse resp;
-    EXPECT_TRUE(captures_->ListCaptures(&ctx, req, &resp).ok());
-    return resp.captures_size();
-  }
+  int Captures() { return testutil::CaptureCount(*captures_, session_); }
 
   testutil::Scan scan_;
   ServerConfig config_;

@@ -105,10 +105,8 @@ class ServerTest : public testutil::TestWithTempDir {
   }
 
   void StartServer() {
-    absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(config_, hooks_);
-    ASSERT_TRUE(s.ok()) << s.status();
-    server_ = *std::move(s);
-    channel_ = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
+    const absl::Status started = testutil::StartLocalServer(config_, hooks_, &server_, &channel_);
+    ASSERT_TRUE(started.ok()) << started;
     robots_ = v1::RobotService::NewStub(channel_);
     sessions_ = v1::SessionService::NewStub(channel_);
     captures_ = v1::CaptureService::NewStub(channel_);
@@ -203,12 +201,7 @@ class ServerTest : public testutil::TestWithTempDir {
   }
 
   int CaptureCount(const std::string& session) {
-    grpc::ClientContext ctx;
-    v1::ListCapturesRequest req;
-    req.set_session_id(session);
-    v1::ListCapturesResponse resp;
-    EXPECT_TRUE(captures_->ListCaptures(&ctx, req, &resp).ok());
-    return resp.captures_size();
+    return testutil::CaptureCount(*captures_, session);
   }
 
   void AddMeasured(const std::string& session, const std::vector<Pose>& poses) {

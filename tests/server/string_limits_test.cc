@@ -47,11 +47,10 @@ class StringLimitsTest : public testutil::TestWithTempDir {
     logger->set_level(spdlog::level::debug);
     spdlog::set_default_logger(logger);
 
-    absl::StatusOr<std::unique_ptr<CalibServer>> s = CalibServer::Start(LocalServerConfig());
-    ASSERT_TRUE(s.ok()) << s.status();
-    server_ = *std::move(s);
     // A default client: 4 MiB receive limit, 8 KiB metadata limit.
-    channel_ = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
+    const absl::Status started =
+        testutil::StartLocalServer(LocalServerConfig(), {}, &server_, &channel_);
+    ASSERT_TRUE(started.ok()) << started;
   }
 
   // A stub of `Service` on the test's one channel.

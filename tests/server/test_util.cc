@@ -19,6 +19,25 @@ ServerConfig TestWithTempDir::LocalServerConfig() const {
   return config;
 }
 
+absl::Status StartLocalServer(const ServerConfig& config, const ServerHooks& hooks,
+                              std::unique_ptr<CalibServer>* server,
+                              std::shared_ptr<grpc::Channel>* channel) {
+  absl::StatusOr<std::unique_ptr<CalibServer>> started = CalibServer::Start(config, hooks);
+  if (!started.ok()) return started.status();
+  *server = *std::move(started);
+  *channel = grpc::CreateChannel((*server)->address(), grpc::InsecureChannelCredentials());
+  return absl::OkStatus();
+}
+
+int CaptureCount(calib::v1::CaptureService::Stub& captures, const std::string& session_id) {
+  grpc::ClientContext ctx;
+  calib::v1::ListCapturesRequest req;
+  req.set_session_id(session_id);
+  calib::v1::ListCapturesResponse resp;
+  EXPECT_TRUE(captures.ListCaptures(&ctx, req, &resp).ok());
+  return resp.captures_size();
+}
+
 Scan JigScan(const Eigen::Vector3d& apex_mm, unsigned seed, bool with_jig) {
   feature::CubeCornerJig jig;
   jig.leg_length_mm = 50;

@@ -3,9 +3,12 @@
 #ifndef CALIB_TESTS_SERVER_TEST_UTIL_H_
 #define CALIB_TESTS_SERVER_TEST_UTIL_H_
 
+#include <grpcpp/grpcpp.h>
+
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -14,8 +17,10 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/time/time.h"
+#include "calib/v1/capture.grpc.pb.h"
 #include "gtest/gtest.h"
 #include "server/config.h"
+#include "server/server.h"
 #include "support/temp_dir.h"
 
 namespace calib::server::testutil {
@@ -34,6 +39,16 @@ class TestWithTempDir : public ::testing::Test {
  private:
   ::calib::testing::TempDir dir_{"calib-server-test"};
 };
+
+// Starts an in-process calibd with `config` and `hooks` into `*server`, and an insecure
+// channel to it into `*channel`. CalibServer::Start's status when it cannot.
+absl::Status StartLocalServer(const ServerConfig& config, const ServerHooks& hooks,
+                              std::unique_ptr<CalibServer>* server,
+                              std::shared_ptr<grpc::Channel>* channel);
+
+// The number of captures ListCaptures returns for `session_id` on its first page (a
+// failed call fails the test and counts 0).
+int CaptureCount(calib::v1::CaptureService::Stub& captures, const std::string& session_id);
 
 // A rendered scan of a 50 mm jig facing the scanner (calib::sim), as packed float32 bytes,
 // with the simulator's true apex. `with_jig` false: only a background wall (no jig).
