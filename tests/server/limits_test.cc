@@ -6,10 +6,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <new>
 #include <optional>
 #include <string>
@@ -17,7 +15,6 @@
 #include <vector>
 
 #include "absl/time/clock.h"
-#include "calib/base/sync.h"
 #include "calib/feature/apex.h"
 #include "calib/v1/capture.grpc.pb.h"
 #include "calib/v1/session.grpc.pb.h"
