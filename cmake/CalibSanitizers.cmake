@@ -11,8 +11,10 @@ option(CALIB_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 
 if(CALIB_SANITIZE)
   # Errors abort (a UBSan finding fails the test instead of printing and going on).
+  # -g1: line tables only, enough for symbolized reports (file:line per frame) and much
+  # cheaper to compile than full debug info (CI builds two sanitizer trees on 2 cores).
   add_compile_options(-fsanitize=${CALIB_SANITIZE} -fno-omit-frame-pointer
-                      -fno-sanitize-recover=all -g)
+                      -fno-sanitize-recover=all -g1)
   add_link_options(-fsanitize=${CALIB_SANITIZE})
 endif()
 

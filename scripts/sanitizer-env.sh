@@ -10,7 +10,7 @@ calib_configure_sanitizer_build() {
   esac
   cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
     -DCALIB_SANITIZE="$san" -DCALIB_BUILD_BENCH=OFF -DCALIB_WERROR=OFF "${extra[@]}" >/dev/null
 }
 

@@ -218,11 +218,26 @@ TEST_F(LimitsTest, CallsBeyondGrpcMaxThreadsAreRefused) {
   std::map<grpc::StatusCode, int> codes;
   for (const grpc::Status& s : results) ++codes[s.error_code()];
   EXPECT_GE(codes[grpc::StatusCode::RESOURCE_EXHAUSTED], 1) << "every stream got a thread";
-  EXPECT_GE(codes[grpc::StatusCode::DEADLINE_EXCEEDED], 1) << "no stream got a thread";
+  // How many streams get one of the 2 threads depends on when gRPC's pollers run (on a
+  // loaded machine, none may): the ones let in end by the idle timeout, the rest are refused.
   EXPECT_EQ(codes[grpc::StatusCode::RESOURCE_EXHAUSTED] + codes[grpc::StatusCode::DEADLINE_EXCEEDED],
             kStreams);
-  // Once they are over, the server serves again.
-  EXPECT_EQ(Captures(), 0);
+  // Once they are over, the server serves again (gRPC hands the threads back shortly after
+  // the streams end, so the first call may still be refused: bounded retry, 10 s).
+  grpc::Status listed;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    grpc::ClientContext ctx;
+    v1::ListCapturesRequest req;
+    req.set_session_id(session_);
+    v1::ListCapturesResponse resp;
+    listed = captures_->ListCaptures(&ctx, req, &resp);
+    if (listed.ok()) {
+      EXPECT_EQ(resp.captures_size(), 0) << "a refused or timed-out upload was stored";
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_TRUE(listed.ok()) << "the server does not serve again: " << listed.error_message();
 }
 
 std::optional<std::string> NoEnv(const std::string&) { return std::nullopt; }
