@@ -54,12 +54,15 @@ endforeach()
 if(CALIB_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
-  # One target a test label: calib_tests_service builds the binaries of `ctest -L service`.
-  get_property(calib_service_tests GLOBAL PROPERTY CALIB_TESTS_LABEL_service)
-  add_custom_target(calib_tests_service)
-  if(calib_service_tests)
-    add_dependencies(calib_tests_service ${calib_service_tests})
-  endif()
+  # One target a test label: calib_tests_service builds the binaries labelled service (the
+  # TSan run, scripts/sanitize.sh), calib_tests_grpc_service those labelled grpc_service.
+  foreach(label service grpc_service)
+    get_property(binaries GLOBAL PROPERTY CALIB_TESTS_LABEL_${label})
+    add_custom_target(calib_tests_${label})
+    if(binaries)
+      add_dependencies(calib_tests_${label} ${binaries})
+    endif()
+  endforeach()
 endif()
 
 if(CALIB_BUILD_BENCH AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")

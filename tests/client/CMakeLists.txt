@@ -25,7 +25,7 @@ if(TARGET calibd)
     SOURCES integration_test.cc
     LIBS calib::client calib_test_process calib::sim calib::cloud
          nlohmann_json::nlohmann_json
-    LABELS service)
+    LABELS grpc_service)
   target_compile_definitions(client_integration_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>"
     CELL_CONTROLLER_PATH="$<TARGET_FILE:cell_controller>")
@@ -49,9 +49,9 @@ if(TARGET calibd)
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/with-postgres.sh
                    $<TARGET_FILE:client_postgres_integration_test>)
   set_tests_properties(client_postgres_integration PROPERTIES
-    LABELS "service;postgres" TIMEOUT 600)
+    LABELS "grpc_service;postgres" TIMEOUT 600)
   # In calib_tests_service (the TSan build) like the calib_add_test binaries labelled service.
-  set_property(GLOBAL APPEND PROPERTY CALIB_TESTS_LABEL_service client_postgres_integration_test)
+  set_property(GLOBAL APPEND PROPERTY CALIB_TESTS_LABEL_grpc_service client_postgres_integration_test)
   # TLS, mutual TLS, token roles, SIGHUP reload and audit, end to end (openssl at test time).
   calib_add_test(NAME client_security_test
     SOURCES security_test.cc

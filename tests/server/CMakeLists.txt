@@ -14,17 +14,17 @@ calib_add_test(NAME server_ingest_test SOURCES ingest_test.cc
                LIBS calib_server_core calib_server_test_util LABELS service)
 calib_add_test(NAME server_test SOURCES server_test.cc
                LIBS calib_server_lib calib_server_test_util calib::base_grpc calib::sim calib::kinematics
-                    calib::calibration LABELS service)
+                    calib::calibration LABELS grpc_service)
 calib_add_test(NAME server_job_runner_test SOURCES job_runner_test.cc LIBS calib_server_core
                LABELS service)
 calib_add_test(NAME server_data_dir_lock_test SOURCES data_dir_lock_test.cc
                LIBS calib_server_core calib_server_test_util LABELS service)
 calib_add_test(NAME server_job_control_test SOURCES job_control_test.cc
-               LIBS calib_server_lib calib_server_test_util calib::sim LABELS service)
+               LIBS calib_server_lib calib_server_test_util calib::sim LABELS grpc_service)
 calib_add_test(NAME server_limits_test SOURCES limits_test.cc
-               LIBS calib_server_lib calib_server_test_util LABELS service)
+               LIBS calib_server_lib calib_server_test_util LABELS grpc_service)
 add_subdirectory(auth)
 calib_add_test(NAME server_field_limits_test SOURCES field_limits_test.cc
                LIBS calib_server_core calib::kinematics)
 calib_add_test(NAME server_string_limits_test SOURCES string_limits_test.cc
-               LIBS calib_server_lib calib_server_test_util LABELS service)
+               LIBS calib_server_lib calib_server_test_util LABELS grpc_service)
