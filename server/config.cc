@@ -23,12 +23,12 @@
 #include "absl/strings/string_view.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/postgres_store.h"
+#include "server/ingest/upload_assembler.h"
 
 namespace calib::server {
 namespace {
 
 const char* const kLogLevels[] = {"trace", "debug", "info", "warn", "error", "off"};
-constexpr int64_t kBytesPerScanPoint = 12;  // packed float32 x, y, z
 
 template <typename T>
 absl::Status ReadScalar(const YAML::Node& node, const std::string& key, const std::string& origin,
@@ -236,22 +236,22 @@ absl::Status ServerConfig::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrFormat("max_job_attempts %d is not in [1, 100]", max_job_attempts));
   }
-  if (max_upload_bytes_in_flight < kBytesPerScanPoint * max_scan_points ||
+  if (max_upload_bytes_in_flight < kBytesPerPoint * max_scan_points ||
       max_upload_bytes_in_flight > (int64_t{1} << 40)) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "max_upload_bytes_in_flight %d is not in [%d, %d]: at least one scan of "
-        "max_scan_points (%d points x 12 bytes) must fit",
-        max_upload_bytes_in_flight, kBytesPerScanPoint * max_scan_points, int64_t{1} << 40,
-        max_scan_points));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("max_upload_bytes_in_flight %d is not in [%d, %d]: at least one scan of "
+                        "max_scan_points (%d points x %d bytes) must fit",
+                        max_upload_bytes_in_flight, kBytesPerPoint * max_scan_points,
+                        int64_t{1} << 40, max_scan_points, kBytesPerPoint));
   }
   if (!(upload_idle_timeout_seconds > 0 && upload_idle_timeout_seconds <= 3600)) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "upload_idle_timeout_seconds %g is not in (0, 3600]", upload_idle_timeout_seconds));
   }
   if (grpc_memory_bytes < (int64_t{16} << 20) || grpc_memory_bytes > (int64_t{1} << 40)) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "grpc_memory_bytes %d is not in [16777216 (16 MiB), %d]", grpc_memory_bytes,
-        int64_t{1} << 40));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("grpc_memory_bytes %d is not in [16777216 (16 MiB), %d]", grpc_memory_bytes,
+                        int64_t{1} << 40));
   }
   if (grpc_max_threads < 2 || grpc_max_threads > 4096) {
     return absl::InvalidArgumentError(

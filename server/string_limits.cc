@@ -122,6 +122,8 @@ absl::Status Walk(const pb::Message& message, const std::string& path, const Fie
           "limits)",
           name, n, limit.max_count, limit.what, limit.max_count));
     }
+    // Repeated numbers have only the count limit: no element to look at.
+    if (!IsText(*f) && f->cpp_type() != pb::FieldDescriptor::CPPTYPE_MESSAGE) continue;
     for (int i = 0; i < n; ++i) {
       const std::string item = absl::StrCat(name, "[", i, "]");
       absl::Status s;
