@@ -18,6 +18,24 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
+# Build speed on small machines (CI has 2 cores and builds the tree three times: gcc,
+# ASan + UBSan, TSan). A unity build compiles each target's sources in batches, so Eigen,
+# gRPC, CLI11 and GoogleTest headers and their template instantiations are handled once a
+# batch instead of once a file; lld links several times faster than GNU ld. Turn the unity
+# build off for fast incremental rebuilds of one file (-DCALIB_UNITY_BUILD=OFF).
+option(CALIB_UNITY_BUILD "Compile each target's sources in batches (faster full builds)" ON)
+option(CALIB_USE_LLD "Link with lld when it is installed" ON)
+if(CALIB_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 16)
+endif()
+if(CALIB_USE_LLD)
+  find_program(CALIB_LLD_PROGRAM ld.lld)
+  if(CALIB_LLD_PROGRAM)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 option(CALIB_BUILD_TESTS "Build the test suite" ON)
 option(CALIB_BUILD_BENCH "Build the benchmarks" ON)
 option(CALIB_WERROR "Treat warnings in project code as errors" ON)

@@ -44,6 +44,8 @@ endforeach()
 # Generated code is not held to the project's warning flags.
 add_library(calib_proto STATIC ${gen_srcs} ${gen_hdrs})
 add_library(calib::proto ALIAS calib_proto)
+# protoc output defines the same file-level names in every .pb.cc: never batched.
+set_target_properties(calib_proto PROPERTIES UNITY_BUILD OFF)
 target_include_directories(calib_proto SYSTEM PUBLIC ${gen_dir})
 target_link_libraries(calib_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 

@@ -8,6 +8,8 @@ PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git clang-format
   # fuzzing (libFuzzer) and sanitizer runtimes: scripts/fuzz.sh, scripts/sanitize.sh
   clang libclang-rt-14-dev
+  # the linker (CALIB_USE_LLD in CMakeLists.txt: links several times faster than GNU ld)
+  lld
   # numerics and point clouds
   libeigen3-dev libpcl-dev libceres-dev
   # RPC

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "calib/base/random.h"
+#include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/jacobian.h"
 #include "calib/kinematics/model_file.h"
@@ -18,9 +19,6 @@
 
 namespace calib::kinematics {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kD2R = kPi / 180.0;
 
 // A random arm with random joint types, beta and base transform.
 RobotModel RandomMixedModel(std::mt19937_64& rng, int n) {
@@ -55,18 +53,18 @@ std::vector<double> RandomJoints(const RobotModel& m, std::mt19937_64& rng) {
 Eigen::Isometry3d ReferenceToolPose(const RobotModel& m, const std::vector<double>& q) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translate(m.base_xyz_mm);
-  t.rotate(Eigen::AngleAxisd(m.base_rpy_deg.z() * kD2R, Eigen::Vector3d::UnitZ()));
-  t.rotate(Eigen::AngleAxisd(m.base_rpy_deg.y() * kD2R, Eigen::Vector3d::UnitY()));
-  t.rotate(Eigen::AngleAxisd(m.base_rpy_deg.x() * kD2R, Eigen::Vector3d::UnitX()));
+  t.rotate(Eigen::AngleAxisd(m.base_rpy_deg.z() * kDegToRad, Eigen::Vector3d::UnitZ()));
+  t.rotate(Eigen::AngleAxisd(m.base_rpy_deg.y() * kDegToRad, Eigen::Vector3d::UnitY()));
+  t.rotate(Eigen::AngleAxisd(m.base_rpy_deg.x() * kDegToRad, Eigen::Vector3d::UnitX()));
   for (size_t i = 0; i < m.links.size(); ++i) {
     const Link& l = m.links[i];
     const double theta = l.theta_offset_deg + (l.prismatic() ? 0.0 : q[i]);
     const double d = l.d_mm + (l.prismatic() ? q[i] : 0.0);
-    t.rotate(Eigen::AngleAxisd(theta * kD2R, Eigen::Vector3d::UnitZ()));
+    t.rotate(Eigen::AngleAxisd(theta * kDegToRad, Eigen::Vector3d::UnitZ()));
     t.translate(Eigen::Vector3d(0, 0, d));
     t.translate(Eigen::Vector3d(l.a_mm, 0, 0));
-    t.rotate(Eigen::AngleAxisd(l.alpha_deg * kD2R, Eigen::Vector3d::UnitX()));
-    t.rotate(Eigen::AngleAxisd(l.beta_deg * kD2R, Eigen::Vector3d::UnitY()));
+    t.rotate(Eigen::AngleAxisd(l.alpha_deg * kDegToRad, Eigen::Vector3d::UnitX()));
+    t.rotate(Eigen::AngleAxisd(l.beta_deg * kDegToRad, Eigen::Vector3d::UnitY()));
   }
   t.translate(m.tool_mm);
   return t;
@@ -123,7 +121,7 @@ TEST(Prismatic, JacobianColumnsMatchCentralDifferences) {
       fd.head<3>() = (tp.translation() - tm.translation()) / (2 * h);
       const Eigen::AngleAxisd dr(tp.linear() * tm.linear().transpose());
       fd.tail<3>() = dr.axis() * dr.angle() / (2 * h);
-      if (ParameterIsAngle(i, m.num_joints())) fd /= kD2R;
+      if (ParameterIsAngle(i, m.num_joints())) fd /= kDegToRad;
       const double scale = std::max(1.0, fd.head<3>().norm());
       EXPECT_LT((fd.head<3>() - jac->col(i).head<3>()).norm() / scale, 1e-6)
           << "trial " << trial << " " << ParameterName(i, m.num_joints());
@@ -147,7 +145,7 @@ TEST(Prismatic, JointParameterColumnIsTheJointJacobian) {
       qm[static_cast<size_t>(j)] -= h;
       Eigen::Vector3d fd = (*ToolPosition(m, qp) - *ToolPosition(m, qm)) / (2 * h);
       const bool prismatic = m.links[static_cast<size_t>(j)].prismatic();
-      if (!prismatic) fd /= kD2R;  // per radian, like the theta column
+      if (!prismatic) fd /= kDegToRad;  // per radian, like the theta column
       const int c = JointParameterIndex(m, j);
       EXPECT_EQ(c, 5 * j + (prismatic ? 2 : 3));
       EXPECT_LT((fd - jac->col(c)).norm() / std::max(1.0, fd.norm()), 1e-6) << "joint " << j;
@@ -165,9 +163,9 @@ TEST(Prismatic, BaseTransformMovesEveryFrameRigidly) {
   const Eigen::Isometry3d moved = *ToolPose(with_base, q);
   EXPECT_LT(((b * plain).matrix() - moved.matrix()).norm(), 1e-9);
   // URDF's rpy: fixed axes x, y, z = Rz(yaw) Ry(pitch) Rx(roll).
-  const Eigen::Matrix3d r = (Eigen::AngleAxisd(30 * kD2R, Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(-20 * kD2R, Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(10 * kD2R, Eigen::Vector3d::UnitX()))
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(30 * kDegToRad, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(-20 * kDegToRad, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(10 * kDegToRad, Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();
   EXPECT_LT((b.linear() - r).norm(), 1e-15);
 }

@@ -8,23 +8,22 @@
 #include <random>
 
 #include "calib/base/random.h"
+#include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
 
 namespace calib::kinematics {
 namespace {
 
-constexpr double kD2R = std::numbers::pi / 180.0;
-
 // Independent FK: the transform product of Eq. 3 with Eigen's AngleAxis / Translation.
 Eigen::Isometry3d ReferenceFk(const RobotModel& m, const std::vector<double>& q) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   for (size_t i = 0; i < m.links.size(); ++i) {
     const Link& l = m.links[i];
-    t = t * Eigen::AngleAxisd((l.theta_offset_deg + q[i]) * kD2R, Eigen::Vector3d::UnitZ()) *
+    t = t * Eigen::AngleAxisd((l.theta_offset_deg + q[i]) * kDegToRad, Eigen::Vector3d::UnitZ()) *
         Eigen::Translation3d(0, 0, l.d_mm) * Eigen::Translation3d(l.a_mm, 0, 0) *
-        Eigen::AngleAxisd(l.alpha_deg * kD2R, Eigen::Vector3d::UnitX()) *
-        Eigen::AngleAxisd(l.beta_deg * kD2R, Eigen::Vector3d::UnitY());
+        Eigen::AngleAxisd(l.alpha_deg * kDegToRad, Eigen::Vector3d::UnitX()) *
+        Eigen::AngleAxisd(l.beta_deg * kDegToRad, Eigen::Vector3d::UnitY());
   }
   return t * Eigen::Translation3d(m.tool_mm);
 }

@@ -2,6 +2,7 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 
 namespace calib::base {
 
@@ -18,5 +19,7 @@ std::string CutUtf8(absl::string_view text, std::size_t max_bytes) {
   while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;  // continuation
   return std::string(text.substr(0, n));
 }
+
+std::string RoundTripDecimal(double v) { return absl::StrFormat("%.17g", v); }
 
 }  // namespace calib::base

@@ -44,11 +44,11 @@ bool PcdScalar(char type, std::size_t size, Scalar* s) {
     std::size_t size;
     Scalar scalar;
   };
-  static constexpr Entry kScalars[] = {{'F', 4, Scalar::kFloat32}, {'F', 8, Scalar::kFloat64},
-                                       {'I', 1, Scalar::kInt8},    {'I', 2, Scalar::kInt16},
-                                       {'I', 4, Scalar::kInt32},   {'U', 1, Scalar::kUint8},
-                                       {'U', 2, Scalar::kUint16},  {'U', 4, Scalar::kUint32}};
-  for (const Entry& e : kScalars) {
+  static constexpr Entry kPcdScalars[] = {{'F', 4, Scalar::kFloat32}, {'F', 8, Scalar::kFloat64},
+                                          {'I', 1, Scalar::kInt8},    {'I', 2, Scalar::kInt16},
+                                          {'I', 4, Scalar::kInt32},   {'U', 1, Scalar::kUint8},
+                                          {'U', 2, Scalar::kUint16},  {'U', 4, Scalar::kUint32}};
+  for (const Entry& e : kPcdScalars) {
     if (e.type == type && e.size == size) {
       *s = e.scalar;
       return true;
@@ -180,7 +180,7 @@ absl::Status ParsePointCount(const HeaderLines& l, PcdHeader* h) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<PcdHeader> ParseHeader(std::string_view bytes) {
+absl::StatusOr<PcdHeader> ParsePcdHeader(std::string_view bytes) {
   SplitText text;
   auto is_data = [](std::string_view l) {
     const auto w = Words(l);
@@ -291,7 +291,7 @@ absl::Status ReadCompressed(const PcdHeader& h, std::string_view data,
 
 absl::Status ParsePcd(std::string_view bytes, const ValidationOptions& options,
                       std::vector<Eigen::Vector3f>* out) {
-  ASSIGN_OR_RETURN(const PcdHeader header, ParseHeader(bytes));
+  ASSIGN_OR_RETURN(const PcdHeader header, ParsePcdHeader(bytes));
   RETURN_IF_ERROR(CheckDeclaredPoints(header.points, options));
   const std::string_view data = bytes.substr(header.body_offset);
   if (header.data_kind == "ascii") return ReadAscii(header, data, out);

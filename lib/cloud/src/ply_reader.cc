@@ -148,7 +148,7 @@ absl::Status FindVertexXyz(PlyHeader* h) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<PlyHeader> ParseHeader(std::string_view bytes) {
+absl::StatusOr<PlyHeader> ParsePlyHeader(std::string_view bytes) {
   SplitText text;
   if (!SplitHeader(
           bytes, [](std::string_view l) { return Strip(l) == "end_header"; }, &text)) {
@@ -319,7 +319,7 @@ absl::Status ReadBinaryBody(const PlyHeader& h, std::string_view data,
 
 absl::Status ParsePly(std::string_view bytes, const ValidationOptions& options,
                       std::vector<Eigen::Vector3f>* out) {
-  ASSIGN_OR_RETURN(const PlyHeader header, ParseHeader(bytes));
+  ASSIGN_OR_RETURN(const PlyHeader header, ParsePlyHeader(bytes));
   RETURN_IF_ERROR(CheckDeclaredPoints(header.vertex().count, options));
   const std::string_view data = bytes.substr(header.body_offset);
   if (header.encoding == PlyEncoding::kAscii) return ReadAsciiBody(header, data, out);

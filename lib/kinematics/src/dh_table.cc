@@ -7,14 +7,14 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/text.h"
 
 namespace calib::kinematics {
 namespace {
 
-std::string Num(double v) { return absl::StrFormat("%.17g", v); }
-
 std::string Vec(const Eigen::Vector3d& v) {
-  return absl::StrCat("[", Num(v.x()), ", ", Num(v.y()), ", ", Num(v.z()), "]");
+  return absl::StrCat("[", base::RoundTripDecimal(v.x()), ", ", base::RoundTripDecimal(v.y()), ", ",
+                      base::RoundTripDecimal(v.z()), "]");
 }
 
 // A YAML double-quoted scalar.
@@ -43,11 +43,13 @@ std::string DhTableYaml(const RobotModel& model) {
   for (int i = 0; i < model.num_joints(); ++i) {
     const Link& l = model.links[static_cast<size_t>(i)];
     absl::StrAppend(&out, "  - {joint: ", i + 1, ", joint_type: ", JointTypeName(l.joint_type),
-                    ", a_mm: ", Num(l.a_mm), ", alpha_deg: ", Num(l.alpha_deg),
-                    ", d_mm: ", Num(l.d_mm), ", theta_offset_deg: ", Num(l.theta_offset_deg),
-                    ", beta_deg: ", Num(l.beta_deg), ", joint_min_", l.joint_unit(), ": ",
-                    Num(l.joint_min()), ", joint_max_", l.joint_unit(), ": ", Num(l.joint_max()),
-                    "}\n");
+                    ", a_mm: ", base::RoundTripDecimal(l.a_mm),
+                    ", alpha_deg: ", base::RoundTripDecimal(l.alpha_deg),
+                    ", d_mm: ", base::RoundTripDecimal(l.d_mm),
+                    ", theta_offset_deg: ", base::RoundTripDecimal(l.theta_offset_deg),
+                    ", beta_deg: ", base::RoundTripDecimal(l.beta_deg), ", joint_min_",
+                    l.joint_unit(), ": ", base::RoundTripDecimal(l.joint_min()), ", joint_max_",
+                    l.joint_unit(), ": ", base::RoundTripDecimal(l.joint_max()), "}\n");
   }
   return out;
 }
@@ -58,12 +60,15 @@ std::string DhTableCsv(const RobotModel& model) {
       "joint_max_deg,joint_min_mm,joint_max_mm\n";
   for (int i = 0; i < model.num_joints(); ++i) {
     const Link& l = model.links[static_cast<size_t>(i)];
-    const std::string limits =
-        l.prismatic() ? absl::StrCat(",,", Num(l.joint_min_mm), ",", Num(l.joint_max_mm))
-                      : absl::StrCat(Num(l.joint_min_deg), ",", Num(l.joint_max_deg), ",,");
-    absl::StrAppend(&out, i + 1, ",", JointTypeName(l.joint_type), ",", Num(l.a_mm), ",",
-                    Num(l.alpha_deg), ",", Num(l.d_mm), ",", Num(l.theta_offset_deg), ",",
-                    Num(l.beta_deg), ",", limits, "\n");
+    const std::string limits = l.prismatic()
+                                   ? absl::StrCat(",,", base::RoundTripDecimal(l.joint_min_mm), ",",
+                                                  base::RoundTripDecimal(l.joint_max_mm))
+                                   : absl::StrCat(base::RoundTripDecimal(l.joint_min_deg), ",",
+                                                  base::RoundTripDecimal(l.joint_max_deg), ",,");
+    absl::StrAppend(&out, i + 1, ",", JointTypeName(l.joint_type), ",",
+                    base::RoundTripDecimal(l.a_mm), ",", base::RoundTripDecimal(l.alpha_deg), ",",
+                    base::RoundTripDecimal(l.d_mm), ",", base::RoundTripDecimal(l.theta_offset_deg),
+                    ",", base::RoundTripDecimal(l.beta_deg), ",", limits, "\n");
   }
   return out;
 }

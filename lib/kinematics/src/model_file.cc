@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "calib/base/status_macros.h"
+#include "calib/base/text.h"
 #include "calib/kinematics/presets.h"
 
 namespace calib::kinematics {
@@ -264,8 +265,6 @@ absl::StatusOr<RobotModel> ParseJsonValue(const nlohmann::json& root) {
   return model;
 }
 
-std::string Num(double v) { return absl::StrFormat("%.17g", v); }
-
 }  // namespace
 
 absl::StatusOr<RobotModel> ParseModelYaml(std::string_view text) {
@@ -329,20 +328,24 @@ absl::StatusOr<RobotModel> LoadModel(const std::string& preset_or_path) {
 std::string ModelToYaml(const RobotModel& model) {
   std::string out = absl::StrCat("name: \"", model.name, "\"\nconvention: hayati-dh\nlinks:\n");
   for (const Link& l : model.links) {
-    absl::StrAppend(&out, "  - {a_mm: ", Num(l.a_mm), ", alpha_deg: ", Num(l.alpha_deg),
-                    ", d_mm: ", Num(l.d_mm), ", theta_offset_deg: ", Num(l.theta_offset_deg),
-                    ", beta_deg: ", Num(l.beta_deg));
+    absl::StrAppend(&out, "  - {a_mm: ", base::RoundTripDecimal(l.a_mm),
+                    ", alpha_deg: ", base::RoundTripDecimal(l.alpha_deg),
+                    ", d_mm: ", base::RoundTripDecimal(l.d_mm),
+                    ", theta_offset_deg: ", base::RoundTripDecimal(l.theta_offset_deg),
+                    ", beta_deg: ", base::RoundTripDecimal(l.beta_deg));
     // Revolute links are written as before prismatic joints existed (older readers).
     if (l.prismatic()) {
-      absl::StrAppend(&out, ", joint_type: prismatic, joint_min_mm: ", Num(l.joint_min_mm),
-                      ", joint_max_mm: ", Num(l.joint_max_mm), "}\n");
+      absl::StrAppend(
+          &out, ", joint_type: prismatic, joint_min_mm: ", base::RoundTripDecimal(l.joint_min_mm),
+          ", joint_max_mm: ", base::RoundTripDecimal(l.joint_max_mm), "}\n");
     } else {
-      absl::StrAppend(&out, ", joint_min_deg: ", Num(l.joint_min_deg),
-                      ", joint_max_deg: ", Num(l.joint_max_deg), "}\n");
+      absl::StrAppend(&out, ", joint_min_deg: ", base::RoundTripDecimal(l.joint_min_deg),
+                      ", joint_max_deg: ", base::RoundTripDecimal(l.joint_max_deg), "}\n");
     }
   }
   auto vec = [](const Eigen::Vector3d& v) {
-    return absl::StrCat("[", Num(v.x()), ", ", Num(v.y()), ", ", Num(v.z()), "]\n");
+    return absl::StrCat("[", base::RoundTripDecimal(v.x()), ", ", base::RoundTripDecimal(v.y()),
+                        ", ", base::RoundTripDecimal(v.z()), "]\n");
   };
   absl::StrAppend(&out, "tool_mm: ", vec(model.tool_mm));
   if (model.has_base()) {

@@ -11,8 +11,8 @@
 namespace calib::storage {
 namespace {
 
-// kMigrations[v - 1] brings the PostgreSQL schema from version v - 1 to v.
-const char* const kMigrations[] = {
+// kPostgresMigrations[v - 1] brings the PostgreSQL schema from version v - 1 to v.
+const char* const kPostgresMigrations[] = {
     // 1: the initial schema.
     R"sql(
 CREATE TABLE robots (
@@ -90,11 +90,11 @@ ALTER TABLE jobs ADD COLUMN lease_owner TEXT NOT NULL DEFAULT '';
 ALTER TABLE jobs ADD COLUMN lease_expires_ms BIGINT NOT NULL DEFAULT 0;
 )sql",
 };
-static_assert(std::size(kMigrations) == kLatestPostgresSchemaVersion,
+static_assert(std::size(kPostgresMigrations) == kLatestPostgresSchemaVersion,
               "one migration per schema version");
 
 }  // namespace
 
-Migrations PostgresMigrations() { return kMigrations; }
+Migrations PostgresMigrations() { return kPostgresMigrations; }
 
 }  // namespace calib::storage

@@ -15,8 +15,8 @@
 namespace calib::storage {
 namespace {
 
-// kMigrations[v - 1] brings the SQLite schema from version v - 1 to v.
-const char* const kMigrations[] = {
+// kSqliteMigrations[v - 1] brings the SQLite schema from version v - 1 to v.
+const char* const kSqliteMigrations[] = {
     // 1: the initial schema.
     R"sql(
 CREATE TABLE robots (
@@ -107,11 +107,12 @@ ALTER TABLE jobs ADD COLUMN lease_owner TEXT NOT NULL DEFAULT '';
 ALTER TABLE jobs ADD COLUMN lease_expires_ms INTEGER NOT NULL DEFAULT 0;
 )sql",
 };
-static_assert(std::size(kMigrations) == kLatestSchemaVersion, "one migration per schema version");
+static_assert(std::size(kSqliteMigrations) == kLatestSchemaVersion,
+              "one migration per schema version");
 
 }  // namespace
 
-Migrations SqliteMigrations() { return kMigrations; }
+Migrations SqliteMigrations() { return kSqliteMigrations; }
 
 absl::StatusOr<int> ReadSchemaVersion(Connection& db) {
   ASSIGN_OR_RETURN(Stmt s, db.Prepare("SELECT MAX(version) FROM schema_version"));

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/text.h"
 #include "calib/base/units.h"
 
 namespace calib::urdf {
@@ -14,8 +15,6 @@ namespace {
 using Eigen::Isometry3d;
 using Eigen::Vector3d;
 using kinematics::Link;
-
-std::string Num(double v) { return absl::StrFormat("%.17g", v); }
 
 std::string XmlEscape(const std::string& s) {
   std::string out;
@@ -60,8 +59,10 @@ Isometry3d FixedPart(const Link& l) {
 std::string Origin(const Isometry3d& t) {
   const Vector3d xyz = t.translation() / 1000.0;
   const Vector3d rpy = kinematics::RpyDegFromRotation(t.linear()) * kDegToRad;
-  return absl::StrCat("    <origin xyz=\"", Num(xyz.x()), " ", Num(xyz.y()), " ", Num(xyz.z()),
-                      "\" rpy=\"", Num(rpy.x()), " ", Num(rpy.y()), " ", Num(rpy.z()), "\"/>\n");
+  return absl::StrCat(
+      "    <origin xyz=\"", base::RoundTripDecimal(xyz.x()), " ", base::RoundTripDecimal(xyz.y()),
+      " ", base::RoundTripDecimal(xyz.z()), "\" rpy=\"", base::RoundTripDecimal(rpy.x()), " ",
+      base::RoundTripDecimal(rpy.y()), " ", base::RoundTripDecimal(rpy.z()), "\"/>\n");
 }
 
 std::string LinkElement(const std::string& name) {
@@ -87,9 +88,9 @@ std::string ModelToUrdf(const kinematics::RobotModel& model) {
                     parent, "\"/>\n    <child link=\"", child, "\"/>\n", Origin(origin),
                     "    <axis xyz=\"0 0 1\"/>\n");
     const double scale = l.prismatic() ? 1e-3 : kDegToRad;
-    absl::StrAppend(&out, "    <limit lower=\"", Num(l.joint_min() * scale), "\" upper=\"",
-                    Num(l.joint_max() * scale), "\" effort=\"0\" velocity=\"0\"/>\n",
-                    "  </joint>\n");
+    absl::StrAppend(&out, "    <limit lower=\"", base::RoundTripDecimal(l.joint_min() * scale),
+                    "\" upper=\"", base::RoundTripDecimal(l.joint_max() * scale),
+                    "\" effort=\"0\" velocity=\"0\"/>\n", "  </joint>\n");
     parent = child;
     origin = FixedPart(l);
   }

@@ -18,6 +18,10 @@ std::string QuoteForMessage(absl::string_view text, std::size_t max_bytes = 64);
 // string field or a gRPC status message stays valid UTF-8); unchanged when it fits.
 std::string CutUtf8(absl::string_view text, std::size_t max_bytes);
 
+// `v` as the shortest-safe decimal text that reads back to the same double ("%.17g"):
+// the number format of every file calib writes (models, D-H tables, datasets, URDF).
+std::string RoundTripDecimal(double v);
+
 }  // namespace calib::base
 
 #endif  // CALIB_BASE_TEXT_H_
