@@ -3,9 +3,6 @@
 // calibrated model as URDF and as a D-H table. The exported URDF is reloaded with urdfdom
 // and its own transform chain must reproduce the calibrated model's FK.
 #include <gtest/gtest.h>
-#include <urdf_model/joint.h>
-#include <urdf_model/link.h>
-#include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Geometry>
@@ -26,6 +23,7 @@
 #include "calib/urdf/urdf_import.h"
 #include "nlohmann/json.hpp"
 #include "process_test.h"
+#include "support/urdf_chain.h"
 
 namespace calib {
 namespace {
@@ -40,34 +38,6 @@ std::string ReadFile(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-// The URDF's own chain base -> tip at joint values in deg / mm (origins, then the motion
-// about / along each joint axis).
-Isometry3d UrdfChainPose(const ::urdf::ModelInterface& m, const std::string& base,
-                         const std::string& tip, const std::vector<double>& q) {
-  std::vector<::urdf::JointConstSharedPtr> joints;
-  for (auto l = m.getLink(tip); l != nullptr && l->name != base; l = l->getParent()) {
-    joints.push_back(l->parent_joint);
-  }
-  std::reverse(joints.begin(), joints.end());
-  Isometry3d t = Isometry3d::Identity();
-  size_t k = 0;
-  for (const auto& j : joints) {
-    const ::urdf::Pose& p = j->parent_to_joint_origin_transform;
-    Isometry3d o = Isometry3d::Identity();
-    o.translation() = Vector3d(p.position.x, p.position.y, p.position.z) * 1000.0;
-    o.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
-                     .normalized()
-                     .toRotationMatrix();
-    t = t * o;
-    const Vector3d axis = Vector3d(j->axis.x, j->axis.y, j->axis.z).normalized();
-    if (j->type == ::urdf::Joint::PRISMATIC) t.translate(axis * q[k++]);
-    if (j->type == ::urdf::Joint::REVOLUTE || j->type == ::urdf::Joint::CONTINUOUS) {
-      t.rotate(Eigen::AngleAxisd(q[k++] * 3.14159265358979323846 / 180.0, axis));
-    }
-  }
-  return t;
 }
 
 class UrdfIntegrationTest : public ::testing::Test {
@@ -176,7 +146,8 @@ TEST_F(UrdfIntegrationTest, RegisterUrdfCalibrateAndExport) {
     std::vector<double> q(6);
     for (double& v : q) v = u(rng);
     const Isometry3d want = *kinematics::ToolPose(*calibrated, q);
-    const Isometry3d got = UrdfChainPose(*reloaded, "base_link", "tool", q);
+    const Isometry3d got =
+        testing::UrdfChainPose(testing::UrdfJoints(*reloaded, "base_link", "tool"), q);
     EXPECT_LT((got.translation() - want.translation()).norm(), 1e-8) << trial;
     EXPECT_LT((got.linear() - want.linear()).norm(), 1e-12) << trial;
   }

@@ -103,7 +103,7 @@ TEST(DhTable, CsvHasUnitColumnsAndOneRowPerJoint) {
 }
 
 TEST(DhTable, SaveChoosesTheFormatByExtension) {
-  const std::string dir = testing::TempDir();
+  const std::string dir = ::testing::TempDir();
   const RobotModel m = Mixed();
   for (const std::string name : {"t.csv", "t.yaml", "T.YML"}) {
     ASSERT_TRUE(SaveDhTable(dir + "/" + name, m).ok()) << name;

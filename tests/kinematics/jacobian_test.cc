@@ -10,28 +10,12 @@
 #include "calib/base/random.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
+#include "support/random_arm.h"
 
 namespace calib::kinematics {
 namespace {
 
 constexpr double kR2D = 180.0 / 3.14159265358979323846;
-
-RobotModel RandomModel(std::mt19937_64& rng, int n) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  RobotModel m;
-  m.name = "random";
-  for (int i = 0; i < n; ++i) {
-    Link l;
-    l.a_mm = 400 * u(rng);
-    l.d_mm = 300 * u(rng);
-    l.alpha_deg = 180 * u(rng);
-    l.theta_offset_deg = 180 * u(rng);
-    l.beta_deg = 10 * u(rng);
-    m.links.push_back(l);
-  }
-  m.tool_mm = base::DrawVector3(u, rng) * 100;
-  return m;
-}
 
 // Central difference of the tool pose w.r.t. parameter i (step h in interface units; for
 // angles h is in degrees and the derivative is converted to per radian).
@@ -56,7 +40,7 @@ TEST(Jacobian, AnalyticColumnsMatchCentralDifferences) {
   double worst_rel = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const int n = trial < 30 ? 6 : 3 + trial % 5;
-    const RobotModel m = trial < 5 ? Rb5_850() : (trial < 10 ? Ur5e() : RandomModel(rng, n));
+    const RobotModel m = trial < 5 ? Rb5_850() : (trial < 10 ? Ur5e() : testing::RandomArm(rng, n));
     std::vector<double> q(static_cast<size_t>(m.num_joints()));
     for (double& v : q) v = u(rng);
     auto jp = ToolPoseJacobian(m, q);

@@ -16,29 +16,15 @@
 #include "calib/kinematics/model_file.h"
 #include "calib/kinematics/presets.h"
 #include "calib/kinematics/robot_model.h"
+#include "support/random_arm.h"
 
 namespace calib::kinematics {
 namespace {
 
 // A random arm with random joint types, beta and base transform.
 RobotModel RandomMixedModel(std::mt19937_64& rng, int n) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  RobotModel m;
-  m.name = "mixed";
-  for (int i = 0; i < n; ++i) {
-    Link l;
-    l.a_mm = 400 * u(rng);
-    l.d_mm = 300 * u(rng);
-    l.alpha_deg = 180 * u(rng);
-    l.theta_offset_deg = 180 * u(rng);
-    l.beta_deg = 10 * u(rng);
-    if (u(rng) > 0) l.joint_type = JointType::kPrismatic;
-    m.links.push_back(l);
-  }
-  m.tool_mm = base::DrawVector3(u, rng) * 100;
-  m.base_xyz_mm = base::DrawVector3(u, rng) * 500;
-  m.base_rpy_deg = base::DrawVector3(u, rng) * 170;
-  return m;
+  return testing::RandomArm(rng, n,
+                            {.name = "mixed", .prismatic_probability = 0.5, .random_base = true});
 }
 
 std::vector<double> RandomJoints(const RobotModel& m, std::mt19937_64& rng) {

@@ -23,6 +23,8 @@
 #include "calib/kinematics/presets.h"
 #include "calib/urdf/urdf_export.h"
 #include "calib/urdf/urdf_import.h"
+#include "support/random_arm.h"
+#include "support/urdf_chain.h"
 
 namespace calib::urdf {
 namespace {
@@ -53,37 +55,15 @@ Chain ChainOf(const std::string& xml, const std::string& base, const std::string
   c.model = ::urdf::parseURDF(xml);
   EXPECT_NE(c.model, nullptr);
   if (c.model == nullptr) return c;
-  for (auto l = c.model->getLink(tip); l != nullptr && l->name != base; l = l->getParent()) {
-    c.joints.push_back(l->parent_joint);
-  }
-  std::reverse(c.joints.begin(), c.joints.end());
+  c.joints = testing::UrdfJoints(*c.model, base, tip);
   for (const auto& j : c.joints) {
     if (j->type != ::urdf::Joint::FIXED) c.moving.push_back(j);
   }
   return c;
 }
 
-// URDF semantics: child = parent * origin * motion(axis, q); q in the model's units
-// (deg, mm), converted to URDF's here.
 Isometry3d UrdfTipPose(const Chain& c, const std::vector<double>& q) {
-  Isometry3d t = Isometry3d::Identity();
-  size_t k = 0;
-  for (const auto& j : c.joints) {
-    const ::urdf::Pose& p = j->parent_to_joint_origin_transform;
-    Isometry3d o = Isometry3d::Identity();
-    o.translation() = Vector3d(p.position.x, p.position.y, p.position.z) * 1000.0;
-    o.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
-                     .normalized()
-                     .toRotationMatrix();
-    t = t * o;
-    const Vector3d axis = Vector3d(j->axis.x, j->axis.y, j->axis.z).normalized();
-    if (j->type == ::urdf::Joint::PRISMATIC) {
-      t.translate(axis * q[k++]);
-    } else if (j->type == ::urdf::Joint::REVOLUTE || j->type == ::urdf::Joint::CONTINUOUS) {
-      t.rotate(Eigen::AngleAxisd(q[k++] * kPi / 180.0, axis));
-    }
-  }
-  return t;
+  return testing::UrdfChainPose(c.joints, q);
 }
 
 std::vector<double> RandomJoints(const RobotModel& m, std::mt19937_64& rng) {
@@ -244,39 +224,15 @@ TEST(UrdfImport, ErrorsNameTheLinkOrJoint) {
             absl::StatusCode::kNotFound);
 }
 
-RobotModel RandomMixedModel(std::mt19937_64& rng, int n) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  RobotModel m;
-  m.name = "exported & <escaped>";
-  for (int i = 0; i < n; ++i) {
-    kinematics::Link l;
-    l.a_mm = 400 * u(rng);
-    l.d_mm = 300 * u(rng);
-    l.alpha_deg = 180 * u(rng);
-    l.theta_offset_deg = 180 * u(rng);
-    l.beta_deg = 10 * u(rng);
-    if (u(rng) > 0.3) {
-      l.joint_type = JointType::kPrismatic;
-      l.joint_min_mm = -500;
-      l.joint_max_mm = 700;
-    } else {
-      l.joint_min_deg = -170;
-      l.joint_max_deg = 190;
-    }
-    m.links.push_back(l);
-  }
-  m.tool_mm = base::DrawVector3(u, rng) * 100;
-  if (n % 2 == 0) {
-    m.base_xyz_mm = base::DrawVector3(u, rng) * 500;
-    m.base_rpy_deg = base::DrawVector3(u, rng) * 170;
-  }
-  return m;
-}
-
 TEST(UrdfExport, ReloadedUrdfReproducesTheModelsForwardKinematics) {
   std::mt19937_64 rng(21);
   std::vector<RobotModel> models = {kinematics::Rb5_850Table3(), kinematics::Ur5e()};
-  for (int n = 1; n <= 8; ++n) models.push_back(RandomMixedModel(rng, n));
+  for (int n = 1; n <= 8; ++n)
+    models.push_back(testing::RandomArm(rng, n,
+                                        {.name = "exported & <escaped>",
+                                         .prismatic_probability = 0.35,
+                                         .random_base = n % 2 == 0,
+                                         .finite_limits = true}));
   for (const RobotModel& m : models) {
     const std::string xml = ModelToUrdf(m);
     const Chain chain = ChainOf(xml, "base_link", "tool");
@@ -310,7 +266,7 @@ TEST(UrdfExport, ReloadedUrdfReproducesTheModelsForwardKinematics) {
 }
 
 TEST(UrdfExport, SaveWritesTheFile) {
-  const std::string path = std::string(testing::TempDir()) + "/rb5.urdf";
+  const std::string path = std::string(::testing::TempDir()) + "/rb5.urdf";
   ASSERT_TRUE(SaveUrdf(path, kinematics::Rb5_850()).ok());
   std::ifstream in(path);
   std::stringstream ss;
