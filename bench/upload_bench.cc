@@ -12,6 +12,12 @@
 // fails on time.
 //
 //   build/bench/upload_bench [--points 1000000] [--reps 5] [--uploads 8] [--server H:P]
+//                            [--database-url postgresql://...]
+//
+// The calibd it starts logs at debug level; the latency part reads its per-upload timing
+// lines (receive, validate, estimate, waiting for the scan's encoding, store write) and
+// prints their medians. --database-url runs that calibd on PostgreSQL instead of SQLite
+// (e.g. under scripts/with-postgres.sh, which exports CALIB_TEST_POSTGRES_URL).
 //
 // Memory mode (--concurrent N, N >= 1; needs the calibd it starts): N clients upload one
 // scan each at the same time, then the program prints calibd's peak RSS (VmHWM of
@@ -45,11 +51,40 @@ double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(
 struct Args {
   std::size_t points = 1'000'000;
   int reps = 5;
-  int uploads = 8;  // per throughput run, split over the clients
+  int uploads = 8;     // per throughput run, split over the clients
   int concurrent = 0;  // > 0: memory mode
   std::string server;
   std::string calibd = CALIBD_PATH;
+  std::string database_url;  // empty: SQLite in the temporary data directory
 };
+
+// The server's own split of one upload, from calibd's debug line "upload S/P: N points,
+// receive R ms, validate V ms, estimate E ms, then waited W ms for the encoding, store T ms".
+struct ServerSplit {
+  double receive = 0, validate = 0, estimate = 0, encode_wait = 0, store = 0;
+};
+
+std::vector<ServerSplit> ParseServerSplits(const std::string& log) {
+  std::vector<ServerSplit> out;
+  std::size_t at = 0;
+  while ((at = log.find(" points, receive ", at)) != std::string::npos) {
+    ServerSplit s;
+    if (std::sscanf(log.c_str() + at,
+                    " points, receive %lf ms, validate %lf ms, estimate %lf ms, then waited %lf "
+                    "ms for the encoding, store %lf ms",
+                    &s.receive, &s.validate, &s.estimate, &s.encode_wait, &s.store) == 5) {
+      out.push_back(s);
+    }
+    ++at;
+  }
+  return out;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
 
 const calib::bench::Flag<Args> kFlags[] = {
     {"--points", &Args::points},
@@ -58,6 +93,7 @@ const calib::bench::Flag<Args> kFlags[] = {
     {"--concurrent", &Args::concurrent},
     {"--server", &Args::server},
     {"--calibd", &Args::calibd},
+    {"--database-url", &Args::database_url},
 };
 
 }  // namespace
@@ -96,8 +132,11 @@ int main(int argc, char** argv) {
   calib::testing::CalibdProcess calibd;
   std::string address = args.server;
   if (address.empty()) {
-    absl::Status s = calibd.Start(args.calibd, tmp.path() + "/data",
-                                  {"--log-level", "warn", "--max-scan-points", "20000000"});
+    std::vector<std::string> flags = {"--log-level", "debug", "--max-scan-points", "20000000"};
+    if (!args.database_url.empty()) {
+      flags.insert(flags.end(), {"--database-url", args.database_url});
+    }
+    absl::Status s = calibd.Start(args.calibd, tmp.path() + "/data", flags);
     if (!s.ok()) {
       std::fprintf(stderr, "start calibd: %s\n", s.ToString().c_str());
       return 1;
@@ -149,8 +188,12 @@ int main(int argc, char** argv) {
     return failures > 0 ? 1 : 0;
   }
 
-  std::printf("upload_bench: calibd at %s, scan of %zu points (%.1f MB packed), %u cores\n",
-              address.c_str(), pts.size(), mb, std::thread::hardware_concurrency());
+  std::printf("upload_bench: calibd at %s (%s), scan of %zu points (%.1f MB packed), %u cores\n",
+              address.c_str(),
+              !calibd.running()           ? "--server"
+              : args.database_url.empty() ? "SQLite"
+                                          : "PostgreSQL",
+              pts.size(), mb, std::thread::hardware_concurrency());
 
   // 1. Latency. The upload goes through the Connection directly (the same header + 256 KiB
   // chunks as Client::UploadCapture) to time when the last chunk was accepted by the
@@ -214,11 +257,27 @@ int main(int argc, char** argv) {
   std::printf(
       "latency upload+estimate of one %zu-point scan: median %.1f ms, min %.1f ms, max %.1f ms "
       "(%d runs)\n  of which: all chunks sent (median) %.1f ms, then the server's work until the "
-      "answer %.1f ms, of that the apex estimate %.1f ms (the rest: validation, compression "
-      "and the SQLite write)\n",
+      "answer %.1f ms, of that the apex estimate %.1f ms\n",
       pts.size(), total_ms[total_ms.size() / 2], total_ms.front(), total_ms.back(), args.reps,
       send_ms[send_ms.size() / 2], total_ms[total_ms.size() / 2] - send_ms[send_ms.size() / 2],
       server_ms[server_ms.size() / 2]);
+  if (calibd.running()) {
+    std::vector<ServerSplit> splits = ParseServerSplits(calibd.ReadLog());
+    // The first line is the warm-up's.
+    if (splits.size() > 1) splits.erase(splits.begin());
+    auto median_of = [&](double ServerSplit::*field) {
+      std::vector<double> v;
+      for (const ServerSplit& s : splits) v.push_back(s.*field);
+      return Median(v);
+    };
+    std::printf(
+        "  calibd's own split (median of %zu): receive %.1f ms, validate %.1f ms, estimate "
+        "%.1f ms (the scan is encoded meanwhile), then waited %.1f ms for the encoding, store "
+        "write %.1f ms\n",
+        splits.size(), median_of(&ServerSplit::receive), median_of(&ServerSplit::validate),
+        median_of(&ServerSplit::estimate), median_of(&ServerSplit::encode_wait),
+        median_of(&ServerSplit::store));
+  }
 
   // 2. Throughput with 1 and 4 clients (each its own channel).
   for (int clients : {1, 4}) {

@@ -19,6 +19,8 @@ PACKAGES=(
   # errors, logging, CLI, config, storage
   libabsl-dev libspdlog-dev libfmt-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libsqlite3-dev zlib1g-dev
+  # raw scans in the store: byte shuffle + zstd (lib/storage/src/scan_codec.cc)
+  libzstd-dev
   # Prometheus metrics of calibd (server/metrics*): prometheus-cpp core + pull (its HTTP
   # exposer, on Debian's civetweb)
   prometheus-cpp-dev

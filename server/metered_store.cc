@@ -98,6 +98,11 @@ absl::StatusOr<storage::CaptureRecord> MeteredStore::CreateCapture(
                [&](storage::Store& s) { return s.CreateCapture(capture, scan_xyz_f32); });
 }
 
+absl::StatusOr<storage::CaptureRecord> MeteredStore::CreateCapture(
+    const storage::CaptureRecord& capture, const storage::EncodedScan& scan) {
+  return Timed("create_capture", [&](storage::Store& s) { return s.CreateCapture(capture, scan); });
+}
+
 absl::StatusOr<storage::CaptureRecord> MeteredStore::GetCapture(const std::string& session_id,
                                                                 int pose_id) {
   return Timed("get_capture", [&](storage::Store& s) { return s.GetCapture(session_id, pose_id); });

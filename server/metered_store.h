@@ -40,6 +40,8 @@ class MeteredStore final : public storage::Store {
   using storage::Store::CreateCapture;
   absl::StatusOr<storage::CaptureRecord> CreateCapture(const storage::CaptureRecord& capture,
                                                        absl::string_view scan_xyz_f32) override;
+  absl::StatusOr<storage::CaptureRecord> CreateCapture(const storage::CaptureRecord& capture,
+                                                       const storage::EncodedScan& scan) override;
   absl::StatusOr<storage::CaptureRecord> GetCapture(const std::string& session_id,
                                                     int pose_id) override;
   absl::StatusOr<storage::Page<storage::CaptureRecord>> ListCaptures(

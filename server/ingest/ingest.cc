@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <future>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -14,6 +16,7 @@
 #include "calib/base/status_macros.h"
 #include "calib/base/text.h"
 #include "calib/cloud/scan_io.h"
+#include "calib/storage/scan_codec.h"
 #include "server/convert.h"
 #include "server/validation.h"
 
@@ -68,6 +71,17 @@ absl::Status EstimateInto(const IngestContext& ctx, const cloud::PointCloud& clo
   return apex.status();
 }
 
+// EncodeScan(raw, level) on its own thread; on the calling thread when no thread can be
+// started (the result is the same, only later).
+std::future<absl::StatusOr<storage::EncodedScan>> EncodeAsync(absl::string_view raw, int level) {
+  try {
+    return std::async(std::launch::async, [raw, level] { return storage::EncodeScan(raw, level); });
+  } catch (const std::system_error&) {
+    return std::async(std::launch::deferred,
+                      [raw, level] { return storage::EncodeScan(raw, level); });
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<ScanUpload> BeginScanUpload(const IngestContext& ctx,
@@ -100,8 +114,8 @@ absl::StatusOr<storage::CaptureRecord> FinishScanUpload(const IngestContext& ctx
                                                         ScanUpload upload) {
   const absl::Time t_received = absl::Now();
   ASSIGN_OR_RETURN(PackedPoints points, std::move(upload.assembler).Finish());
-  // Validated in place: the assembled cloud is the one the estimator reads and whose
-  // bytes the store compresses (no copy of the scan).
+  // Validated in place (non-finite points dropped): the assembled cloud is the one the
+  // estimator reads and whose bytes are encoded (no copy of the scan).
   cloud::ValidationOptions validation;
   validation.max_points = static_cast<size_t>(ctx.config.max_scan_points);
   if (const absl::Status valid = cloud::ValidateCloud(points.cloud, validation); !valid.ok()) {
@@ -116,10 +130,17 @@ absl::StatusOr<storage::CaptureRecord> FinishScanUpload(const IngestContext& ctx
   rec.source = storage::CaptureSource::kScan;
   rec.point_count = header.point_count();
   const absl::Time t_estimate = absl::Now();
+  // The scan is encoded for the store (byte shuffle + zstd, about as long as the estimate)
+  // on a second thread while this one estimates the apex; both only read the points. The
+  // future's destructor waits, so an early return below never leaves it running.
+  std::future<absl::StatusOr<storage::EncodedScan>> encoding =
+      EncodeAsync(points.bytes(), storage::kDefaultScanCompressionLevel);
   RejectionReason reason = RejectionReason::kNoJig;
   RETURN_IF_ERROR(NothingStored(EstimateInto(ctx, points.cloud, upload.session, &rec, &reason)));
+  const absl::Time t_encoded = absl::Now();
+  ASSIGN_OR_RETURN(const storage::EncodedScan scan, encoding.get());
   const absl::Time t_store = absl::Now();
-  ASSIGN_OR_RETURN(storage::CaptureRecord stored, ctx.store->CreateCapture(rec, points.bytes()));
+  ASSIGN_OR_RETURN(storage::CaptureRecord stored, ctx.store->CreateCapture(rec, scan));
   if (ctx.metrics != nullptr) {
     ctx.metrics->AddUploadPoints(rec.point_count);
     if (stored.state == storage::CaptureState::kAccepted) {
@@ -130,11 +151,12 @@ absl::StatusOr<storage::CaptureRecord> FinishScanUpload(const IngestContext& ctx
   }
   spdlog::debug(
       "upload {}/{}: {} points, receive {:.1f} ms, validate {:.1f} ms, estimate {:.1f} ms, "
-      "store {:.1f} ms, {}",
+      "then waited {:.1f} ms for the encoding, store {:.1f} ms, {}",
       rec.session_id, rec.pose_id, rec.point_count,
       absl::ToDoubleMilliseconds(t_received - upload.start),
       absl::ToDoubleMilliseconds(t_estimate - t_received),
-      absl::ToDoubleMilliseconds(t_store - t_estimate),
+      absl::ToDoubleMilliseconds(t_encoded - t_estimate),
+      absl::ToDoubleMilliseconds(t_store - t_encoded),
       absl::ToDoubleMilliseconds(absl::Now() - t_store),
       rec.state == storage::CaptureState::kAccepted ? "accepted" : "rejected");
   return stored;

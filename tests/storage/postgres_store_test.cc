@@ -106,7 +106,7 @@ TEST(PostgresStore, BadUrlsGetPreciseErrorsWithoutThePassword) {
   EXPECT_THAT(unreachable.status().message(), Not(HasSubstr("s3cret")));
 
   OpenOptions bad;
-  bad.scan_compression_level = 0;
+  bad.scan_compression_level = 10;
   EXPECT_EQ(OpenPostgresStore("postgresql://calib@/db", bad).status().code(),
             absl::StatusCode::kInvalidArgument);
   EXPECT_TRUE(IsPostgresUrl("postgres://h/db"));

@@ -9,6 +9,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "calib/storage/scan_codec.h"
 #include "calib/storage/store.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -162,6 +163,28 @@ TEST_P(StoreContractTest, PageSizeBoundaries) {
     token = page->next_page_token;
   } while (!token.empty());
   EXPECT_EQ(jobs, (std::vector<std::string>{"j-000002", "j-000001"}));
+}
+
+// A scan encoded by the caller (calibd's ingest encodes while it estimates) and one in
+// the codec of older calibd versions (zlib) both read back as the raw bytes; a scan of an
+// unknown codec is refused and nothing is stored.
+TEST_P(StoreContractTest, PreEncodedScansOfEitherCodecReadBack) {
+  Store* store = store_.get();
+  const std::string sid = AddSession();
+  const std::string raw = SyntheticScan(3000, 8);
+  absl::StatusOr<EncodedScan> zstd = EncodeScan(raw, 3);
+  absl::StatusOr<EncodedScan> zlib = EncodeScanZlib(raw, 1);
+  ASSERT_TRUE(zstd.ok() && zlib.ok());
+  ASSERT_TRUE(store->CreateCapture(NewCapture(sid, 1), *zstd).ok());
+  ASSERT_TRUE(store->CreateCapture(NewCapture(sid, 2), *zlib).ok());
+  EXPECT_EQ(*store->GetCaptureScan(sid, 1), raw);
+  EXPECT_EQ(*store->GetCaptureScan(sid, 2), raw);
+  EncodedScan unknown = *zstd;
+  unknown.codec = "lz4";
+  absl::StatusOr<CaptureRecord> bad = store->CreateCapture(NewCapture(sid, 3), unknown);
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(bad.status().message(), HasSubstr("lz4"));
+  EXPECT_EQ(store->GetCapture(sid, 3).status().code(), absl::StatusCode::kNotFound);
 }
 
 TEST_P(StoreContractTest, CaptureCrudWithScan) {

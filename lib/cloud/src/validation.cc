@@ -46,20 +46,27 @@ absl::Status ValidateCloud(PointCloud& cloud, const ValidationOptions& options,
   std::vector<Eigen::Vector3f>& pts = cloud.points;
   const float limit = static_cast<float>(
       std::min<double>(options.max_abs_coordinate_mm, std::numeric_limits<float>::max()));
-  std::size_t kept = 0;
+  // One read-only pass (the common case writes nothing, so other threads may read the
+  // points meanwhile); the non-finite points are dropped in a second pass only if any.
+  std::size_t non_finite = 0;
   std::size_t bad_index = pts.size();  // the first point beyond the limit (input index)
   float bad_value = 0;
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Eigen::Vector3f p = pts[i];
-    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) continue;
-    const float m = p.cwiseAbs().maxCoeff();
+    const float x = pts[i].x(), y = pts[i].y(), z = pts[i].z();
+    if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z))) {
+      ++non_finite;
+      continue;
+    }
+    const float m = std::max({std::abs(x), std::abs(y), std::abs(z)});
     if (m > limit && bad_index == pts.size()) {
       bad_index = i;
       bad_value = m;
     }
-    pts[kept++] = p;
   }
-  pts.resize(kept);
+  if (non_finite > 0) {
+    std::erase_if(pts, [](const Eigen::Vector3f& p) { return !p.allFinite(); });
+  }
+  const std::size_t kept = pts.size();
   r.non_finite_dropped = r.points_in - kept;
   r.points_kept = kept;
   if (report != nullptr) *report = r;

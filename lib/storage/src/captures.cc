@@ -58,14 +58,23 @@ absl::StatusOr<CaptureRecord> SqlStore::LoadCapture(const std::string& session_i
 
 absl::StatusOr<CaptureRecord> SqlStore::CreateCapture(const CaptureRecord& capture,
                                                       absl::string_view scan_xyz_f32) {
+  // Encode outside the lock: it is the slow part.
+  EncodedScan scan;
+  if (!scan_xyz_f32.empty()) {
+    ASSIGN_OR_RETURN(scan, EncodeScan(scan_xyz_f32, options_.scan_compression_level));
+  }
+  return CreateCapture(capture, scan);
+}
+
+absl::StatusOr<CaptureRecord> SqlStore::CreateCapture(const CaptureRecord& capture,
+                                                      const EncodedScan& scan) {
   if (capture.pose_id < 0) {
     return absl::InvalidArgumentError(
         absl::StrFormat("pose_id %d is negative: pose ids are >= 0", capture.pose_id));
   }
-  // Compress outside the lock: it is the slow part.
-  std::string compressed;
-  if (!scan_xyz_f32.empty()) {
-    ASSIGN_OR_RETURN(compressed, CompressScan(scan_xyz_f32, options_.scan_compression_level));
+  if (!scan.empty() && scan.codec != kScanCodecName && scan.codec != kZlibScanCodecName) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "the scan's codec '%s' is unknown (expected %s)", scan.codec, kScanCodecName));
   }
   CaptureRecord out = capture;
   out.create_time_ms = NowMs();
@@ -89,11 +98,11 @@ absl::StatusOr<CaptureRecord> SqlStore::CreateCapture(const CaptureRecord& captu
     ASSIGN_OR_RETURN(Stmt s, db_->Prepare(InsertSql(kCaptureTable)));
     BindRow(s, kCaptureTable, out);
     RETURN_IF_ERROR(s.Run());
-    if (scan_xyz_f32.empty()) return absl::OkStatus();
+    if (scan.empty()) return absl::OkStatus();
     ASSIGN_OR_RETURN(Stmt sc, db_->Prepare("INSERT INTO scans(session_id, pose_id, codec, "
                                            "raw_size, data) VALUES(?, ?, ?, ?, ?)"));
-    sc.Bind(1, out.session_id).Bind(2, out.pose_id).Bind(3, std::string(kScanCodecName));
-    sc.Bind(4, static_cast<int64_t>(scan_xyz_f32.size())).BindBlobNoCopy(5, compressed);
+    sc.Bind(1, out.session_id).Bind(2, out.pose_id).Bind(3, scan.codec);
+    sc.Bind(4, scan.raw_size).BindBlobNoCopy(5, scan.data);
     return sc.Run();
   });
   RETURN_IF_ERROR(written);
@@ -130,9 +139,7 @@ absl::StatusOr<std::vector<CaptureRecord>> SqlStore::ListAcceptedCaptures(
 }
 
 absl::StatusOr<std::string> SqlStore::GetCaptureScan(const std::string& session_id, int pose_id) {
-  std::string codec;
-  std::string data;
-  int64_t raw_size = 0;
+  EncodedScan scan;
   {
     std::lock_guard<std::mutex> lock(mu_);
     ASSIGN_OR_RETURN(
@@ -145,15 +152,12 @@ absl::StatusOr<std::string> SqlStore::GetCaptureScan(const std::string& session_
           "added from a measured apex)",
           session_id, pose_id));
     }
-    codec = s.Text(0);
-    raw_size = s.Int(1);
-    data = s.Blob(2);
+    scan.codec = s.Text(0);
+    scan.raw_size = s.Int(1);
+    scan.data = s.Blob(2);
   }
-  // Decompress outside the lock.
-  if (codec != kScanCodecName) {
-    return absl::DataLossError(absl::StrCat("stored scan has unknown codec '", codec, "'"));
-  }
-  return DecompressScan(data, raw_size);
+  // Decode outside the lock.
+  return DecodeScan(scan);
 }
 
 absl::Status SqlStore::DeleteCapture(const std::string& session_id, int pose_id) {

@@ -161,6 +161,13 @@ class PostgresStmt final : public StmtImpl {
     Set(i, v);
   }
   void BindBlob(int i, const std::string& v) override { Set(i, ByteaHex(v)); }
+  // A large blob (a scan) as the statement's last parameter goes in binary format: half
+  // the bytes of hex text and no hex decoding on the server (measured in
+  // bench/upload_bench: ~170 ms -> see docs/server.md for a 10 MB scan). Elsewhere, hex.
+  void BindBlobNoCopy(int i, const std::string& v) override {
+    Set(i, v);
+    binary_param_ = i;
+  }
 
   absl::StatusOr<bool> Step() override {
     if (!bind_error_.ok()) return bind_error_;
@@ -168,7 +175,17 @@ class PostgresStmt final : public StmtImpl {
       executed_ = true;
       RETURN_IF_ERROR(Call(*state_, "statement", !state_->in_write, [&] {
         pqxx::nontransaction tx(*state_->conn);
-        result_ = tx.exec_params(sql_, pqxx::prepare::make_dynamic_params(params_));
+        if (binary_param_ > 0 && static_cast<std::size_t>(binary_param_) == params_.size()) {
+          const pqxx::binarystring blob(params_.back().data(), params_.back().size());
+          result_ = tx.exec_params(
+              sql_, pqxx::prepare::make_dynamic_params(params_.begin(), params_.end() - 1), blob);
+        } else {
+          if (binary_param_ > 0) {
+            params_[static_cast<std::size_t>(binary_param_) - 1] =
+                ByteaHex(params_[static_cast<std::size_t>(binary_param_) - 1]);
+          }
+          result_ = tx.exec_params(sql_, pqxx::prepare::make_dynamic_params(params_));
+        }
       }));
       state_->changes = static_cast<int>(result_.affected_rows());
       row_ = 0;
@@ -206,6 +223,7 @@ class PostgresStmt final : public StmtImpl {
   PostgresConnection::State* state_;
   const std::string sql_;
   std::vector<std::string> params_;
+  int binary_param_ = 0;  // 1-based index of a BindBlobNoCopy parameter, 0: none
   absl::Status bind_error_;
   bool executed_ = false;
   pqxx::result result_;

@@ -89,6 +89,12 @@ CREATE TABLE results (
 ALTER TABLE jobs ADD COLUMN lease_owner TEXT NOT NULL DEFAULT '';
 ALTER TABLE jobs ADD COLUMN lease_expires_ms BIGINT NOT NULL DEFAULT 0;
 )sql",
+    // 3: scans are zstd-compressed already (scan_codec.h): TOAST keeps them out of line
+    // without compressing them again (pglz on 10 MB of incompressible bytes cost ~100 ms
+    // a scan write).
+    R"sql(
+ALTER TABLE scans ALTER COLUMN data SET STORAGE EXTERNAL;
+)sql",
 };
 static_assert(std::size(kPostgresMigrations) == kLatestPostgresSchemaVersion,
               "one migration per schema version");

@@ -53,6 +53,8 @@ class SqlStore final : public Store {
 
   absl::StatusOr<CaptureRecord> CreateCapture(const CaptureRecord& capture,
                                               absl::string_view scan_xyz_f32) override;
+  absl::StatusOr<CaptureRecord> CreateCapture(const CaptureRecord& capture,
+                                              const EncodedScan& scan) override;
   absl::StatusOr<CaptureRecord> GetCapture(const std::string& session_id, int pose_id) override;
   absl::StatusOr<Page<CaptureRecord>> ListCaptures(const std::string& session_id, int page_size,
                                                    const std::string& page_token) override;

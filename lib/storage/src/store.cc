@@ -30,7 +30,8 @@ absl::Status OpenOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrFormat("OpenOptions.busy_timeout_ms %d is negative", busy_timeout_ms));
   }
-  return CheckInRange("scan_compression_level", scan_compression_level, 1, 9);
+  return CheckInRange("scan_compression_level", scan_compression_level,
+                      kMinScanCompressionLevel, 9);
 }
 
 bool IsTerminal(JobState state) {

@@ -22,7 +22,7 @@ namespace calib::storage {
 
 // The newest PostgreSQL schema version this library writes. Version history: 1 the
 // tables and columns of SQLite's schema version 4, 2 job leases (ClaimJob).
-inline constexpr int kLatestPostgresSchemaVersion = 2;
+inline constexpr int kLatestPostgresSchemaVersion = 3;
 
 // True when `url` names a PostgreSQL database: it starts with "postgresql://" or
 // "postgres://" (the libpq URI schemes).

@@ -38,6 +38,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "calib/storage/records.h"
+#include "calib/storage/scan_codec.h"
 
 namespace calib::storage {
 
@@ -54,8 +55,9 @@ struct OpenOptions {
   // How long a call waits for a lock held by another process (PostgreSQL: lock_timeout),
   // milliseconds; >= 0.
   int busy_timeout_ms = 5000;
-  // zlib level for raw scans (1..9). Scans are byte-shuffled, then Huffman-coded.
-  int scan_compression_level = 1;
+  // zstd level for raw scans given as bytes, in [kMinScanCompressionLevel, 9]
+  // (scan_codec.h: byte-shuffled, then zstd).
+  int scan_compression_level = kDefaultScanCompressionLevel;
 
   // InvalidArgument naming the field that is out of range.
   absl::Status Validate() const;
@@ -121,6 +123,11 @@ class Store {
   // capture is at this pose (nothing changes; a rejected one is replaced, scan included).
   virtual absl::StatusOr<CaptureRecord> CreateCapture(const CaptureRecord& capture,
                                                       absl::string_view scan_xyz_f32) = 0;
+  // CreateCapture with a scan the caller already encoded (EncodeScan, scan_codec.h: e.g.
+  // on another thread while it estimated the apex); an empty `scan` stores none. The same
+  // errors, and InvalidArgument for a scan of an unknown codec.
+  virtual absl::StatusOr<CaptureRecord> CreateCapture(const CaptureRecord& capture,
+                                                      const EncodedScan& scan) = 0;
   // CreateCapture without a raw scan (a measured apex).
   absl::StatusOr<CaptureRecord> CreateCapture(const CaptureRecord& capture) {
     return CreateCapture(capture, absl::string_view());
