@@ -162,8 +162,8 @@ class PostgresStmt final : public StmtImpl {
   }
   void BindBlob(int i, const std::string& v) override { Set(i, ByteaHex(v)); }
   // A large blob (a scan) as the statement's last parameter goes in binary format: half
-  // the bytes of hex text and no hex decoding on the server (measured in
-  // bench/upload_bench: ~170 ms -> see docs/server.md for a 10 MB scan). Elsewhere, hex.
+  // the bytes of hex text and no hex decoding on the server (bench/upload_bench, a 10 MB
+  // scan: store write ~172 -> ~95 ms). Anywhere else it is sent as hex text.
   void BindBlobNoCopy(int i, const std::string& v) override {
     Set(i, v);
     binary_param_ = i;
