@@ -48,9 +48,10 @@ if(TARGET calibd AND TARGET calib::client)
   calib_add_calibd_bench(load_bench)
 endif()
 
-# scan_bench: synthetic scanner render times and scan file read/write times.
+# scan_bench: synthetic scanner render times, scan file read/write times and the stored-scan
+# codec (ratio, encode and decode times).
 add_executable(scan_bench scan_bench.cc)
-target_link_libraries(scan_bench PRIVATE calib::sim calib::cloud)
+target_link_libraries(scan_bench PRIVATE calib::sim calib::cloud calib::storage)
 calib_set_warnings(scan_bench)
 
 # planning_bench: planned vs random pose sets (indices, held-out error after calibrating).

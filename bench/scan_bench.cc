@@ -1,4 +1,4 @@
-// Scanner and scan I/O speed: prints figures, never fails on time.
+// Scanner, scan I/O and stored-scan codec speed: prints figures, never fails on time.
 //   build/bench/scan_bench
 #include <algorithm>
 #include <chrono>
@@ -9,6 +9,7 @@
 
 #include "calib/cloud/scan_io.h"
 #include "calib/sim/scanner.h"
+#include "calib/storage/scan_codec.h"
 
 namespace {
 
@@ -69,5 +70,27 @@ int main() {
   std::filesystem::remove(bin);
   std::filesystem::remove(asc);
   std::filesystem::remove(xyz);
+
+  // How calibd stores the raw scan (calib/storage/scan_codec.h), on the same cloud.
+  const std::string raw(reinterpret_cast<const char*>(cloud.points.data()),
+                        cloud.points.size() * sizeof(cloud.points[0]));
+  std::printf("Stored-scan codec, %.1f MB of packed float32 (best of 5):\n", raw.size() / 1e6);
+  auto codec_row = [&](const char* name, auto encode) {
+    absl::StatusOr<calib::storage::EncodedScan> encoded;
+    const double enc_ms = BestMs(5, [&] { encoded = encode(); });
+    bool same = false;
+    const double dec_ms = BestMs(5, [&] {
+      absl::StatusOr<std::string> back = calib::storage::DecodeScan(*encoded);
+      same = back.ok() && *back == raw;
+    });
+    std::printf("  %-22s ratio %.3f  encode %6.1f ms  decode %6.1f ms%s\n", name,
+                static_cast<double>(encoded->data.size()) / raw.size(), enc_ms, dec_ms,
+                same ? "" : "  (ROUND TRIP FAILED)");
+  };
+  for (int level : {-5, -1, 1, 3}) {
+    const std::string name = "shuffle4x64k+zstd " + std::to_string(level);
+    codec_row(name.c_str(), [&] { return calib::storage::EncodeScan(raw, level); });
+  }
+  codec_row("shuffle4+zlib (old) 1", [&] { return calib::storage::EncodeScanZlib(raw, 1); });
   return 0;
 }

@@ -163,8 +163,7 @@ absl::StatusOr<EncodedScan> EncodeScan(absl::string_view raw, int level) {
     if (absl::Status s = check(left); !s.ok()) return s;
     if (left == 0) break;
   }
-  out.data.resize(sink.pos);
-  out.data.shrink_to_fit();
+  out.data.resize(sink.pos);  // no shrink_to_fit: that would copy the blob once more
   return out;
 }
 
