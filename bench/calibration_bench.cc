@@ -3,12 +3,15 @@
 // poses), for each variant. Prints figures; never passes or fails.
 //
 //   calibration_bench [--seeds N] [--repeats R] [--noise MM]
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -33,10 +36,19 @@ struct Variant {
   Loss loss;
 };
 
-std::vector<Observation> ToObservations(const calib::sim::VirtualCell& cell) {
+// The cell's measured apexes, and jig orientations: the true ones turned by a random
+// rotation of `orientation_noise_deg` per axis (seeded by the cell's seed).
+std::vector<Observation> ToObservations(const calib::sim::VirtualCell& cell,
+                                        double orientation_noise_deg, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, orientation_noise_deg * std::numbers::pi / 180.0);
   std::vector<Observation> obs;
   for (const auto& p : cell.poses) {
-    obs.push_back({p.pose_id, p.joints_deg, p.measured_apex_mm, std::nullopt});
+    const Eigen::Vector3d w(g(rng), g(rng), g(rng));
+    const Eigen::Matrix3d turn =
+        w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
+                     : Eigen::Matrix3d::Identity();
+    obs.push_back({p.pose_id, p.joints_deg, p.measured_apex_mm, turn * p.true_jig_pose.rotation});
   }
   return obs;
 }
@@ -60,7 +72,11 @@ int main(int argc, char** argv) {
   int seeds = 10;
   int repeats = 20;
   double noise = 0.02;
+  double orientation_noise_deg = 0.02;
   for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--orientation-noise-deg")) {
+      orientation_noise_deg = std::atof(argv[i + 1]);
+    }
     if (!std::strcmp(argv[i], "--seeds")) seeds = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--noise")) noise = std::atof(argv[i + 1]);
@@ -76,11 +92,13 @@ int main(int argc, char** argv) {
        MeasurementModel::kDistance, Loss::kCauchy},
       {"LM, position model", Method::kLevenbergMarquardt, PairMode::kAllPairs,
        MeasurementModel::kPosition, Loss::kNone},
+      {"LM, pose model", Method::kLevenbergMarquardt, PairMode::kAllPairs, MeasurementModel::kPose,
+       Loss::kNone},
   };
   std::printf(
       "calibration_bench: 64 poses (1 ref + 50 train + 13 test), apex noise %.3f mm, "
-      "%d seeds, %d timed repeats per seed\n\n",
-      noise, seeds, repeats);
+      "orientation noise %.3f deg (pose model), %d seeds, %d timed repeats per seed\n\n",
+      noise, orientation_noise_deg, seeds, repeats);
   std::printf(
       "| variant | wall median [ms] | wall min [ms] | CPU median [ms] | iterations | identified | "
       "test RMS before [mm] | test RMS after [mm] | true arm [mm] | after/true "
@@ -109,8 +127,9 @@ int main(int argc, char** argv) {
     std::vector<double> times, cpu_times;
     double iters = 0, ident = 0, before = 0, after = 0, truth = 0, ratio = 0, ratio_max = 0,
            test_max = 0, train_mean = 0;
-    for (const auto& cell : cells) {
-      const auto obs = ToObservations(cell);
+    for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+      const calib::sim::VirtualCell& cell = cells[ci];
+      const auto obs = ToObservations(cell, orientation_noise_deg, 1000 + ci);
       absl::StatusOr<calib::calibration::CalibrationResult> r;
       for (int k = 0; k < repeats; ++k) {
         const double c0 = CpuMs();

@@ -44,7 +44,8 @@ constexpr EnumPair<calib::v1::PairMode, calibration::PairMode> kPairModes[] = {
 constexpr EnumPair<calib::v1::MeasurementModel, calibration::MeasurementModel>
     kMeasurementModels[] = {
         {calib::v1::MEASUREMENT_MODEL_DISTANCE, calibration::MeasurementModel::kDistance},
-        {calib::v1::MEASUREMENT_MODEL_POSITION, calibration::MeasurementModel::kPosition}};
+        {calib::v1::MEASUREMENT_MODEL_POSITION, calibration::MeasurementModel::kPosition},
+        {calib::v1::MEASUREMENT_MODEL_POSE, calibration::MeasurementModel::kPose}};
 constexpr EnumPair<calib::v1::Loss, calibration::Loss> kLosses[] = {
     {calib::v1::LOSS_NONE, calibration::Loss::kNone},
     {calib::v1::LOSS_HUBER, calibration::Loss::kHuber},
@@ -193,6 +194,9 @@ absl::StatusOr<calibration::CalibrationOptions> OptionsFromProto(
     o.identifiability_threshold = p.identifiability_threshold();
   }
   if (p.has_min_pose_separation_deg()) o.min_pose_separation_deg = p.min_pose_separation_deg();
+  if (p.orientation_weight_mm_per_deg() != 0) {
+    o.orientation_weight_mm_per_deg = p.orientation_weight_mm_per_deg();
+  }
   if (p.has_check_joint_limits()) o.check_joint_limits = p.check_joint_limits();
 
   const calib::v1::Split& s = req.split();
@@ -268,6 +272,13 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
       for (int j = 0; j < 3; ++j) t->add_rotation(rot(i, j));
     }
     SetVec(d.scanner_from_base->translation(), t->mutable_translation_mm());
+  }
+  if (d.flange_to_jig.has_value()) {
+    calib::v1::RigidTransform* t = dq->mutable_flange_to_jig();
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) t->add_rotation((*d.flange_to_jig)(i, j));
+    }
+    SetVec(r.calibrated_model.tool_mm, t->mutable_translation_mm());
   }
   out->set_converged(r.converged);
   out->set_termination_reason(r.termination_reason);

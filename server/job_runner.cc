@@ -17,6 +17,7 @@
 #include "calib/base/sync.h"
 #include "calib/base/text.h"
 #include "calib/calibration/calibrate.h"
+#include "calib/v1/capture.pb.h"
 #include "calib/v1/job.pb.h"
 #include "server/convert.h"
 
@@ -29,6 +30,22 @@ std::string Escaped(absl::string_view message) { return base::QuoteForMessage(me
 
 // kLeased: the shortest time between two progress writes of one job at the same stage.
 constexpr absl::Duration kLeasedProgressPeriod = absl::Milliseconds(200);
+
+// The jig orientation of a capture from a scan (its stored feature result's axes), none
+// for a measured apex or a feature result without axes (the pose model then refuses the
+// job, naming the pose).
+std::optional<Eigen::Matrix3d> JigOrientation(const storage::CaptureRecord& c) {
+  if (c.feature_data.empty()) return std::nullopt;
+  calib::v1::FeatureResult f;
+  if (!f.ParseFromString(c.feature_data) || !f.has_axis_x() || !f.has_axis_y() || !f.has_axis_z()) {
+    return std::nullopt;
+  }
+  Eigen::Matrix3d r;
+  r.col(0) = Eigen::Vector3d(f.axis_x().x(), f.axis_x().y(), f.axis_x().z());
+  r.col(1) = Eigen::Vector3d(f.axis_y().x(), f.axis_y().y(), f.axis_y().z());
+  r.col(2) = Eigen::Vector3d(f.axis_z().x(), f.axis_z().y(), f.axis_z().z());
+  return r;
+}
 
 }  // namespace
 
@@ -395,6 +412,7 @@ void JobRunner::RunJobOrThrow(const storage::JobRecord& record) {
     o.pose_id = c.pose_id;
     o.joints_deg = c.joints_deg;
     o.apex_mm = Eigen::Vector3d(c.apex_mm[0], c.apex_mm[1], c.apex_mm[2]);
+    o.orientation = JigOrientation(c);
     observations.push_back(std::move(o));
   }
 

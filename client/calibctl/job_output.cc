@@ -126,8 +126,10 @@ int PrintResultTables(const v1::CalibrationResult& r, std::ostream& out,
       "sigma %.4f mm\n",
       r.method() == v1::METHOD_PAPER ? "paper method" : "Levenberg-Marquardt",
       r.pairs() == v1::PAIR_MODE_REFERENCE_POSE ? "reference-pose" : "all",
-      r.model() == v1::MEASUREMENT_MODEL_POSITION ? "position" : "distance", d.num_identified(),
-      d.num_parameters(), d.rank(), d.condition_number(),
+      r.model() == v1::MEASUREMENT_MODEL_POSITION ? "position"
+      : r.model() == v1::MEASUREMENT_MODEL_POSE   ? "pose"
+                                                  : "distance",
+      d.num_identified(), d.num_parameters(), d.rank(), d.condition_number(),
       r.converged() ? "converged" : "NOT converged", r.iterations(), r.termination_reason(),
       d.num_train_poses(), d.num_test_poses(), d.reference_pose_id(), d.noise_sigma_mm());
   return kExitOk;

@@ -29,6 +29,7 @@ struct CalibrateOptions {
   std::string model;
   std::string loss;
   double loss_scale_mm = 0;
+  double orientation_weight_mm_per_deg = 0;  // 0: the server default
   std::vector<std::string> pin;
   std::vector<std::string> freed;
   int k_folds = 0;
@@ -87,7 +88,9 @@ v1::SubmitCalibrationRequest CalibrationRequest(const CalibrateOptions& a) {
       a.pairs, {{"all", v1::PAIR_MODE_ALL_PAIRS}, {"reference", v1::PAIR_MODE_REFERENCE_POSE}}));
   o->set_model(
       FromName<v1::MeasurementModel>(a.model, {{"distance", v1::MEASUREMENT_MODEL_DISTANCE},
-                                               {"position", v1::MEASUREMENT_MODEL_POSITION}}));
+                                               {"position", v1::MEASUREMENT_MODEL_POSITION},
+                                               {"pose", v1::MEASUREMENT_MODEL_POSE}}));
+  o->set_orientation_weight_mm_per_deg(a.orientation_weight_mm_per_deg);
   o->set_loss(FromName<v1::Loss>(
       a.loss, {{"none", v1::LOSS_NONE}, {"huber", v1::LOSS_HUBER}, {"cauchy", v1::LOSS_CAUCHY}}));
   o->set_loss_scale_mm(a.loss_scale_mm);
@@ -205,8 +208,13 @@ void AddCalibrateCommand(CLI::App& app, Context& ctx) {
       ->check(CLI::IsMember({"lm", "paper"}));
   cal->add_option("--pairs", a->pairs, "all (default) | reference")
       ->check(CLI::IsMember({"all", "reference"}));
-  cal->add_option("--model", a->model, "distance (default) | position")
-      ->check(CLI::IsMember({"distance", "position"}));
+  cal->add_option("--model", a->model,
+                  "distance (default) | position | pose (positions and jig orientations)")
+      ->check(CLI::IsMember({"distance", "position", "pose"}));
+  cal->add_option("--orientation-weight-mm-per-deg", a->orientation_weight_mm_per_deg,
+                  "--model pose: mm of position residual per degree of orientation residual "
+                  "(0 = 1.0)")
+      ->check(CLI::Range(0.0, 1000.0));
   cal->add_option("--loss", a->loss, "none (default) | huber | cauchy")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   cal->add_option("--loss-scale-mm", a->loss_scale_mm, "robust loss scale (0 = 0.1 mm)");

@@ -273,6 +273,36 @@ TEST_F(IntegrationTest, WholeWorkflowThroughCalibctl) {
   EXPECT_NE(few.err.find("FAILED_PRECONDITION"), std::string::npos) << few.err;
 }
 
+// The full-pose model on real feature results: the orientations the server estimated
+// from rendered scans (faces in the estimator's canonical order, so each pose's labelling
+// of the symmetric jig is its own) reach the calibration, which identifies more than the
+// distance model on the same captures and returns the jig's mounting rotation.
+TEST_F(IntegrationTest, PoseModelUsesTheScansOrientations) {
+  const std::string dir = root_.path() + "/dataset";
+  RunResult sim = Calibctl({"simulate", dir, "--poses", "30", "--density", "1.5", "--seed", "5"});
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  RunResult up = Calibctl({"upload", dir, "--robot", "rb5-850", "-j", "2"});
+  ASSERT_EQ(up.exit_code, 0) << up.err;
+  const std::string session(absl::StripAsciiWhitespace(up.out));
+  RunResult distance = Calibctl({"calibrate", "-s", session, "--wait", "--json"});
+  ASSERT_EQ(distance.exit_code, 0) << distance.err;
+  RunResult pose = Calibctl({"calibrate", "-s", session, "--model", "pose", "--wait", "--json"});
+  ASSERT_EQ(pose.exit_code, 0) << pose.err;
+  const nlohmann::json d = nlohmann::json::parse(distance.out)["result"];
+  const nlohmann::json p = nlohmann::json::parse(pose.out)["result"];
+  EXPECT_EQ(p["model"], "MEASUREMENT_MODEL_POSE");
+  EXPECT_GT(p["diagnostics"]["num_identified"].get<int>(),
+            d["diagnostics"]["num_identified"].get<int>());
+  ASSERT_EQ(p["diagnostics"]["flange_to_jig"]["rotation"].size(), 9u);
+  ASSERT_EQ(p["diagnostics"]["scanner_from_base"]["rotation"].size(), 9u);
+  // Held-out distance errors as good as the distance model's (same split, same seed).
+  EXPECT_LE(p["stats"]["test_after"]["rms_mm"].get<double>(),
+            1.5 * d["stats"]["test_after"]["rms_mm"].get<double>());
+  RunResult text = Calibctl({"result", nlohmann::json::parse(pose.out)["job_id"]});
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("pose model"), std::string::npos) << text.out;
+}
+
 TEST_F(IntegrationTest, UploadDirSummarisesRejectedScans) {
   const std::string dir = root_.path() + "/dataset";
   RunResult sim = Calibctl({"simulate", dir, "--poses", "12", "--density", "1.5"});

@@ -73,7 +73,8 @@ TEST(OptionsFromProto, EveryEnumValueMapsToTheLibrarysValue) {
   ExpectMapping<v1::MeasurementModel, MeasurementModel>(
       &v1::CalibrationOptions::set_model, [](const CalibrationOptions& o) { return o.model; },
       {{v1::MEASUREMENT_MODEL_DISTANCE, MeasurementModel::kDistance},
-       {v1::MEASUREMENT_MODEL_POSITION, MeasurementModel::kPosition}});
+       {v1::MEASUREMENT_MODEL_POSITION, MeasurementModel::kPosition},
+       {v1::MEASUREMENT_MODEL_POSE, MeasurementModel::kPose}});
   ExpectMapping<v1::Loss, Loss>(&v1::CalibrationOptions::set_loss,
                                 [](const CalibrationOptions& o) { return o.loss; },
                                 {{v1::LOSS_NONE, Loss::kNone},

@@ -95,12 +95,13 @@ void FillDiagnostics(const std::vector<Observation>& obs, const Split& split,
   d->reference_pose_id = obs[static_cast<size_t>(split.reference)].pose_id;
   for (int i : split.train) d->train_pose_ids.push_back(obs[static_cast<size_t>(i)].pose_id);
   for (int i : split.test) d->test_pose_ids.push_back(obs[static_cast<size_t>(i)].pose_id);
-  if (problem.model == MeasurementModel::kPosition) {
+  if (problem.model != MeasurementModel::kDistance) {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     t.linear() = fitted.rotation;
     t.translation() = fitted.translation;
     d->scanner_from_base = t;
   }
+  if (problem.model == MeasurementModel::kPose) d->flange_to_jig = fitted.jig_rotation;
 }
 
 absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
@@ -118,10 +119,11 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
   std::vector<bool> pinned, freed;
   RETURN_IF_ERROR(ParseParameterLists(options, n, &pinned, &freed));
   RETURN_IF_ERROR(CheckResidualLimit(static_cast<long long>(split.train.size()), options));
-  const Problem problem = MakeProblem(obs, split.train, options.pairs, options.model);
+  const Problem problem = MakeProblem(obs, split.train, options.pairs, options.model,
+                                      options.orientation_weight_mm_per_deg);
   State state;
   state.robot = nominal;
-  if (options.model == MeasurementModel::kPosition) InitialTransform(problem, &state);
+  if (options.model != MeasurementModel::kDistance) InitialTransform(problem, &state);
   IdentifiabilityReport ident;
   const std::vector<int> free =
       SelectParameters(problem, state, pinned, freed, options.identifiability_threshold, &ident);

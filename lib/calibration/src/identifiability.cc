@@ -226,7 +226,9 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
   Eigen::VectorXd r;
   Eigen::MatrixXd j;
   Evaluate(problem, state, &r, &j);
-  const char* what = problem.model == MeasurementModel::kDistance ? "distances" : "positions";
+  const char* what = problem.model == MeasurementModel::kDistance   ? "distances"
+                     : problem.model == MeasurementModel::kPosition ? "positions"
+                                                                    : "poses";
   return SelectColumns(std::move(j), state.robot.num_joints(), pinned, freed, threshold, what,
                        report);
 }
@@ -243,11 +245,11 @@ absl::StatusOr<IdentifiabilityReport> AnalyzeIdentifiability(
       internal::CheckResidualLimit(static_cast<long long>(observations.size()), options));
   std::vector<int> poses(observations.size());
   for (size_t i = 0; i < poses.size(); ++i) poses[i] = static_cast<int>(i);
-  const internal::Problem problem =
-      internal::MakeProblem(observations, poses, options.pairs, options.model);
+  const internal::Problem problem = internal::MakeProblem(
+      observations, poses, options.pairs, options.model, options.orientation_weight_mm_per_deg);
   internal::State state;
   state.robot = nominal;
-  if (options.model == MeasurementModel::kPosition) internal::InitialTransform(problem, &state);
+  if (options.model != MeasurementModel::kDistance) internal::InitialTransform(problem, &state);
   IdentifiabilityReport report;
   internal::SelectParameters(problem, state, pinned, freed, options.identifiability_threshold,
                              &report);

@@ -25,6 +25,11 @@ absl::Status CalibrationOptions::Validate() const {
     return bad(
         absl::StrFormat("loss_scale_mm must be > 0 with a robust loss, got %g", loss_scale_mm));
   }
+  if (!(std::isfinite(orientation_weight_mm_per_deg) && orientation_weight_mm_per_deg > 0 &&
+        orientation_weight_mm_per_deg <= 1000)) {
+    return bad(absl::StrFormat("orientation_weight_mm_per_deg must be in (0, 1000], got %g",
+                               orientation_weight_mm_per_deg));
+  }
   if (method == Method::kPaper && model != MeasurementModel::kDistance) {
     return bad("method 'paper' supports only the distance model (model = distance)");
   }
@@ -71,7 +76,15 @@ const char* PairModeName(PairMode pairs) {
   return pairs == PairMode::kReferencePose ? "reference" : "all-pairs";
 }
 const char* ModelName(MeasurementModel model) {
-  return model == MeasurementModel::kDistance ? "distance" : "position";
+  switch (model) {
+    case MeasurementModel::kDistance:
+      return "distance";
+    case MeasurementModel::kPosition:
+      return "position";
+    case MeasurementModel::kPose:
+      return "pose";
+  }
+  return "distance";
 }
 const char* LossName(Loss loss) {
   // In the order of the enum.

@@ -1,7 +1,9 @@
 #include "problem.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <cmath>
+#include <optional>
 
 #include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
@@ -9,8 +11,9 @@
 
 namespace calib::calibration::internal {
 
-const char* const kTransformNames[kTransformParams] = {"scanner_rx", "scanner_ry", "scanner_rz",
-                                                       "scanner_tx", "scanner_ty", "scanner_tz"};
+const char* const kTransformNames[kTransformParams + kJigRotationParams] = {
+    "scanner_rx", "scanner_ry", "scanner_rz", "scanner_tx", "scanner_ty",
+    "scanner_tz", "jig_rx",     "jig_ry",     "jig_rz"};
 
 namespace {
 Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
@@ -18,11 +21,55 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
   s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
   return s;
 }
+
+// d log(exp(delta) exp(phi)) / d delta at delta = 0: the inverse of SO(3)'s left Jacobian
+// at phi (a closed form; the identity for phi -> 0).
+Eigen::Matrix3d InverseLeftJacobian(const Eigen::Vector3d& phi) {
+  const double t = phi.norm();
+  const Eigen::Matrix3d k = Skew(phi);
+  if (t < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * k + (1.0 / 12.0) * k * k;
+  const double c = 1.0 / (t * t) - (1.0 + std::cos(t)) / (2.0 * t * std::sin(t));
+  return Eigen::Matrix3d::Identity() - 0.5 * k + c * k * k;
+}
+
+// `measured` relabelled to be nearest `model`: a scan cannot tell the cube corner's faces
+// apart, so a measured orientation is known up to a cyclic permutation of its axes (the
+// jig's 3-fold symmetry, feature/apex.h); the one of the three that is closest to the
+// model's is the measurement of this jig's labelling.
+Eigen::Matrix3d NearestRelabelling(const Eigen::Matrix3d& measured, const Eigen::Matrix3d& model) {
+  Eigen::Matrix3d cycle;  // columns (x, y, z) -> (y, z, x)
+  cycle << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  Eigen::Matrix3d best = measured, candidate = measured;
+  double best_trace = (model.transpose() * measured).trace();
+  for (int k = 0; k < 2; ++k) {
+    candidate = candidate * cycle;
+    const double t = (model.transpose() * candidate).trace();
+    if (t > best_trace) {
+      best_trace = t;
+      best = candidate;
+    }
+  }
+  return best;
+}
+
+// The rotation nearest (Frobenius) to `m`.
+Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& m) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixU() * d * svd.matrixV().transpose();
+}
 }  // namespace
 
+Eigen::Vector3d RotationLog(const Eigen::Matrix3d& r) {
+  const Eigen::AngleAxisd aa(r);
+  return aa.axis() * aa.angle();
+}
+
 Problem MakeProblem(const std::vector<Observation>& observations, std::vector<int> poses,
-                    PairMode pairs, MeasurementModel model) {
+                    PairMode pairs, MeasurementModel model, double orientation_weight_mm_per_deg) {
   Problem p;
+  p.orientation_weight_mm_per_rad = orientation_weight_mm_per_deg * kRadToDeg;
   p.observations = &observations;
   p.poses = std::move(poses);
   p.pairs = pairs;
@@ -38,6 +85,52 @@ Problem MakeProblem(const std::vector<Observation>& observations, std::vector<in
   return p;
 }
 
+namespace {
+
+// The pose model: per pose 3 position rows (as the position model) and 3 orientation rows
+// w * log(R_model R_measured^T), R_model = R * R_flange(q) * R_jig.
+void EvaluatePose(const Problem& problem, const State& state, Eigen::VectorXd* residuals,
+                  Eigen::MatrixXd* jacobian) {
+  const auto& obs = *problem.observations;
+  const int n = state.robot.num_joints();
+  const int np = kinematics::NumParameters(n);
+  const int k = static_cast<int>(problem.poses.size());
+  const double w = problem.orientation_weight_mm_per_rad;
+  residuals->resize(problem.num_residuals());
+  if (jacobian != nullptr) jacobian->setZero(problem.num_residuals(), problem.num_columns(n));
+  kinematics::PoseJacobian jp;
+  for (int i = 0; i < k; ++i) {
+    const Observation& o = obs[static_cast<size_t>(problem.poses[static_cast<size_t>(i)])];
+    Eigen::Isometry3d tool;
+    if (jacobian != nullptr) {
+      kinematics::ToolPoseAndJacobianUnchecked(state.robot, o.joints_deg.data(), &tool, &jp);
+    } else {
+      tool = kinematics::ToolPoseUnchecked(state.robot, o.joints_deg.data());
+    }
+    const Eigen::Vector3d rp = state.rotation * tool.translation();
+    residuals->segment<3>(6 * i) = rp + state.translation - o.apex_mm;
+    const Eigen::Matrix3d r_model = state.rotation * tool.linear() * state.jig_rotation;
+    const Eigen::Matrix3d measured =
+        NearestRelabelling(o.orientation.value_or(Eigen::Matrix3d::Identity()), r_model);
+    const Eigen::Vector3d phi = RotationLog(r_model * measured.transpose());
+    residuals->segment<3>(6 * i + 3) = w * phi;
+    if (jacobian == nullptr) continue;
+    const Eigen::Matrix3d d_log = w * InverseLeftJacobian(phi);
+    jacobian->block(6 * i, 0, 3, np) = state.rotation * jp.topRows<3>();
+    jacobian->block<3, 3>(6 * i, np) = -Skew(rp);
+    jacobian->block<3, 3>(6 * i, np + 3) = Eigen::Matrix3d::Identity();
+    // A small rotation delta (scanner frame, left) of R_model moves the residual by
+    // d_log * delta: robot parameters rotate the flange by J_rot (base frame), so delta =
+    // R J_rot; the scanner rotation increment is delta itself; the jig's right increment
+    // eta gives delta = R_model eta. Translations do not rotate anything.
+    jacobian->block(6 * i + 3, 0, 3, np) = d_log * state.rotation * jp.bottomRows<3>();
+    jacobian->block<3, 3>(6 * i + 3, np) = d_log;
+    jacobian->block<3, 3>(6 * i + 3, np + kTransformParams) = d_log * r_model;
+  }
+}
+
+}  // namespace
+
 void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* residuals,
               Eigen::MatrixXd* jacobian) {
   const auto& obs = *problem.observations;
@@ -46,6 +139,10 @@ void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* resid
   const int k = static_cast<int>(problem.poses.size());
   std::vector<Eigen::Vector3d> pos(static_cast<size_t>(k));
   std::vector<kinematics::PositionJacobian> jac(jacobian ? static_cast<size_t>(k) : 0);
+  if (problem.model == MeasurementModel::kPose) {
+    EvaluatePose(problem, state, residuals, jacobian);
+    return;
+  }
   for (int i = 0; i < k; ++i) {
     const Observation& o = obs[static_cast<size_t>(problem.poses[static_cast<size_t>(i)])];
     if (jacobian != nullptr) {
@@ -93,7 +190,7 @@ Eigen::MatrixXd TransposeTimesMeasurementJacobian(const Problem& problem,
                                                   const Eigen::MatrixXd& a) {
   const auto& obs = *problem.observations;
   const int k = static_cast<int>(problem.poses.size());
-  if (problem.model == MeasurementModel::kPosition) return -a.transpose();
+  if (problem.model != MeasurementModel::kDistance) return -a.transpose();
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(a.cols(), 3 * k);
   const int m = problem.num_residuals();
   for (int r = 0; r < m; ++r) {
@@ -114,7 +211,7 @@ Eigen::MatrixXd TransposeTimesMeasurementJacobian(const Problem& problem,
 
 double MeasurementJacobianSquaredNorm(const Problem& problem) {
   const auto& obs = *problem.observations;
-  if (problem.model == MeasurementModel::kPosition) return problem.num_residuals();
+  if (problem.model != MeasurementModel::kDistance) return problem.num_residuals();
   double s = 0;
   for (const auto& [ia, ib] : problem.pair_list) {
     const Eigen::Vector3d d =
@@ -129,6 +226,7 @@ void ApplyStep(const std::vector<int>& free, const Eigen::VectorXd& step, State*
   const int n = state->robot.num_joints();
   const int np = kinematics::NumParameters(n);
   Eigen::Vector3d dw = Eigen::Vector3d::Zero();
+  Eigen::Vector3d eta = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < free.size(); ++i) {
     const int c = free[i];
     const double s = step[static_cast<Eigen::Index>(i)];
@@ -137,13 +235,19 @@ void ApplyStep(const std::vector<int>& free, const Eigen::VectorXd& step, State*
       kinematics::SetParameter(state->robot, c, kinematics::GetParameter(state->robot, c) + v);
     } else if (c < np + 3) {
       dw[c - np] = s;
-    } else {
+    } else if (c < np + kTransformParams) {
       state->translation[c - np - 3] += s;
+    } else {
+      eta[c - np - kTransformParams] = s;
     }
   }
   if (dw.norm() > 0) {
     state->rotation =
         Eigen::AngleAxisd(dw.norm(), dw.normalized()).toRotationMatrix() * state->rotation;
+  }
+  if (eta.norm() > 0) {
+    state->jig_rotation =
+        state->jig_rotation * Eigen::AngleAxisd(eta.norm(), eta.normalized()).toRotationMatrix();
   }
 }
 
@@ -159,6 +263,20 @@ void InitialTransform(const Problem& problem, State* state) {
   const Eigen::Matrix4d t = Eigen::umeyama(src, dst, false);
   state->rotation = t.topLeftCorner<3, 3>();
   state->translation = t.topRightCorner<3, 1>();
+  if (problem.model != MeasurementModel::kPose) return;
+  // measured_k ~ R R_flange_k R_jig for every pose: R_jig ~ (R R_flange_k)^T measured_k,
+  // each measurement relabelled to agree with the first pose's.
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  std::optional<Eigen::Matrix3d> first;
+  for (int i = 0; i < k; ++i) {
+    const Observation& o = obs[static_cast<size_t>(problem.poses[static_cast<size_t>(i)])];
+    if (!o.orientation) continue;
+    const Eigen::Matrix3d to_scanner =
+        state->rotation * kinematics::ToolPoseUnchecked(state->robot, o.joints_deg.data()).linear();
+    if (!first) first = to_scanner.transpose() * *o.orientation;
+    sum += to_scanner.transpose() * NearestRelabelling(*o.orientation, to_scanner * *first);
+  }
+  state->jig_rotation = ProjectToRotation(sum);
 }
 
 ErrorStats DistanceStats(const kinematics::RobotModel& robot,

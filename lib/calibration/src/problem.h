@@ -14,8 +14,10 @@
 
 namespace calib::calibration::internal {
 
-constexpr int kTransformParams = 6;  // scanner-from-base: rotation (3, rad), translation (3, mm)
-extern const char* const kTransformNames[kTransformParams];
+constexpr int kTransformParams = 6;    // scanner-from-base: rotation (3, rad), translation (3, mm)
+constexpr int kJigRotationParams = 3;  // pose model: the jig's rotation on the flange (rad)
+// Names of the columns after the model's: the transform's, then (pose model) the jig's.
+extern const char* const kTransformNames[kTransformParams + kJigRotationParams];
 
 struct Problem {
   const std::vector<Observation>* observations = nullptr;
@@ -24,28 +26,52 @@ struct Problem {
   MeasurementModel model = MeasurementModel::kDistance;
   std::vector<std::pair<int, int>> pair_list;  // local indices into `poses` (distance model)
 
+  // mm of residual per radian of orientation residual (pose model).
+  double orientation_weight_mm_per_rad = 1.0;
+
+  // Residuals per pose: 3 (position model), 6 (pose model: position, then orientation).
+  int rows_per_pose() const { return model == MeasurementModel::kPose ? 6 : 3; }
   int num_residuals() const {
     return model == MeasurementModel::kDistance ? static_cast<int>(pair_list.size())
-                                                : 3 * static_cast<int>(poses.size());
+                                                : rows_per_pose() * static_cast<int>(poses.size());
   }
-  // Columns: the 5n+3 model parameters, then (position model) 6 transform parameters.
+  // Columns: the 5n+3 model parameters, then (position and pose models) 6 transform
+  // parameters, then (pose model) the jig's 3 rotation parameters.
   int num_columns(int num_links) const {
-    return kinematics::NumParameters(num_links) +
-           (model == MeasurementModel::kPosition ? kTransformParams : 0);
+    const int np = kinematics::NumParameters(num_links);
+    switch (model) {
+      case MeasurementModel::kDistance:
+        return np;
+      case MeasurementModel::kPosition:
+        return np + kTransformParams;
+      case MeasurementModel::kPose:
+        return np + kTransformParams + kJigRotationParams;
+    }
+    return np;
   }
 };
 
 Problem MakeProblem(const std::vector<Observation>& observations, std::vector<int> poses,
-                    PairMode pairs, MeasurementModel model);
+                    PairMode pairs, MeasurementModel model,
+                    double orientation_weight_mm_per_deg = 1.0);
 
 struct State {
   kinematics::RobotModel robot;
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // scanner-from-base
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  // Pose model: the jig's frame in the flange frame (R_jig); orientation = rotation *
+  // R_flange(q) * jig_rotation.
+  Eigen::Matrix3d jig_rotation = Eigen::Matrix3d::Identity();
 };
 
+// The rotation vector of `r` (axis * angle, |angle| <= pi).
+Eigen::Vector3d RotationLog(const Eigen::Matrix3d& r);
+
 // Residuals (model - measured) and, if `jacobian` is non-null, their derivatives w.r.t. every
-// column (angles per radian; transform columns are a left-multiplied rotation increment).
+// column (angles per radian; transform columns are a left-multiplied rotation increment,
+// the jig's a right-multiplied one). Pose model orientation residuals: the weight times
+// log(R_model R_measured^T), the rotation (in the scanner frame) from the measured
+// orientation to the model's.
 void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* residuals,
               Eigen::MatrixXd* jacobian);
 
@@ -57,7 +83,9 @@ double MeasurementJacobianSquaredNorm(const Problem& problem);
 // Adds `step` (internal units) on the columns `free` to the state.
 void ApplyStep(const std::vector<int>& free, const Eigen::VectorXd& step, State* state);
 
-// Closed-form scanner-from-base at the state's robot (Kabsch on the problem's poses).
+// Closed-form scanner-from-base at the state's robot (Kabsch on the problem's poses) and,
+// for the pose model, the jig rotation that best maps the model's flange orientations to
+// the measured ones (the chordal mean, projected onto a rotation).
 void InitialTransform(const Problem& problem, State* state);
 
 // Reference-distance errors of `robot` over poses[1..] w.r.t. poses[0].

@@ -58,6 +58,24 @@ absl::Status CheckSeparation(const std::vector<Observation>& observations, doubl
   return absl::OkStatus();
 }
 
+// The pose model needs every pose's jig orientation, a rotation matrix.
+absl::Status CheckOrientation(const Observation& o) {
+  if (!o.orientation) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "pose %d has no jig orientation: the pose model needs one for every pose (captures "
+        "from scans have it; a measured apex has none: use the position or distance model)",
+        o.pose_id));
+  }
+  const Eigen::Matrix3d& r = *o.orientation;
+  if (!r.allFinite() || (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+      r.determinant() < 0) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "pose %d: the jig orientation is not a rotation matrix (orthonormal, determinant +1)",
+        o.pose_id));
+  }
+  return absl::OkStatus();
+}
+
 // Parameter names -> flags. `field` names the option in errors.
 absl::Status Flags(const std::vector<std::string>& names, int num_links, const char* field,
                    std::vector<bool>* flags) {
@@ -91,6 +109,7 @@ absl::Status ValidateInput(const kinematics::RobotModel& nominal,
       return absl::InvalidArgumentError(absl::StrFormat("duplicate pose_id %d", o.pose_id));
     }
     RETURN_IF_ERROR(CheckObservation(nominal, o, options));
+    if (options.model == MeasurementModel::kPose) RETURN_IF_ERROR(CheckOrientation(o));
   }
   if (options.min_pose_separation_deg > 0) {
     RETURN_IF_ERROR(CheckSeparation(observations, options.min_pose_separation_deg));
@@ -106,6 +125,7 @@ absl::Status ParseParameterLists(const CalibrationOptions& options, int num_link
 
 absl::Status CheckResidualLimit(long long k, const CalibrationOptions& options) {
   const long long residuals = options.model == MeasurementModel::kPosition ? 3 * k
+                              : options.model == MeasurementModel::kPose   ? 6 * k
                               : options.pairs == PairMode::kAllPairs       ? k * (k - 1) / 2
                                                                            : k - 1;
   if (residuals <= options.max_residuals) return absl::OkStatus();

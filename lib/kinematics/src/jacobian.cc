@@ -11,7 +11,8 @@ namespace {
 // Fills position (and optionally orientation) Jacobian columns.
 template <int kRows>
 void Fill(const RobotModel& model, const double* joints_deg, Eigen::Vector3d* p_out,
-          Eigen::Matrix<double, kRows, Eigen::Dynamic>* jac) {
+          Eigen::Matrix<double, kRows, Eigen::Dynamic>* jac,
+          Eigen::Matrix3d* flange_rotation = nullptr) {
   const int n = model.num_joints();
   internal::LinkGeometry geo_stack[12];
   std::vector<internal::LinkGeometry> geo_heap;
@@ -23,6 +24,7 @@ void Fill(const RobotModel& model, const double* joints_deg, Eigen::Vector3d* p_
   const Eigen::Isometry3d flange = internal::WalkChain(model, joints_deg, geo);
   const Eigen::Vector3d p = flange.translation() + flange.linear() * model.tool_mm;
   if (p_out != nullptr) *p_out = p;
+  if (flange_rotation != nullptr) *flange_rotation = flange.linear();
   jac->setZero(kRows, NumParameters(n));
   for (int i = 0; i < n; ++i) {
     const internal::LinkGeometry& g = geo[i];
@@ -56,6 +58,16 @@ absl::StatusOr<Eigen::Matrix<double, kRows, Eigen::Dynamic>> Checked(
 void ToolPositionAndJacobianUnchecked(const RobotModel& model, const double* joints_deg,
                                       Eigen::Vector3d* position_mm, PositionJacobian* jacobian) {
   Fill<3>(model, joints_deg, position_mm, jacobian);
+}
+
+void ToolPoseAndJacobianUnchecked(const RobotModel& model, const double* joints_deg,
+                                  Eigen::Isometry3d* pose, PoseJacobian* jacobian) {
+  Eigen::Vector3d p;
+  Eigen::Matrix3d r;
+  Fill<6>(model, joints_deg, &p, jacobian, &r);
+  pose->setIdentity();
+  pose->linear() = r;
+  pose->translation() = p;
 }
 
 absl::StatusOr<PositionJacobian> ToolPositionJacobian(const RobotModel& model,

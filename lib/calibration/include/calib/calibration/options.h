@@ -36,6 +36,14 @@ enum class MeasurementModel {
   // parameters) is estimated jointly. Needs a rough initial guess only in that it is
   // first solved in closed form (Kabsch) at nominal.
   kPosition,
+  // Full pose: the apex positions as in kPosition and the jig orientations (Observation
+  // .orientation, every pose must have one) R_k = R * R_flange(q_k; phi) * R_jig, with the
+  // scanner-from-base transform and the jig's mounting rotation on the flange R_jig (3
+  // parameters, "jig_rx/ry/rz") estimated jointly. An orientation residual of 1 degree
+  // counts as orientation_weight_mm_per_deg mm of position residual. A scan knows the
+  // jig's orientation only up to its 3-fold symmetry (a cyclic relabelling of the axes,
+  // feature/apex.h): each pose's measurement is taken in the labelling nearest the model's.
+  kPose,
 };
 
 enum class Loss { kNone, kHuber, kCauchy };
@@ -62,6 +70,12 @@ struct CalibrationOptions {
   // which it starts to down-weight).
   Loss loss = Loss::kNone;
   double loss_scale_mm = 0.1;
+
+  // MeasurementModel::kPose: mm of position residual per degree of orientation residual,
+  // ideally the apex noise over the orientation noise (sigma_mm / sigma_deg). The default
+  // suits a structured-light scan of a 50 mm jig: ~0.02 mm apex noise, ~0.02 deg
+  // orientation noise of the three fitted planes. In (0, 1000].
+  double orientation_weight_mm_per_deg = 1.0;
 
   // Stopping. LM stops when the relative decrease of the cost is below function_tolerance,
   // or the step (scaled) is below parameter_tolerance, or the gradient max-norm is below
@@ -104,7 +118,7 @@ struct CalibrationOptions {
 
 const char* MethodName(Method method);          // "paper", "lm"
 const char* PairModeName(PairMode pairs);       // "reference", "all-pairs"
-const char* ModelName(MeasurementModel model);  // "distance", "position"
+const char* ModelName(MeasurementModel model);  // "distance", "position", "pose"
 const char* LossName(Loss loss);                // "none", "huber", "cauchy"
 
 }  // namespace calib::calibration

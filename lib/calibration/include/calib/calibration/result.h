@@ -84,8 +84,11 @@ struct Diagnostics {
   std::int32_t reference_pose_id = 0;
   std::vector<std::int32_t> train_pose_ids;  // reference first
   std::vector<std::int32_t> test_pose_ids;
-  // MeasurementModel::kPosition: the estimated scanner-from-base transform.
+  // MeasurementModel::kPosition and kPose: the estimated scanner-from-base transform.
   std::optional<Eigen::Isometry3d> scanner_from_base;
+  // MeasurementModel::kPose: the estimated jig frame in the flange frame (its mounting
+  // rotation; the apex offset is the model's tool point).
+  std::optional<Eigen::Matrix3d> flange_to_jig;
 };
 
 struct FoldResult {

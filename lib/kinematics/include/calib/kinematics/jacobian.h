@@ -19,6 +19,7 @@
 #define CALIB_KINEMATICS_JACOBIAN_H_
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
@@ -40,6 +41,10 @@ absl::StatusOr<PoseJacobian> ToolPoseJacobian(const RobotModel& model,
 // position Jacobian to `jacobian` (resized). `joints_deg` must have num_joints() values.
 void ToolPositionAndJacobianUnchecked(const RobotModel& model, const double* joints_deg,
                                       Eigen::Vector3d* position_mm, PositionJacobian* jacobian);
+// The same for the pose: the tool pose (the tool point, the flange's orientation) and the
+// pose Jacobian.
+void ToolPoseAndJacobianUnchecked(const RobotModel& model, const double* joints_deg,
+                                  Eigen::Isometry3d* pose, PoseJacobian* jacobian);
 
 }  // namespace calib::kinematics
 
