@@ -37,6 +37,27 @@ TEST(ModelFile, YamlAndJsonRoundTripExactly) {
   ExpectSame(m, *j);
 }
 
+// Names are written escaped: quotes, backslashes and control characters survive the YAML
+// round trip byte for byte (found by fuzz_model_yaml: a name with '"' made unreadable
+// YAML); bytes that are not UTF-8 do not stop the JSON writer.
+TEST(ModelFile, AnyNameSurvivesTheRoundTrip) {
+  RobotModel m = Rb5_850();
+  m.name = std::string("cell \"7\" \\ tab\there\x01\x7f end");
+  auto y = ParseModelYaml(ModelToYaml(m));
+  ASSERT_TRUE(y.ok()) << y.status() << "\n" << ModelToYaml(m);
+  EXPECT_EQ(y->name, m.name);
+  auto j = ParseModelJson(ModelToJson(m));
+  ASSERT_TRUE(j.ok()) << j.status();
+  EXPECT_EQ(j->name, m.name);
+  m.name = std::string("bad \xff\xfe utf-8");
+  y = ParseModelYaml(ModelToYaml(m));
+  ASSERT_TRUE(y.ok()) << y.status();
+  EXPECT_EQ(y->name, m.name);
+  j = ParseModelJson(ModelToJson(m));
+  ASSERT_TRUE(j.ok()) << j.status();
+  EXPECT_EQ(j->name, "bad \xef\xbf\xbd\xef\xbf\xbd utf-8");  // U+FFFD for each bad byte
+}
+
 TEST(ModelFile, HandWrittenYamlWithDefaults) {
   auto m = ParseModelYaml(R"(
 name: two-link

@@ -265,6 +265,26 @@ absl::StatusOr<RobotModel> ParseJsonValue(const nlohmann::json& root) {
   return model;
 }
 
+// `text` as a YAML double-quoted scalar: quotes and backslashes escaped, control
+// characters as \xNN; other bytes (UTF-8, or whatever the name held) as they are, so the
+// YAML reader gives back the same bytes.
+std::string YamlQuoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20 || c == 0x7f) {
+      out += absl::StrFormat("\\x%02x", c);
+    } else {
+      out += ch;
+    }
+  }
+  out += '"';
+  return out;
+}
+
 }  // namespace
 
 absl::StatusOr<RobotModel> ParseModelYaml(std::string_view text) {
@@ -326,7 +346,8 @@ absl::StatusOr<RobotModel> LoadModel(const std::string& preset_or_path) {
 }
 
 std::string ModelToYaml(const RobotModel& model) {
-  std::string out = absl::StrCat("name: \"", model.name, "\"\nconvention: hayati-dh\nlinks:\n");
+  std::string out =
+      absl::StrCat("name: ", YamlQuoted(model.name), "\nconvention: hayati-dh\nlinks:\n");
   for (const Link& l : model.links) {
     absl::StrAppend(&out, "  - {a_mm: ", base::RoundTripDecimal(l.a_mm),
                     ", alpha_deg: ", base::RoundTripDecimal(l.alpha_deg),
@@ -381,7 +402,9 @@ std::string ModelToJson(const RobotModel& model) {
     j["base_xyz_mm"] = {model.base_xyz_mm.x(), model.base_xyz_mm.y(), model.base_xyz_mm.z()};
     j["base_rpy_deg"] = {model.base_rpy_deg.x(), model.base_rpy_deg.y(), model.base_rpy_deg.z()};
   }
-  return j.dump(2);
+  // A name that is not valid UTF-8 (a YAML file may hold any bytes) is written with
+  // U+FFFD in place of the bad bytes instead of throwing.
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 absl::Status SaveModelFile(const std::string& path, const RobotModel& model) {
