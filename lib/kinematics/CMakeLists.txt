@@ -5,6 +5,6 @@ find_package(nlohmann_json REQUIRED)
 
 calib_add_library(kinematics
   SOURCES src/robot_model.cc src/forward_kinematics.cc src/jacobian.cc src/presets.cc
-          src/model_file.cc src/dh_table.cc
+          src/model_file.cc src/dh_table.cc src/yaml_text.cc
   PUBLIC Eigen3::Eigen absl::status absl::statusor absl::span
   PRIVATE calib::base absl::strings yaml-cpp nlohmann_json::nlohmann_json)

@@ -8,38 +8,19 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "calib/base/text.h"
+#include "yaml_text.h"
 
 namespace calib::kinematics {
-namespace {
-
-std::string Vec(const Eigen::Vector3d& v) {
-  return absl::StrCat("[", base::RoundTripDecimal(v.x()), ", ", base::RoundTripDecimal(v.y()), ", ",
-                      base::RoundTripDecimal(v.z()), "]");
-}
-
-// A YAML double-quoted scalar.
-std::string Quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      absl::StrAppend(&out, absl::StrFormat("\\x%02x", static_cast<unsigned char>(c)));
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
-
-}  // namespace
+namespace {}  // namespace
 
 std::string DhTableYaml(const RobotModel& model) {
   std::string out = absl::StrCat(
       "# D-H table (Hayati): T_i = Rot_z(theta_offset_i [+ q_i if revolute]) Trans_z(d_i [+ q_i "
       "if prismatic]) Trans_x(a_i) Rot_x(alpha_i) Rot_y(beta_i)\n",
-      "robot: ", Quoted(model.name), "\nconvention: hayati-dh\n",
-      "base_xyz_mm: ", Vec(model.base_xyz_mm), "\nbase_rpy_deg: ", Vec(model.base_rpy_deg),
-      "\ntool_mm: ", Vec(model.tool_mm), "\njoints:\n");
+      "robot: ", internal::YamlQuoted(model.name), "\nconvention: hayati-dh\n",
+      "base_xyz_mm: ", internal::YamlVector(model.base_xyz_mm),
+      "\nbase_rpy_deg: ", internal::YamlVector(model.base_rpy_deg),
+      "\ntool_mm: ", internal::YamlVector(model.tool_mm), "\njoints:\n");
   for (int i = 0; i < model.num_joints(); ++i) {
     const Link& l = model.links[static_cast<size_t>(i)];
     absl::StrAppend(&out, "  - {joint: ", i + 1, ", joint_type: ", JointTypeName(l.joint_type),

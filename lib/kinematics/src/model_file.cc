@@ -15,6 +15,7 @@
 #include "calib/base/status_macros.h"
 #include "calib/base/text.h"
 #include "calib/kinematics/presets.h"
+#include "yaml_text.h"
 
 namespace calib::kinematics {
 namespace {
@@ -265,26 +266,6 @@ absl::StatusOr<RobotModel> ParseJsonValue(const nlohmann::json& root) {
   return model;
 }
 
-// `text` as a YAML double-quoted scalar: quotes and backslashes escaped, control
-// characters as \xNN; other bytes (UTF-8, or whatever the name held) as they are, so the
-// YAML reader gives back the same bytes.
-std::string YamlQuoted(const std::string& text) {
-  std::string out = "\"";
-  for (const char ch : text) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (c < 0x20 || c == 0x7f) {
-      out += absl::StrFormat("\\x%02x", c);
-    } else {
-      out += ch;
-    }
-  }
-  out += '"';
-  return out;
-}
-
 }  // namespace
 
 absl::StatusOr<RobotModel> ParseModelYaml(std::string_view text) {
@@ -347,7 +328,7 @@ absl::StatusOr<RobotModel> LoadModel(const std::string& preset_or_path) {
 
 std::string ModelToYaml(const RobotModel& model) {
   std::string out =
-      absl::StrCat("name: ", YamlQuoted(model.name), "\nconvention: hayati-dh\nlinks:\n");
+      absl::StrCat("name: ", internal::YamlQuoted(model.name), "\nconvention: hayati-dh\nlinks:\n");
   for (const Link& l : model.links) {
     absl::StrAppend(&out, "  - {a_mm: ", base::RoundTripDecimal(l.a_mm),
                     ", alpha_deg: ", base::RoundTripDecimal(l.alpha_deg),
@@ -364,10 +345,7 @@ std::string ModelToYaml(const RobotModel& model) {
                       ", joint_max_deg: ", base::RoundTripDecimal(l.joint_max_deg), "}\n");
     }
   }
-  auto vec = [](const Eigen::Vector3d& v) {
-    return absl::StrCat("[", base::RoundTripDecimal(v.x()), ", ", base::RoundTripDecimal(v.y()),
-                        ", ", base::RoundTripDecimal(v.z()), "]\n");
-  };
+  auto vec = [](const Eigen::Vector3d& v) { return internal::YamlVector(v) + "\n"; };
   absl::StrAppend(&out, "tool_mm: ", vec(model.tool_mm));
   if (model.has_base()) {
     absl::StrAppend(&out, "base_xyz_mm: ", vec(model.base_xyz_mm),
