@@ -74,11 +74,11 @@ absl::Status EstimateInto(const IngestContext& ctx, const cloud::PointCloud& clo
 // EncodeScan(raw, level) on its own thread; on the calling thread when no thread can be
 // started (the result is the same, only later).
 std::future<absl::StatusOr<storage::EncodedScan>> EncodeAsync(absl::string_view raw, int level) {
+  auto encode = [raw, level] { return storage::EncodeScan(raw, level); };
   try {
-    return std::async(std::launch::async, [raw, level] { return storage::EncodeScan(raw, level); });
+    return std::async(std::launch::async, encode);
   } catch (const std::system_error&) {
-    return std::async(std::launch::deferred,
-                      [raw, level] { return storage::EncodeScan(raw, level); });
+    return std::async(std::launch::deferred, encode);
   }
 }
 

@@ -133,16 +133,16 @@ void EvaluatePose(const Problem& problem, const State& state, Eigen::VectorXd* r
 
 void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* residuals,
               Eigen::MatrixXd* jacobian) {
+  if (problem.model == MeasurementModel::kPose) {
+    EvaluatePose(problem, state, residuals, jacobian);
+    return;
+  }
   const auto& obs = *problem.observations;
   const int n = state.robot.num_joints();
   const int np = kinematics::NumParameters(n);
   const int k = static_cast<int>(problem.poses.size());
   std::vector<Eigen::Vector3d> pos(static_cast<size_t>(k));
   std::vector<kinematics::PositionJacobian> jac(jacobian ? static_cast<size_t>(k) : 0);
-  if (problem.model == MeasurementModel::kPose) {
-    EvaluatePose(problem, state, residuals, jacobian);
-    return;
-  }
   for (int i = 0; i < k; ++i) {
     const Observation& o = obs[static_cast<size_t>(problem.poses[static_cast<size_t>(i)])];
     if (jacobian != nullptr) {
