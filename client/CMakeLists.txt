@@ -51,8 +51,8 @@ if(TARGET calib::proto)
     calibctl/simulate_cmds.cc
     calibctl/plan_cmd.cc)
   target_link_libraries(calibctl PRIVATE
-    calib::client calib::feature calib::cloud calib::dataset calib::sim calib::kinematics
-    calib::urdf
+    calib::client calib::base calib::feature calib::cloud calib::dataset calib::sim
+    calib::kinematics calib::urdf
     CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp absl::strings absl::str_format)
   calib_set_warnings(calibctl)
 

@@ -6,10 +6,8 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -21,6 +19,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
+#include "calib/base/file.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/postgres_store.h"
 #include "server/ingest/upload_assembler.h"
@@ -376,13 +375,8 @@ absl::Status ApplyConfigYaml(const std::string& yaml_text, const std::string& or
 }
 
 absl::Status ApplyConfigFile(const std::string& path, ServerConfig& config) {
-  std::ifstream in(path);
-  if (!in) {
-    return absl::NotFoundError(absl::StrCat("config file '", path, "' cannot be read"));
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ApplyConfigYaml(ss.str(), path, config);
+  ASSIGN_OR_RETURN(const std::string text, base::ReadFileToString(path, "config file"));
+  return ApplyConfigYaml(text, path, config);
 }
 
 absl::StatusOr<ParsedCommandLine> ParseCommandLine(const std::vector<std::string>& args,

@@ -20,6 +20,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "calib/base/file.h"
 #include "service_common.h"
 
 namespace calibctl {
@@ -45,14 +46,6 @@ struct TargetsFile {
   std::vector<v1::CompensationTarget> targets;
   std::vector<std::string> labels;
 };
-
-absl::StatusOr<std::string> ReadText(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat(what, " '", path, "' cannot be read"));
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // Column name -> role: "q<i>" / "q<i>_deg" (joint i, 1-based), x_mm.., rx_deg.., target.
 struct Columns {
@@ -133,7 +126,7 @@ absl::StatusOr<double> Number(const std::vector<std::string>& cells, size_t colu
 }
 
 absl::StatusOr<TargetsFile> ReadTargets(const std::string& path) {
-  absl::StatusOr<std::string> text = ReadText(path, "targets file");
+  absl::StatusOr<std::string> text = calib::base::ReadFileToString(path, "targets file");
   if (!text.ok()) return text.status();
   TargetsFile file;
   std::optional<Columns> columns;
@@ -256,12 +249,13 @@ int Compensate(Client& c, const CompensateOptions& a, const Context& ctx) {
   if (!a.job.empty()) {
     req.set_job_id(a.job);
   } else {
-    absl::StatusOr<std::string> text = ReadText(a.model, "model file");
+    absl::StatusOr<std::string> text = calib::base::ReadFileToString(a.model, "model file");
     if (!text.ok()) return Fail(text.status());
     req.set_model_text(*text);
     if (!a.nominal.empty()) {
       if (std::filesystem::is_regular_file(a.nominal)) {
-        absl::StatusOr<std::string> nominal = ReadText(a.nominal, "nominal model file");
+        absl::StatusOr<std::string> nominal =
+            calib::base::ReadFileToString(a.nominal, "nominal model file");
         if (!nominal.ok()) return Fail(nominal.status());
         req.set_nominal_model_text(*nominal);
       } else {

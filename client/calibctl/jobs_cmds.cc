@@ -11,6 +11,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
+#include "calib/base/file.h"
 #include "calib/kinematics/dh_table.h"
 #include "calib/kinematics/model_file.h"
 #include "calib/urdf/urdf_export.h"
@@ -137,10 +138,9 @@ int Result(Client& c, const ResultOptions& a) {
   absl::StatusOr<v1::CalibrationResult> r = c.GetResult(a.id);
   if (!r.ok()) return Fail(r.status());
   if (!a.model_out.empty()) {
-    std::ofstream out(a.model_out);
-    out << r->calibrated_model_text();
-    out.close();
-    if (!out) return Fail(absl::InternalError(absl::StrCat("cannot write ", a.model_out)));
+    const absl::Status written =
+        calib::base::WriteStringToFile(a.model_out, r->calibrated_model_text());
+    if (!written.ok()) return Fail(written);
     std::cerr << "wrote calibrated model to " << a.model_out << "\n";
   }
   if (!a.urdf_out.empty() || !a.dh_out.empty()) {

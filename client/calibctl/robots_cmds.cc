@@ -1,9 +1,7 @@
 // calibctl robots [--json] | robots get NAME | robots register FILE [--base LINK --tip LINK]:
 // the robot models. A .urdf FILE is sent as a URDF (the server converts the chain).
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -11,6 +9,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/file.h"
 #include "service_common.h"
 
 namespace calibctl {
@@ -69,13 +68,11 @@ int RegisterModel(Client& c, const RobotsOptions& o) {
   if (!urdf && (!o.base_link.empty() || !o.tip_link.empty())) {
     return UsageError("robots register: --base / --tip are for a URDF file (.urdf or .xml)");
   }
-  std::ifstream in(o.file);
-  if (!in) return Fail(absl::NotFoundError(absl::StrCat("cannot open model file ", o.file)));
-  std::stringstream text;
-  text << in.rdbuf();
+  const absl::StatusOr<std::string> text = calib::base::ReadFileToString(o.file, "model file");
+  if (!text.ok()) return Fail(text.status());
   absl::StatusOr<v1::RobotModel> created =
-      urdf ? c.CreateRobotModelFromUrdf(text.str(), o.base_link, o.tip_link, o.name)
-           : c.CreateRobotModel(text.str(), o.name);
+      urdf ? c.CreateRobotModelFromUrdf(*text, o.base_link, o.tip_link, o.name)
+           : c.CreateRobotModel(*text, o.name);
   return PrintOne(std::move(created), o.json, MessageJson,
                   [](const std::vector<v1::RobotModel>& m) { std::cout << m[0].name() << "\n"; });
 }

@@ -2,15 +2,14 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
-#include <fstream>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <tuple>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "calib/base/file.h"
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/text.h"
@@ -66,8 +65,7 @@ class GrpcConnection final : public Connection {
         options_(std::move(options)),
         stubs_(v1::RobotService::NewStub(channel_), v1::SessionService::NewStub(channel_),
                v1::CaptureService::NewStub(channel_), v1::CalibrationService::NewStub(channel_),
-               v1::PlanningService::NewStub(channel_),
-               v1::CompensationService::NewStub(channel_)),
+               v1::PlanningService::NewStub(channel_), v1::CompensationService::NewStub(channel_)),
         health_(grpc::health::v1::Health::NewStub(channel_)) {}
 
   std::shared_ptr<grpc::Channel> channel() const { return channel_; }
@@ -200,16 +198,6 @@ class GrpcConnection final : public Connection {
 
 #undef CALIB_UNARY_RPC
 
-absl::StatusOr<std::string> ReadPemFile(const std::string& field, const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    return absl::NotFoundError(absl::StrCat(field, " '", path, "' cannot be read"));
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // Plaintext, or TLS with the CA and client certificate of `options`.
 absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentials(
     const ConnectionOptions& options) {
@@ -217,13 +205,14 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentials(
   grpc::SslCredentialsOptions ssl;
   ssl.pem_root_certs = options.tls_ca_pem;
   if (ssl.pem_root_certs.empty() && !options.tls_ca_file.empty()) {
-    ASSIGN_OR_RETURN(ssl.pem_root_certs, ReadPemFile("tls_ca_file", options.tls_ca_file));
+    ASSIGN_OR_RETURN(ssl.pem_root_certs,
+                     base::ReadFileToString(options.tls_ca_file, "tls_ca_file"));
   }
   if (!options.tls_client_cert_file.empty()) {
     ASSIGN_OR_RETURN(ssl.pem_cert_chain,
-                     ReadPemFile("tls_client_cert_file", options.tls_client_cert_file));
+                     base::ReadFileToString(options.tls_client_cert_file, "tls_client_cert_file"));
     ASSIGN_OR_RETURN(ssl.pem_private_key,
-                     ReadPemFile("tls_client_key_file", options.tls_client_key_file));
+                     base::ReadFileToString(options.tls_client_key_file, "tls_client_key_file"));
   }
   return grpc::SslCredentials(ssl);
 }

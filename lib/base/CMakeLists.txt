@@ -1,10 +1,11 @@
 # calib::base: what every other target shares: status macros, units, the one
 # absl <-> gRPC status conversion (calib::base_grpc, header-only, for server/ and client/),
-# safe quoting of untrusted strings, and TSan-visible synchronisation (sync.h).
-add_library(calib_base STATIC src/text.cc)
+# safe quoting of untrusted strings, reading and writing whole files (file.h), rotation
+# and frame helpers (rotation.h) and TSan-visible synchronisation (sync.h).
+add_library(calib_base STATIC src/file.cc src/rotation.cc src/text.cc)
 add_library(calib::base ALIAS calib_base)
 target_include_directories(calib_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(calib_base PUBLIC absl::status absl::statusor absl::strings absl::time
+target_link_libraries(calib_base PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings absl::time
                                         Threads::Threads)
 calib_set_warnings(calib_base)
 

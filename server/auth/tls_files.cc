@@ -5,11 +5,10 @@
 #include <openssl/pem.h>
 #include <openssl/x509.h>
 
-#include <fstream>
 #include <memory>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "calib/base/file.h"
 #include "calib/base/status_macros.h"
 
 namespace calib::server::auth {
@@ -33,14 +32,6 @@ Bio MemoryBio(const std::string& pem) {
   return Bio(BIO_new_mem_buf(pem.data(), static_cast<int>(pem.size())));
 }
 
-absl::StatusOr<std::string> ReadFile(const std::string& flag, const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat(flag, " file '", path, "' cannot be read"));
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // The first certificate of `pem`, or InvalidArgument naming flag and file.
 absl::StatusOr<std::unique_ptr<X509, X509Free>> FirstCertificate(const std::string& pem,
                                                                  const std::string& flag,
@@ -61,8 +52,8 @@ absl::StatusOr<TlsMaterial> LoadTlsMaterial(const std::string& cert_file,
                                             const std::string& key_file,
                                             const std::string& client_ca_file) {
   TlsMaterial m;
-  ASSIGN_OR_RETURN(m.cert_chain_pem, ReadFile("--tls-cert", cert_file));
-  ASSIGN_OR_RETURN(m.private_key_pem, ReadFile("--tls-key", key_file));
+  ASSIGN_OR_RETURN(m.cert_chain_pem, base::ReadFileToString(cert_file, "--tls-cert file"));
+  ASSIGN_OR_RETURN(m.private_key_pem, base::ReadFileToString(key_file, "--tls-key file"));
   ASSIGN_OR_RETURN(auto cert, FirstCertificate(m.cert_chain_pem, "--tls-cert", cert_file));
   Bio key_bio = MemoryBio(m.private_key_pem);
   std::unique_ptr<EVP_PKEY, KeyFree> key(
@@ -77,7 +68,8 @@ absl::StatusOr<TlsMaterial> LoadTlsMaterial(const std::string& cert_file,
         "--tls-key file '", key_file, "' is not the key of the certificate in '", cert_file, "'"));
   }
   if (!client_ca_file.empty()) {
-    ASSIGN_OR_RETURN(m.client_ca_pem, ReadFile("--tls-client-ca", client_ca_file));
+    ASSIGN_OR_RETURN(m.client_ca_pem,
+                     base::ReadFileToString(client_ca_file, "--tls-client-ca file"));
     RETURN_IF_ERROR(FirstCertificate(m.client_ca_pem, "--tls-client-ca", client_ca_file).status());
   }
   return m;

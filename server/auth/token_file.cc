@@ -3,12 +3,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 #include "absl/container/flat_hash_set.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "calib/base/file.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/text.h"
 #include "server/auth/sha256.h"
@@ -102,13 +101,8 @@ absl::StatusOr<TokenSet> ParseTokenYaml(const std::string& yaml_text, const std:
 }
 
 absl::StatusOr<TokenSet> LoadTokenFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    return absl::NotFoundError(absl::StrCat("cannot read the token file '", path, "'"));
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseTokenYaml(text.str(), path);
+  ASSIGN_OR_RETURN(const std::string text, base::ReadFileToString(path, "token file"));
+  return ParseTokenYaml(text, path);
 }
 
 }  // namespace calib::server::auth

@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "calib/base/file.h"
 #include "calib/base/status_macros.h"
 
 namespace calib::dataset::internal {
@@ -94,11 +95,7 @@ std::string JointHeader(int n) {
 }
 
 absl::Status WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return absl::PermissionDeniedError(absl::StrCat("cannot write ", path.string()));
-  out << text;
-  if (!out) return absl::InternalError(absl::StrCat("writing ", path.string(), " failed"));
-  return absl::OkStatus();
+  return base::WriteStringToFile(path.string(), text);
 }
 
 }  // namespace calib::dataset::internal

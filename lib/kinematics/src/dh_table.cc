@@ -1,12 +1,11 @@
 #include "calib/kinematics/dh_table.h"
 
-#include <fstream>
 #include <string>
 
-#include "absl/strings/ascii.h"
-#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/file.h"
+#include "calib/base/status_macros.h"
 #include "calib/base/text.h"
 #include "yaml_text.h"
 
@@ -55,22 +54,8 @@ std::string DhTableCsv(const RobotModel& model) {
 }
 
 absl::Status SaveDhTable(const std::string& path, const RobotModel& model) {
-  const std::string lower = absl::AsciiStrToLower(path);
-  std::string text;
-  if (absl::EndsWith(lower, ".csv")) {
-    text = DhTableCsv(model);
-  } else if (absl::EndsWith(lower, ".yaml") || absl::EndsWith(lower, ".yml")) {
-    text = DhTableYaml(model);
-  } else {
-    return absl::InvalidArgumentError(
-        absl::StrCat("D-H table file '", path, "': unknown extension (use .yaml, .yml or .csv)"));
-  }
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return absl::NotFoundError(absl::StrCat("cannot write '", path, "'"));
-  out << text;
-  out.close();
-  if (!out) return absl::InternalError(absl::StrCat("writing '", path, "' failed"));
-  return absl::OkStatus();
+  ASSIGN_OR_RETURN(const bool yaml, internal::IsYamlPath(path, ".csv", "D-H table file"));
+  return base::WriteStringToFile(path, yaml ? DhTableYaml(model) : DhTableCsv(model));
 }
 
 }  // namespace calib::kinematics

@@ -12,6 +12,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/file.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/text.h"
 #include "calib/kinematics/presets.h"
@@ -36,6 +37,19 @@ double* LinkField(Link& l, std::string_view key) {
   if (key == "joint_min_mm") return &l.joint_min_mm;
   if (key == "joint_max_mm") return &l.joint_max_mm;
   return nullptr;
+}
+
+// The model's vector field named `key` (tool_mm, base_xyz_mm, base_rpy_deg), or null, and
+// what its value must look like.
+Eigen::Vector3d* VectorField(RobotModel& m, std::string_view key) {
+  if (key == "tool_mm") return &m.tool_mm;
+  if (key == "base_xyz_mm") return &m.base_xyz_mm;
+  if (key == "base_rpy_deg") return &m.base_rpy_deg;
+  return nullptr;
+}
+const char* VectorExpected(std::string_view key) {
+  return key == "base_rpy_deg" ? ": expected [roll, pitch, yaw] in deg"
+                               : ": expected [x, y, z] in mm";
 }
 
 std::string KnownLinkKeys() {
@@ -163,15 +177,9 @@ absl::StatusOr<RobotModel> ParseYamlNode(const YAML::Node& root) {
         RETURN_IF_ERROR(CheckLimitKeys(link, has_deg, has_mm, absl::StrCat(lp, Where(ln))));
         model.links.push_back(link);
       }
-    } else if (key == "tool_mm" || key == "base_xyz_mm" || key == "base_rpy_deg") {
-      Eigen::Vector3d* target = key == "tool_mm"       ? &model.tool_mm
-                                : key == "base_xyz_mm" ? &model.base_xyz_mm
-                                                       : &model.base_rpy_deg;
+    } else if (Eigen::Vector3d* target = VectorField(model, key)) {
       if (!v.IsSequence() || v.size() != 3) {
-        return absl::InvalidArgumentError(absl::StrCat(key, Where(v),
-                                                       key == "base_rpy_deg"
-                                                           ? ": expected [roll, pitch, yaw] in deg"
-                                                           : ": expected [x, y, z] in mm"));
+        return absl::InvalidArgumentError(absl::StrCat(key, Where(v), VectorExpected(key)));
       }
       for (int k = 0; k < 3; ++k) {
         ASSIGN_OR_RETURN((*target)[k],
@@ -243,14 +251,9 @@ absl::StatusOr<RobotModel> ParseJsonValue(const nlohmann::json& root) {
         RETURN_IF_ERROR(CheckLimitKeys(link, has_deg, has_mm, lp));
         model.links.push_back(link);
       }
-    } else if (key == "tool_mm" || key == "base_xyz_mm" || key == "base_rpy_deg") {
-      Eigen::Vector3d* target = key == "tool_mm"       ? &model.tool_mm
-                                : key == "base_xyz_mm" ? &model.base_xyz_mm
-                                                       : &model.base_rpy_deg;
+    } else if (Eigen::Vector3d* target = VectorField(model, key)) {
       if (!v.is_array() || v.size() != 3) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(key, key == "base_rpy_deg" ? ": expected [roll, pitch, yaw] in deg"
-                                                    : ": expected [x, y, z] in mm"));
+        return absl::InvalidArgumentError(absl::StrCat(key, VectorExpected(key)));
       }
       for (int k = 0; k < 3; ++k) {
         ASSIGN_OR_RETURN((*target)[k],
@@ -296,20 +299,9 @@ absl::StatusOr<RobotModel> ParseModelJson(std::string_view text) {
 }
 
 absl::StatusOr<RobotModel> LoadModelFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot open robot model file '", path, "'"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string lower = absl::AsciiStrToLower(path);
-  absl::StatusOr<RobotModel> m;
-  if (absl::EndsWith(lower, ".json")) {
-    m = ParseModelJson(ss.str());
-  } else if (absl::EndsWith(lower, ".yaml") || absl::EndsWith(lower, ".yml")) {
-    m = ParseModelYaml(ss.str());
-  } else {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "robot model file '", path, "': unknown extension (use .yaml, .yml or .json)"));
-  }
+  ASSIGN_OR_RETURN(const std::string text, base::ReadFileToString(path, "robot model file"));
+  ASSIGN_OR_RETURN(const bool yaml, internal::IsYamlPath(path, ".json", "robot model file"));
+  absl::StatusOr<RobotModel> m = yaml ? ParseModelYaml(text) : ParseModelJson(text);
   if (!m.ok())
     return absl::Status(m.status().code(), absl::StrCat(path, ": ", m.status().message()));
   return m;
@@ -386,21 +378,8 @@ std::string ModelToJson(const RobotModel& model) {
 }
 
 absl::Status SaveModelFile(const std::string& path, const RobotModel& model) {
-  const std::string lower = absl::AsciiStrToLower(path);
-  std::string text;
-  if (absl::EndsWith(lower, ".json")) {
-    text = ModelToJson(model);
-  } else if (absl::EndsWith(lower, ".yaml") || absl::EndsWith(lower, ".yml")) {
-    text = ModelToYaml(model);
-  } else {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "robot model file '", path, "': unknown extension (use .yaml, .yml or .json)"));
-  }
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return absl::NotFoundError(absl::StrCat("cannot write '", path, "'"));
-  out << text;
-  if (!out) return absl::InternalError(absl::StrCat("writing '", path, "' failed"));
-  return absl::OkStatus();
+  ASSIGN_OR_RETURN(const bool yaml, internal::IsYamlPath(path, ".json", "robot model file"));
+  return base::WriteStringToFile(path, yaml ? ModelToYaml(model) : ModelToJson(model));
 }
 
 }  // namespace calib::kinematics

@@ -1,10 +1,22 @@
 #include "yaml_text.h"
 
+#include "absl/status/status.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "calib/base/text.h"
 
 namespace calib::kinematics::internal {
+
+absl::StatusOr<bool> IsYamlPath(const std::string& path, absl::string_view other_extension,
+                                absl::string_view what) {
+  const std::string lower = absl::AsciiStrToLower(path);
+  if (absl::EndsWith(lower, ".yaml") || absl::EndsWith(lower, ".yml")) return true;
+  if (absl::EndsWith(lower, other_extension)) return false;
+  return absl::InvalidArgumentError(absl::StrCat(
+      what, " '", path, "': unknown extension (use .yaml, .yml or ", other_extension, ")"));
+}
 
 std::string YamlQuoted(const std::string& text) {
   std::string out = "\"";

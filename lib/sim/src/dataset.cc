@@ -1,10 +1,10 @@
 #include "calib/sim/dataset.h"
 
 #include <filesystem>
-#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/file.h"
 #include "calib/base/status_macros.h"
 #include "calib/cloud/scan_io.h"
 #include "calib/dataset/dataset.h"
@@ -22,11 +22,7 @@ absl::Status WriteMatrix(const fs::path& path, const Eigen::Matrix4d& m) {
       absl::StrAppend(&t, j ? " " : "", absl::StrFormat("%.17g", m(i, j)));
     absl::StrAppend(&t, "\n");
   }
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return absl::PermissionDeniedError(absl::StrCat("cannot write ", path.string()));
-  out << t;
-  if (!out) return absl::InternalError(absl::StrCat("writing ", path.string(), " failed"));
-  return absl::OkStatus();
+  return base::WriteStringToFile(path.string(), t);
 }
 
 }  // namespace

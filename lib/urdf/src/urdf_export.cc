@@ -1,11 +1,11 @@
 #include "calib/urdf/urdf_export.h"
 
 #include <Eigen/Geometry>
-#include <fstream>
 #include <string>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "calib/base/file.h"
 #include "calib/base/text.h"
 #include "calib/base/units.h"
 
@@ -106,12 +106,7 @@ std::string ModelToUrdf(const kinematics::RobotModel& model) {
 }
 
 absl::Status SaveUrdf(const std::string& path, const kinematics::RobotModel& model) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return absl::NotFoundError(absl::StrCat("cannot write '", path, "'"));
-  out << ModelToUrdf(model);
-  out.close();
-  if (!out) return absl::InternalError(absl::StrCat("writing '", path, "' failed"));
-  return absl::OkStatus();
+  return base::WriteStringToFile(path, ModelToUrdf(model));
 }
 
 }  // namespace calib::urdf

@@ -9,15 +9,14 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <mutex>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "calib/base/file.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/text.h"
 #include "calib/base/units.h"
@@ -350,11 +349,8 @@ absl::StatusOr<RobotModel> ModelFromUrdf(std::string_view urdf_xml, std::string_
 
 absl::StatusOr<RobotModel> LoadUrdfModel(const std::string& path, std::string_view base_link,
                                          std::string_view tip_link) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot open URDF file '", path, "'"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  absl::StatusOr<RobotModel> m = ModelFromUrdf(ss.str(), base_link, tip_link);
+  ASSIGN_OR_RETURN(const std::string text, base::ReadFileToString(path, "URDF file"));
+  absl::StatusOr<RobotModel> m = ModelFromUrdf(text, base_link, tip_link);
   if (!m.ok()) {
     return absl::Status(m.status().code(), absl::StrCat(path, ": ", m.status().message()));
   }
