@@ -15,7 +15,6 @@ add_library(calib_feature
   src/refined_strategy.cc
   src/result_figures.cc
   src/rigid_fit.cc
-  src/rotation.cc
   src/subsample.cc
   src/voxel_grid.cc
 )

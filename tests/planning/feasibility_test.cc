@@ -169,7 +169,7 @@ TEST(IkTest, SolvesAReachablePoseAndWraps) {
   const std::vector<double> truth = {10, -20, 70, 100, -80, 30};
   const Eigen::Isometry3d target = *kinematics::ToolPose(rb5, truth);
   std::vector<double> q = {0, 0, 80, 105, -90, 0};
-  ASSERT_TRUE(internal::SolveToolPoseIk(rb5, target, &q));
+  ASSERT_TRUE(internal::SolveCandidateIk(rb5, target, &q));
   const Eigen::Isometry3d got = *kinematics::ToolPose(rb5, q);
   EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
   EXPECT_LT((got.linear() - target.linear()).norm(), 1e-6);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 
+#include "calib/base/rotation.h"
 #include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/jacobian.h"
@@ -16,11 +17,7 @@ const char* const kTransformNames[kTransformParams + kJigRotationParams] = {
     "scanner_tz", "jig_rx",     "jig_ry",     "jig_rz"};
 
 namespace {
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
-}
+using base::Skew;
 
 // d log(exp(delta) exp(phi)) / d delta at delta = 0: the inverse of SO(3)'s left Jacobian
 // at phi (a closed form; the identity for phi -> 0).
@@ -51,20 +48,7 @@ Eigen::Matrix3d NearestRelabelling(const Eigen::Matrix3d& measured, const Eigen:
   }
   return best;
 }
-
-// The rotation nearest (Frobenius) to `m`.
-Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& m) {
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  return svd.matrixU() * d * svd.matrixV().transpose();
-}
 }  // namespace
-
-Eigen::Vector3d RotationLog(const Eigen::Matrix3d& r) {
-  const Eigen::AngleAxisd aa(r);
-  return aa.axis() * aa.angle();
-}
 
 Problem MakeProblem(const std::vector<Observation>& observations, std::vector<int> poses,
                     PairMode pairs, MeasurementModel model, double orientation_weight_mm_per_deg) {
@@ -112,7 +96,7 @@ void EvaluatePose(const Problem& problem, const State& state, Eigen::VectorXd* r
     const Eigen::Matrix3d r_model = state.rotation * tool.linear() * state.jig_rotation;
     const Eigen::Matrix3d measured =
         NearestRelabelling(o.orientation.value_or(Eigen::Matrix3d::Identity()), r_model);
-    const Eigen::Vector3d phi = RotationLog(r_model * measured.transpose());
+    const Eigen::Vector3d phi = base::RotationVector(r_model * measured.transpose());
     residuals->segment<3>(6 * i + 3) = w * phi;
     if (jacobian == nullptr) continue;
     const Eigen::Matrix3d d_log = w * InverseLeftJacobian(phi);
@@ -276,7 +260,7 @@ void InitialTransform(const Problem& problem, State* state) {
     if (!first) first = to_scanner.transpose() * *o.orientation;
     sum += to_scanner.transpose() * NearestRelabelling(*o.orientation, to_scanner * *first);
   }
-  state->jig_rotation = ProjectToRotation(sum);
+  state->jig_rotation = base::NearestRotation(sum);
 }
 
 ErrorStats DistanceStats(const kinematics::RobotModel& robot,

@@ -64,9 +64,6 @@ struct State {
   Eigen::Matrix3d jig_rotation = Eigen::Matrix3d::Identity();
 };
 
-// The rotation vector of `r` (axis * angle, |angle| <= pi).
-Eigen::Vector3d RotationLog(const Eigen::Matrix3d& r);
-
 // Residuals (model - measured) and, if `jacobian` is non-null, their derivatives w.r.t. every
 // column (angles per radian; transform columns are a left-multiplied rotation increment,
 // the jig's a right-multiplied one). Pose model orientation residuals: the weight times

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
+#include "calib/base/rotation.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
@@ -15,12 +16,6 @@ namespace {
 
 using Matrix6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
-// Rotation vector of `rotation` (axis * angle, rad).
-Eigen::Vector3d RotationVector(const Eigen::Matrix3d& rotation) {
-  const Eigen::AngleAxisd aa(rotation);
-  return aa.axis() * aa.angle();
-}
-
 // The weighted error e (3 or 6 rows) of the tool at `joints` against the goal.
 Eigen::VectorXd GoalError(const kinematics::RobotModel& model, const Eigen::Isometry3d& frame,
                           const PoseGoal& goal, const std::vector<double>& joints, double weight) {
@@ -28,7 +23,7 @@ Eigen::VectorXd GoalError(const kinematics::RobotModel& model, const Eigen::Isom
   Eigen::VectorXd e(goal.rotation ? 6 : 3);
   e.head<3>() = goal.position_mm - pose.translation();
   if (goal.rotation)
-    e.tail<3>() = weight * RotationVector(*goal.rotation * pose.linear().transpose());
+    e.tail<3>() = weight * base::RotationVector(*goal.rotation * pose.linear().transpose());
   return e;
 }
 

@@ -5,11 +5,11 @@
 #include <random>
 #include <vector>
 
+#include "calib/base/rotation.h"
 #include "calib/base/status_macros.h"
 #include "corner_search.h"
 #include "plane_clustering.h"
 #include "plane_sampling.h"
-#include "rotation.h"
 #include "strategies.h"
 #include "subsample.h"
 #include "voxel_grid.h"
@@ -53,7 +53,7 @@ absl::StatusOr<ApexResult> EstimatePaper(const cloud::PointCloud& cloud,
     result.points_used += cnt;
   }
   result.apex_mm = best.apex + sub.centre;
-  result.rotation = NearestRotation(CornerAxes(best, groups));
+  result.rotation = base::NearestRotation(CornerAxes(best, groups));
   result.refine_iterations = 0;
   return result;
 }

@@ -7,13 +7,13 @@
 #include <random>
 #include <vector>
 
+#include "calib/base/rotation.h"
 #include "calib/base/status_macros.h"
 #include "corner_search.h"
 #include "face_inliers.h"
 #include "plane_clustering.h"
 #include "plane_sampling.h"
 #include "rigid_fit.h"
-#include "rotation.h"
 #include "strategies.h"
 #include "subsample.h"
 #include "voxel_grid.h"
@@ -111,7 +111,7 @@ absl::StatusOr<ApexResult> EstimateRefined(const cloud::PointCloud& cloud,
     const Vector3d origin = best.apex + sub.centre;
     st.regions.origin = origin.cast<float>();
     st.regions.apex_local = origin - st.regions.origin.cast<double>();
-    st.regions.rotation = NearestRotation(CornerAxes(best, clusterer.groups()));
+    st.regions.rotation = base::NearestRotation(CornerAxes(best, clusterer.groups()));
   }
   st.regions.band_mm = {o.initial_band_mm, o.initial_band_mm, o.initial_band_mm};
   st.regions.reach_mm = static_cast<float>(leg + o.edge_margin_mm + 2.0 * o.initial_band_mm);

@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 
-#include "rotation.h"
+#include "calib/base/rotation.h"
 
 namespace calib::feature::internal {
 
@@ -23,7 +23,7 @@ void RigidFit(const std::array<FaceMoments, 3>& faces, Vector3d* a, Matrix3d* r)
       const Vector3d n = *r * e;
       Vector4d v;
       v << n, -n.dot(*a);
-      const Matrix3d dn_dw = -(*r) * Skew(e);
+      const Matrix3d dn_dw = -(*r) * base::Skew(e);
       Eigen::Matrix<double, 4, 6> jac = Eigen::Matrix<double, 4, 6>::Zero();
       jac.block<1, 3>(3, 0) = -n.transpose();
       jac.block<3, 3>(0, 3) = dn_dw;
@@ -37,7 +37,7 @@ void RigidFit(const std::array<FaceMoments, 3>& faces, Vector3d* a, Matrix3d* r)
     *a += step.head<3>();
     const Vector3d w = step.tail<3>();
     if (w.norm() > 0.0) *r = *r * Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
-    *r = NearestRotation(*r);
+    *r = base::NearestRotation(*r);
     if (step.head<3>().norm() < 1e-10 && w.norm() < 1e-12) break;
   }
 }

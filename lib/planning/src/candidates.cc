@@ -10,6 +10,7 @@
 #include "calib/base/status_macros.h"
 #include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
+#include "calib/kinematics/tool_pose_ik.h"
 #include "calib/planning/feasibility.h"
 
 namespace calib::planning::internal {
@@ -23,46 +24,16 @@ namespace {
 // The jig's symmetry axis (apex -> base) in the jig frame (feature/jig.h).
 const Vector3d kJigAxis = Vector3d::Ones().normalized();
 
-// 6 x n joint Jacobian (position rows, then rotation rows) of the tool point.
-Eigen::MatrixXd JointJacobian(const std::vector<Isometry3d>& frames, const Vector3d& p) {
-  const int n = static_cast<int>(frames.size()) - 1;
-  Eigen::MatrixXd j(6, n);
-  for (int i = 0; i < n; ++i) {
-    const Vector3d z = frames[static_cast<size_t>(i)].linear().col(2);
-    const Vector3d o = frames[static_cast<size_t>(i)].translation();
-    j.block<3, 1>(0, i) = z.cross(p - o);
-    j.block<3, 1>(3, i) = z;
-  }
-  return j;
-}
-
 }  // namespace
 
-bool SolveToolPoseIk(const kinematics::RobotModel& model, const Isometry3d& target,
-                     std::vector<double>* q) {
-  const int n = model.num_joints();
-  for (int it = 0; it < 100; ++it) {
-    auto frames = kinematics::LinkFrames(model, *q);
-    if (!frames.ok()) return false;
-    const Isometry3d& flange = frames->back();
-    const Vector3d p = flange * model.tool_mm;
-    Eigen::Matrix<double, 6, 1> e;
-    e.head<3>() = target.translation() - p;
-    const Eigen::AngleAxisd aa(target.linear() * flange.linear().transpose());
-    e.tail<3>() = aa.axis() * aa.angle();
-    if (e.head<3>().norm() < 1e-6 && e.tail<3>().norm() < 1e-9) return true;
-    Eigen::MatrixXd a = JointJacobian(*frames, p);
-    Eigen::Matrix<double, 6, 1> w;
-    w << 1e-3, 1e-3, 1e-3, 1, 1, 1;  // mm -> comparable with radians
-    a = w.asDiagonal() * a;
-    const Eigen::VectorXd b = w.asDiagonal() * e;
-    Eigen::MatrixXd h = a.transpose() * a;
-    h.diagonal().array() += 1e-6;
-    Eigen::VectorXd dq = h.ldlt().solve(a.transpose() * b);
-    const double max_step = 0.3;  // rad per iteration
-    if (dq.cwiseAbs().maxCoeff() > max_step) dq *= max_step / dq.cwiseAbs().maxCoeff();
-    for (int k = 0; k < n; ++k) (*q)[static_cast<size_t>(k)] += RadToDeg(dq[k]);
-  }
+bool SolveCandidateIk(const kinematics::RobotModel& model, const Isometry3d& target,
+                      std::vector<double>* q) {
+  kinematics::ToolPoseIkOptions options;
+  options.max_iterations = 100;
+  options.position_tolerance_mm = 1e-6;
+  options.rotation_tolerance_rad = 1e-9;
+  if (kinematics::SolveToolPoseIk(model, target, q, options)) return true;
+  // Not converged that tightly within 100 steps: close enough is good enough for a candidate.
   const auto t = kinematics::ToolPose(model, *q);
   if (!t.ok()) return false;
   const Eigen::AngleAxisd aa(target.linear() * t->linear().transpose());
@@ -123,7 +94,7 @@ absl::StatusOr<CandidatePool> GenerateCandidates(const kinematics::RobotModel& m
     Isometry3d target = Isometry3d::Identity();
     target.linear() = jig * flange_to_jig.transpose();
     target.translation() = apex_b;
-    if (!SolveToolPoseIk(model, target, &q)) {
+    if (!SolveCandidateIk(model, target, &q)) {
       ++pool.rejected.ik_failed;
       continue;
     }

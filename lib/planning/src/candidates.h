@@ -24,10 +24,11 @@ struct CandidatePool {
   RejectionCounts rejected;
 };
 
-// Damped-Newton inverse kinematics of the tool pose (apex position + flange rotation)
-// from the start values in `q`; true when it converged (position within 1e-4 mm).
-bool SolveToolPoseIk(const kinematics::RobotModel& model, const Eigen::Isometry3d& target,
-                     std::vector<double>* q);
+// kinematics::SolveToolPoseIk of the tool pose (apex position + flange rotation) from the
+// start values in `q`, 100 steps to 1e-6 mm; true when it converged or ended within 1e-4 mm
+// and 1e-7 rad.
+bool SolveCandidateIk(const kinematics::RobotModel& model, const Eigen::Isometry3d& target,
+                      std::vector<double>* q);
 
 // Each joint moved by multiples of 360 deg to the value nearest 0 within its limits.
 void WrapJoints(const kinematics::RobotModel& model, std::vector<double>* q);

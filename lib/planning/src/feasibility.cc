@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
+#include "calib/base/rotation.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
@@ -19,17 +20,7 @@ absl::StatusOr<Isometry3d> ScannerFromBase(const ScannerGeometry& scanner) {
   if (!axis.allFinite() || axis.norm() < 1e-9) {
     return absl::InvalidArgumentError("scanner look_at_mm must differ from position_mm");
   }
-  const Vector3d z = axis.normalized();
-  Vector3d x = Vector3d::UnitZ().cross(z);
-  if (x.norm() < 1e-6) x = Vector3d::UnitX() - Vector3d::UnitX().dot(z) * z;
-  x.normalize();
-  const Vector3d y = z.cross(x);
-  Isometry3d base_from_scanner = Isometry3d::Identity();
-  base_from_scanner.linear().col(0) = x;
-  base_from_scanner.linear().col(1) = y;
-  base_from_scanner.linear().col(2) = z;
-  base_from_scanner.translation() = scanner.position_mm;
-  return base_from_scanner.inverse();
+  return base::LookAlongFrame(scanner.position_mm, axis).inverse();
 }
 
 bool InMeasurementVolume(const ScannerGeometry& scanner, const Vector3d& apex_scanner_mm) {

@@ -9,11 +9,13 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "calib/base/random.h"
+#include "calib/base/rotation.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/jacobian.h"
 #include "calib/kinematics/presets.h"
+#include "calib/kinematics/tool_pose_ik.h"
 
 namespace calib::sim {
 namespace {
@@ -21,48 +23,6 @@ namespace {
 using Eigen::Isometry3d;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
-
-Vector3d RotationLog(const Matrix3d& r) {
-  const Eigen::AngleAxisd aa(r);
-  return aa.axis() * aa.angle();
-}
-
-// Damped Newton IK of the tool pose (position + flange orientation). Returns false if it
-// does not converge.
-bool SolveIk(const kinematics::RobotModel& model, const Isometry3d& target,
-             std::vector<double>* q) {
-  const int n = model.num_joints();
-  for (int it = 0; it < 200; ++it) {
-    const Isometry3d t = kinematics::ToolPoseUnchecked(model, q->data());
-    Eigen::Matrix<double, 6, 1> e;
-    e.head<3>() = target.translation() - t.translation();
-    e.tail<3>() = RotationLog(target.linear() * t.linear().transpose());
-    if (e.head<3>().norm() < 1e-9 && e.tail<3>().norm() < 1e-12) return true;
-    auto jp = kinematics::ToolPoseJacobian(model, *q);
-    if (!jp.ok()) return false;
-    Eigen::MatrixXd jq(6, n);
-    // Joint columns: per radian (revolute), per metre (prismatic, so a step of 0.3 is 300 mm).
-    for (int k = 0; k < n; ++k) {
-      jq.col(k) = jp->col(kinematics::JointParameterIndex(model, k));
-      if (model.links[static_cast<size_t>(k)].prismatic()) jq.col(k) *= 1000.0;
-    }
-    // Scale position rows to be comparable with radians.
-    Eigen::Matrix<double, 6, 1> w;
-    w << 1e-3, 1e-3, 1e-3, 1, 1, 1;
-    const Eigen::MatrixXd a = w.asDiagonal() * jq;
-    const Eigen::VectorXd b = w.asDiagonal() * e;
-    Eigen::MatrixXd h = a.transpose() * a;
-    h.diagonal().array() += 1e-6;
-    Eigen::VectorXd dq = h.ldlt().solve(a.transpose() * b);
-    const double max_step = 0.3;  // rad per iteration
-    if (dq.cwiseAbs().maxCoeff() > max_step) dq *= max_step / dq.cwiseAbs().maxCoeff();
-    for (int k = 0; k < n; ++k) {
-      const bool prismatic = model.links[static_cast<size_t>(k)].prismatic();
-      (*q)[static_cast<size_t>(k)] += prismatic ? 1000.0 * dq[k] : RadToDeg(dq[k]);
-    }
-  }
-  return false;
-}
 
 double MinJointSingularValue(const kinematics::RobotModel& model, const std::vector<double>& q) {
   auto jp = kinematics::ToolPoseJacobian(model, q);
@@ -174,16 +134,7 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
   } else {
     const Vector3d view = (home_tool.linear() * cell.flange_to_jig * axis_jig).normalized();
     const Vector3d origin = home_tool.translation() - options.working_distance_mm * view;
-    Vector3d x = Vector3d::UnitZ().cross(view);
-    if (x.norm() < 1e-6) x = view.unitOrthogonal();
-    x.normalize();
-    const Vector3d y = view.cross(x);
-    Isometry3d base_from_scanner = Isometry3d::Identity();
-    base_from_scanner.linear().col(0) = x;
-    base_from_scanner.linear().col(1) = y;
-    base_from_scanner.linear().col(2) = view;
-    base_from_scanner.translation() = origin;
-    cell.scanner_from_base = base_from_scanner.inverse();
+    cell.scanner_from_base = base::LookAlongFrame(origin, view).inverse();
   }
   const Isometry3d& t_sb = cell.scanner_from_base;
   const Matrix3d home_jig_s = t_sb.linear() * home_tool.linear() * cell.flange_to_jig;
@@ -220,7 +171,7 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
         t_sb.linear().transpose() * target_jig_s * cell.flange_to_jig.transpose();
     target_tool_b.translation() = t_sb.inverse() * apex_s;
     std::vector<double> q = home;
-    if (!SolveIk(cell.nominal, target_tool_b, &q)) {
+    if (!kinematics::SolveToolPoseIk(cell.nominal, target_tool_b, &q)) {
       ++cell.rejected_candidates;
       continue;
     }
