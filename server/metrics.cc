@@ -38,80 +38,59 @@ prometheus::MetricFamily GaugeFamily(const char* name, const char* help, int64_t
   return family;
 }
 
+prometheus::Family<prometheus::Counter>& Counters(prometheus::Registry& r, const char* name,
+                                                  const char* help) {
+  return prometheus::BuildCounter().Name(name).Help(help).Register(r);
+}
+
+prometheus::Family<prometheus::Histogram>& Histograms(prometheus::Registry& r, const char* name,
+                                                      const char* help) {
+  return prometheus::BuildHistogram().Name(name).Help(help).Register(r);
+}
+
 }  // namespace
 
 Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
   prometheus::Registry& r = *registry_;
-  rpc_handled_ = &prometheus::BuildCounter()
-                      .Name("calib_rpc_handled_total")
-                      .Help("RPCs completed by calibd, by service, method and gRPC status code")
-                      .Register(r);
-  rpc_duration_ = &prometheus::BuildHistogram()
-                       .Name("calib_rpc_duration_seconds")
-                       .Help(
-                           "Time from the start of an RPC to its status, by service, method "
-                           "and gRPC status code (a stream: the whole stream)")
-                       .Register(r);
-  upload_bytes_ = &prometheus::BuildCounter()
-                       .Name("calib_upload_received_bytes_total")
-                       .Help(
-                           "Bytes of UploadCapture chunks received, whatever the upload's "
-                           "outcome")
-                       .Register(r)
+  rpc_handled_ = &Counters(r, "calib_rpc_handled_total",
+                           "RPCs completed by calibd, by service, method and gRPC status code");
+  rpc_duration_ = &Histograms(r, "calib_rpc_duration_seconds",
+                              "Time from the start of an RPC to its status, by service, method "
+                              "and gRPC status code (a stream: the whole stream)");
+  upload_bytes_ = &Counters(r, "calib_upload_received_bytes_total",
+                            "Bytes of UploadCapture chunks received, whatever the upload's "
+                            "outcome")
                        .Add({});
-  upload_points_ = &prometheus::BuildCounter()
-                        .Name("calib_upload_points_total")
-                        .Help(
-                            "Points of uploaded scans received whole and stored (accepted or "
-                            "rejected)")
-                        .Register(r)
+  upload_points_ = &Counters(r, "calib_upload_points_total",
+                             "Points of uploaded scans received whole and stored (accepted or "
+                             "rejected)")
                         .Add({});
-  auto& accepted = prometheus::BuildCounter()
-                       .Name("calib_captures_accepted_total")
-                       .Help(
-                           "New captures stored ACCEPTED, by source (scan: an upload whose "
-                           "jig was found; measured: AddMeasuredCapture)")
-                       .Register(r);
+  auto& accepted = Counters(r, "calib_captures_accepted_total",
+                            "New captures stored ACCEPTED, by source (scan: an upload whose "
+                            "jig was found; measured: AddMeasuredCapture)");
   captures_accepted_scan_ = &accepted.Add({{"source", "scan"}});
   captures_accepted_measured_ = &accepted.Add({{"source", "measured"}});
-  auto& rejected = prometheus::BuildCounter()
-                       .Name("calib_captures_rejected_total")
-                       .Help(
-                           "Uploaded scans stored REJECTED, by reason (no_jig: no cube-corner "
-                           "jig found; quality_gate: a quality gate of the fit failed)")
-                       .Register(r);
+  auto& rejected = Counters(r, "calib_captures_rejected_total",
+                            "Uploaded scans stored REJECTED, by reason (no_jig: no cube-corner "
+                            "jig found; quality_gate: a quality gate of the fit failed)");
   captures_rejected_no_jig_ = &rejected.Add({{"reason", "no_jig"}});
   captures_rejected_quality_gate_ = &rejected.Add({{"reason", "quality_gate"}});
-  jobs_finished_ = &prometheus::BuildCounter()
-                        .Name("calib_jobs_finished_total")
-                        .Help(
-                            "Calibration jobs that ended, by outcome (succeeded, failed, "
-                            "cancelled)")
-                        .Register(r);
-  job_duration_ = &prometheus::BuildHistogram()
-                       .Name("calib_job_duration_seconds")
-                       .Help(
-                           "Run time of ended calibration jobs (start of the last attempt to "
-                           "end), by outcome; jobs cancelled while queued are not in it")
-                       .Register(r);
-  store_duration_ = &prometheus::BuildHistogram()
-                         .Name("calib_store_operation_duration_seconds")
-                         .Help(
-                             "Time of each call of the store (SQLite or PostgreSQL), by "
-                             "operation")
-                         .Register(r);
-  store_errors_ = &prometheus::BuildCounter()
-                       .Name("calib_store_errors_total")
-                       .Help(
-                           "Store calls that returned an error, by operation and status code "
-                           "(every code but OK, so also the answers NOT_FOUND and ALREADY_EXISTS)")
-                       .Register(r);
-  collect_errors_ = &prometheus::BuildCounter()
-                         .Name("calib_metrics_collect_errors_total")
-                         .Help(
-                             "Scrapes whose job gauges could not be read from the store "
-                             "(the gauges are missing from those scrapes)")
-                         .Register(r)
+  jobs_finished_ = &Counters(r, "calib_jobs_finished_total",
+                             "Calibration jobs that ended, by outcome (succeeded, failed, "
+                             "cancelled)");
+  job_duration_ = &Histograms(r, "calib_job_duration_seconds",
+                              "Run time of ended calibration jobs (start of the last attempt to "
+                              "end), by outcome; jobs cancelled while queued are not in it");
+  store_duration_ = &Histograms(r, "calib_store_operation_duration_seconds",
+                                "Time of each call of the store (SQLite or PostgreSQL), by "
+                                "operation");
+  store_errors_ =
+      &Counters(r, "calib_store_errors_total",
+                "Store calls that returned an error, by operation and status code "
+                "(every code but OK, so also the answers NOT_FOUND and ALREADY_EXISTS)");
+  collect_errors_ = &Counters(r, "calib_metrics_collect_errors_total",
+                              "Scrapes whose job gauges could not be read from the store "
+                              "(the gauges are missing from those scrapes)")
                          .Add({});
 }
 

@@ -1,6 +1,7 @@
 // calibctl plan: the poses to drive for a calibration session (PlanningService/PlanPoses,
 // docs/planning.md), written as a dataset poses.csv with the scan column empty.
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -16,22 +17,17 @@
 namespace calibctl {
 namespace {
 
+// The flags with a value of their own; the numeric ones are written straight into the
+// request (`req`), unset = 0 = the server's documented default (docs/planning.md), so the
+// defaults live in one place (calib::planning::PlanOptions).
 struct PlanArgs {
   std::string robot = "rb5-850";
   std::string position;  // "x,y,z" mm
   std::string look_at;   // "x,y,z" mm
-  double working_distance_mm = 700;
-  std::string fov = "450x350";
-  double depth_mm = 200;
-  double max_incidence_deg = 60;
-  int poses = 0;
-  int candidates = 5000;
-  double min_spacing_deg = 5;
-  double apex_noise_mm = 0.02;
-  int random_sets = 20;
-  std::uint64_t seed = 1;
+  std::string fov;       // "WxH" mm; empty: the server's default
   std::string out;
   bool json = false;
+  v1::PlanPosesRequest req;
 };
 
 absl::StatusOr<v1::Vec3> ParseVec3(const std::string& text, const char* flag) {
@@ -99,30 +95,22 @@ void PrintPlan(const v1::PlanPosesResponse& r) {
 }
 
 int RunPlan(Client& client, const PlanArgs& a) {
-  v1::PlanPosesRequest req;
+  v1::PlanPosesRequest req = a.req;
   req.set_robot_name(a.robot);
   v1::ScannerGeometry* s = req.mutable_scanner();
   absl::StatusOr<v1::Vec3> pos = ParseVec3(a.position, "--scanner-position-mm");
   if (!pos.ok()) return UsageError(std::string(pos.status().message()));
   absl::StatusOr<v1::Vec3> look = ParseVec3(a.look_at, "--scanner-look-at-mm");
   if (!look.ok()) return UsageError(std::string(look.status().message()));
-  double w = 0, h = 0;
-  if (absl::Status f = ParseFov(a.fov, &w, &h); !f.ok())
-    return UsageError(std::string(f.message()));
+  if (!a.fov.empty()) {
+    double w = 0, h = 0;
+    if (absl::Status f = ParseFov(a.fov, &w, &h); !f.ok())
+      return UsageError(std::string(f.message()));
+    s->set_fov_width_mm(w);
+    s->set_fov_height_mm(h);
+  }
   *s->mutable_position_mm() = *pos;
   *s->mutable_look_at_mm() = *look;
-  s->set_working_distance_mm(a.working_distance_mm);
-  s->set_fov_width_mm(w);
-  s->set_fov_height_mm(h);
-  s->set_depth_mm(a.depth_mm);
-  v1::PlanOptions* o = req.mutable_options();
-  o->set_num_poses(a.poses);
-  o->set_num_candidates(a.candidates);
-  o->set_max_incidence_deg(a.max_incidence_deg);
-  o->set_min_joint_spacing_deg(a.min_spacing_deg);
-  o->set_apex_noise_mm(a.apex_noise_mm);
-  o->set_num_random_sets(a.random_sets);
-  o->set_seed(a.seed);
   absl::StatusOr<v1::PlanPosesResponse> r = client.PlanPoses(req);
   if (!r.ok()) return Fail(r.status());
   if (!a.out.empty()) {
@@ -148,6 +136,15 @@ int RunPlan(Client& client, const PlanArgs& a) {
 
 }  // namespace
 
+// A flag whose value goes straight into one field of a request message, through the
+// field's generated setter; a flag not given leaves the field unset (0).
+template <typename Message, typename T>
+CLI::Option* AddField(CLI::App* cmd, const std::string& flag, Message* message,
+                      void (Message::*set)(T), const std::string& help) {
+  return cmd->add_option_function<T>(
+      flag, [message, set](T value) { (message->*set)(value); }, help);
+}
+
 void AddPlanCommand(CLI::App& app, Context& ctx) {
   auto a = std::make_shared<PlanArgs>();
   CLI::App* cmd = app.add_subcommand(
@@ -157,21 +154,26 @@ void AddPlanCommand(CLI::App& app, Context& ctx) {
       ->required();
   cmd->add_option("--scanner-look-at-mm", a->look_at, "a point on the optical axis x,y,z")
       ->required();
-  cmd->add_option("--working-distance-mm", a->working_distance_mm, "default 700");
+  v1::ScannerGeometry* scanner = a->req.mutable_scanner();
+  v1::PlanOptions* o = a->req.mutable_options();
+  using S = v1::ScannerGeometry;
+  using P = v1::PlanOptions;
+  AddField(cmd, "--working-distance-mm", scanner, &S::set_working_distance_mm, "default 700");
   cmd->add_option("--fov-mm", a->fov,
-                  "field of view WIDTHxHEIGHT at the working distance, "
-                  "default 450x350");
-  cmd->add_option("--depth-mm", a->depth_mm, "depth of the measurement volume, default 200");
-  cmd->add_option("--max-incidence-deg", a->max_incidence_deg,
-                  "most oblique view of a jig face, default 60");
-  cmd->add_option("--poses", a->poses, "number of poses to plan")->required();
-  cmd->add_option("--candidates", a->candidates, "candidate poses to draw, default 5000");
-  cmd->add_option("--min-spacing-deg", a->min_spacing_deg,
-                  "least joint-space distance between poses (max over joints), default 5");
-  cmd->add_option("--apex-noise-mm", a->apex_noise_mm,
-                  "apex noise per axis for the predicted std errors, default 0.02");
-  cmd->add_option("--random-sets", a->random_sets, "random sets to compare with, default 20");
-  cmd->add_option("--seed", a->seed, "default 1");
+                  "field of view WIDTHxHEIGHT at the working distance, default 450x350");
+  AddField(cmd, "--depth-mm", scanner, &S::set_depth_mm,
+           "depth of the measurement volume, default 200");
+  AddField(cmd, "--max-incidence-deg", o, &P::set_max_incidence_deg,
+           "most oblique view of a jig face, default 60");
+  AddField(cmd, "--poses", o, &P::set_num_poses, "number of poses to plan")->required();
+  AddField(cmd, "--candidates", o, &P::set_num_candidates, "candidate poses to draw, default 5000");
+  AddField(cmd, "--min-spacing-deg", o, &P::set_min_joint_spacing_deg,
+           "least joint-space distance between poses (max over joints), default 5");
+  AddField(cmd, "--apex-noise-mm", o, &P::set_apex_noise_mm,
+           "apex noise per axis for the predicted std errors, default 0.02");
+  AddField(cmd, "--random-sets", o, &P::set_num_random_sets,
+           "random sets to compare with, default 20");
+  AddField(cmd, "--seed", o, &P::set_seed, "default 1");
   cmd->add_option("-o,--out", a->out, "write the poses as a dataset poses.csv (scan column empty)");
   cmd->add_flag("--json", a->json, "print the response as JSON");
   BindConnected(cmd, ctx, [a](Client& c) { return RunPlan(c, *a); });

@@ -7,6 +7,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/time/time.h"
 #include "calib/report/html_escape.h"
 #include "calib/v1/capture.pb.h"
@@ -117,6 +118,21 @@ std::string Num(double v, int decimals) {
 std::string StateCell(absl::string_view state) {
   return absl::StrCat("<td class=\"state state-", EscapeHtml(state), "\">", EscapeHtml(state),
                       "</td>");
+}
+
+// The note in place of an empty table: "No jobs yet." (first page) or "No jobs on this
+// page." (a later page, e.g. after the last item was deleted).
+std::string NothingListed(absl::string_view noun, const Paging& paging) {
+  return absl::StrCat("<p class=\"muted\">No ", noun,
+                      paging.page_token.empty() ? " yet." : " on this page.", "</p>");
+}
+
+// `rows` (each "<tr>...</tr>") after `table_open` ("<table ...><thead>...</thead><tbody>"),
+// or the NothingListed note for `noun` when there are none.
+std::string ListTable(absl::string_view noun, const Paging& paging, absl::string_view table_open,
+                      const std::vector<std::string>& rows) {
+  if (rows.empty()) return NothingListed(noun, paging);
+  return absl::StrCat(table_open, absl::StrJoin(rows, ""), "</tbody></table>");
 }
 
 std::string PagingNav(const Paging& p, int shown) {
@@ -235,25 +251,23 @@ std::string ProgressText(const storage::JobRecord& job) {
 std::string RenderSessionsPage(const std::vector<storage::SessionRecord>& sessions,
                                const Paging& paging) {
   std::string body = "<h1>Sessions</h1>";
-  if (sessions.empty()) {
-    absl::StrAppend(&body, "<p class=\"muted\">No sessions",
-                    paging.page_token.empty() ? " yet." : " on this page.", "</p>");
-  } else {
-    absl::StrAppend(&body,
-                    "<table id=\"sessions\"><thead><tr><th>session</th><th>name</th><th>robot "
-                    "model</th><th>captures (accepted / all)</th><th>owner</th><th>created</th>"
-                    "<th>jobs</th></tr></thead><tbody>");
-    for (const storage::SessionRecord& s : sessions) {
-      absl::StrAppend(&body, "<tr><td>", A(SessionHref(s.session_id), EscapeHtml(s.session_id)),
-                      "</td><td>", EscapeHtml(s.display_name), "</td><td>",
-                      EscapeHtml(s.robot_model), "</td><td class=\"num\">",
-                      s.accepted_capture_count, " / ", s.capture_count, "</td><td>",
-                      EscapeHtml(s.owner), "</td><td>", FormatTimeMs(s.create_time_ms), "</td><td>",
-                      A(Link("/jobs", {{"session", s.session_id}}), "jobs"), "</td></tr>");
-    }
-    absl::StrAppend(&body, "</tbody></table>");
+  std::vector<std::string> rows;
+  for (const storage::SessionRecord& s : sessions) {
+    rows.push_back(absl::StrCat(
+        "<tr><td>", A(SessionHref(s.session_id), EscapeHtml(s.session_id)), "</td><td>",
+        EscapeHtml(s.display_name), "</td><td>", EscapeHtml(s.robot_model),
+        "</td><td class=\"num\">", s.accepted_capture_count, " / ", s.capture_count, "</td><td>",
+        EscapeHtml(s.owner), "</td><td>", FormatTimeMs(s.create_time_ms), "</td><td>",
+        A(Link("/jobs", {{"session", s.session_id}}), "jobs"), "</td></tr>"));
   }
-  absl::StrAppend(&body, PagingNav(paging, static_cast<int>(sessions.size())));
+  absl::StrAppend(
+      &body,
+      ListTable("sessions", paging,
+                "<table id=\"sessions\"><thead><tr><th>session</th><th>name</th><th>robot "
+                "model</th><th>captures (accepted / all)</th><th>owner</th><th>created</th>"
+                "<th>jobs</th></tr></thead><tbody>",
+                rows),
+      PagingNav(paging, static_cast<int>(sessions.size())));
   return Layout("Sessions", body);
 }
 
@@ -274,35 +288,33 @@ std::string RenderSessionPage(const storage::SessionRecord& s,
            {"captures", absl::StrCat(s.accepted_capture_count, " accepted of ", s.capture_count)},
            {"jobs", A(Link("/jobs", {{"session", s.session_id}}), "jobs of this session")}}));
   absl::StrAppend(&body, "<h2>Captures</h2>");
-  if (captures.empty()) {
-    absl::StrAppend(&body, "<p class=\"muted\">No captures",
-                    paging.page_token.empty() ? " yet." : " on this page.", "</p>");
-  } else {
-    absl::StrAppend(&body,
-                    "<table id=\"captures\"><thead><tr><th>pose</th><th>source</th><th>state</th>"
-                    "<th>apex x (mm)</th><th>apex y (mm)</th><th>apex z (mm)</th><th>fit RMS "
-                    "(mm)</th><th>points</th><th>rejection reason</th></tr></thead><tbody>");
-    for (const storage::CaptureRecord& c : captures) {
-      const bool accepted = c.state == storage::CaptureState::kAccepted;
-      std::string rms = "-";
-      if (c.source == storage::CaptureSource::kScan && !c.feature_data.empty()) {
-        calib::v1::FeatureResult feature;
-        if (feature.ParseFromString(c.feature_data)) rms = Num(feature.rms_residual_mm(), 4);
-      }
-      absl::StrAppend(&body, "<tr", accepted ? "" : " class=\"rejected\"", "><td class=\"num\">",
-                      c.pose_id, "</td><td>",
-                      c.source == storage::CaptureSource::kScan ? "scan" : "measured", "</td>",
-                      StateCell(CaptureStateName(c.state)));
-      for (int k = 0; k < 3; ++k) {
-        absl::StrAppend(&body, "<td class=\"num\">", accepted ? Num(c.apex_mm[k], 4) : "-",
-                        "</td>");
-      }
-      absl::StrAppend(&body, "<td class=\"num\">", rms, "</td><td class=\"num\">", c.point_count,
-                      "</td><td>", EscapeHtml(c.rejection_reason), "</td></tr>");
+  std::vector<std::string> rows;
+  for (const storage::CaptureRecord& c : captures) {
+    std::string& row = rows.emplace_back();
+    const bool accepted = c.state == storage::CaptureState::kAccepted;
+    std::string rms = "-";
+    if (c.source == storage::CaptureSource::kScan && !c.feature_data.empty()) {
+      calib::v1::FeatureResult feature;
+      if (feature.ParseFromString(c.feature_data)) rms = Num(feature.rms_residual_mm(), 4);
     }
-    absl::StrAppend(&body, "</tbody></table>");
+    absl::StrAppend(&row, "<tr", accepted ? "" : " class=\"rejected\"", "><td class=\"num\">",
+                    c.pose_id, "</td><td>",
+                    c.source == storage::CaptureSource::kScan ? "scan" : "measured", "</td>",
+                    StateCell(CaptureStateName(c.state)));
+    for (int k = 0; k < 3; ++k) {
+      absl::StrAppend(&row, "<td class=\"num\">", accepted ? Num(c.apex_mm[k], 4) : "-", "</td>");
+    }
+    absl::StrAppend(&row, "<td class=\"num\">", rms, "</td><td class=\"num\">", c.point_count,
+                    "</td><td>", EscapeHtml(c.rejection_reason), "</td></tr>");
   }
-  absl::StrAppend(&body, PagingNav(paging, static_cast<int>(captures.size())));
+  absl::StrAppend(
+      &body,
+      ListTable("captures", paging,
+                "<table id=\"captures\"><thead><tr><th>pose</th><th>source</th><th>state</th>"
+                "<th>apex x (mm)</th><th>apex y (mm)</th><th>apex z (mm)</th><th>fit RMS "
+                "(mm)</th><th>points</th><th>rejection reason</th></tr></thead><tbody>",
+                rows),
+      PagingNav(paging, static_cast<int>(captures.size())));
   return Layout(absl::StrCat("Session ", s.session_id), body);
 }
 
@@ -314,18 +326,18 @@ std::string RenderJobsPage(const std::vector<storage::JobRecord>& jobs,
           ? std::string("<h1>Jobs</h1>")
           : absl::StrCat("<h1>Jobs of session ", A(SessionHref(session_id), EscapeHtml(session_id)),
                          "</h1>");
-  if (jobs.empty()) {
-    absl::StrAppend(&body, "<p class=\"muted\">No jobs",
-                    paging.page_token.empty() ? " yet." : " on this page.", "</p>");
-  } else {
-    absl::StrAppend(&body,
-                    "<p id=\"poll-status\" class=\"muted\"></p><table id=\"jobs\" data-poll=\"",
-                    EscapeHtml(poll_url), "\"><thead><tr><th>job</th><th>session</th><th>name</th>",
-                    kJobHeader, "</tr></thead><tbody>");
-    for (const storage::JobRecord& j : jobs) absl::StrAppend(&body, JobRow(j, true));
-    absl::StrAppend(&body, "</tbody></table>");
-  }
-  absl::StrAppend(&body, PagingNav(paging, static_cast<int>(jobs.size())));
+  std::vector<std::string> rows;
+  for (const storage::JobRecord& j : jobs) rows.push_back(JobRow(j, true));
+  absl::StrAppend(
+      &body,
+      ListTable("jobs", paging,
+                absl::StrCat("<p id=\"poll-status\" class=\"muted\"></p><table id=\"jobs\" "
+                             "data-poll=\"",
+                             EscapeHtml(poll_url),
+                             "\"><thead><tr><th>job</th><th>session</th><th>name</th>", kJobHeader,
+                             "</tr></thead><tbody>"),
+                rows),
+      PagingNav(paging, static_cast<int>(jobs.size())));
   return Layout("Jobs", body, /*with_poll_script=*/!jobs.empty());
 }
 

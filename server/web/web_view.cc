@@ -82,29 +82,26 @@ std::string Param(const WebRequest& req, const std::string& name) {
 }  // namespace
 
 int HttpStatusOf(absl::StatusCode code) {
-  switch (code) {
-    case absl::StatusCode::kOk:
-      return 200;
-    case absl::StatusCode::kInvalidArgument:
-    case absl::StatusCode::kOutOfRange:
-      return 400;
-    case absl::StatusCode::kUnauthenticated:
-      return 401;
-    case absl::StatusCode::kPermissionDenied:
-      return 403;
-    case absl::StatusCode::kNotFound:
-      return 404;
-    case absl::StatusCode::kFailedPrecondition:
-    case absl::StatusCode::kAlreadyExists:
-    case absl::StatusCode::kAborted:
-      return 409;
-    case absl::StatusCode::kResourceExhausted:
-      return 429;
-    case absl::StatusCode::kUnavailable:
-      return 503;
-    default:
-      return 500;
+  // google.rpc.Code's HTTP mapping (google/rpc/code.proto) for the codes the view answers
+  // with, except FAILED_PRECONDITION: 409 here (not 400), like every refusal that depends on
+  // the stored state rather than on the request.
+  static constexpr std::pair<absl::StatusCode, int> kHttpStatus[] = {
+      {absl::StatusCode::kOk, 200},
+      {absl::StatusCode::kInvalidArgument, 400},
+      {absl::StatusCode::kOutOfRange, 400},
+      {absl::StatusCode::kUnauthenticated, 401},
+      {absl::StatusCode::kPermissionDenied, 403},
+      {absl::StatusCode::kNotFound, 404},
+      {absl::StatusCode::kFailedPrecondition, 409},
+      {absl::StatusCode::kAlreadyExists, 409},
+      {absl::StatusCode::kAborted, 409},
+      {absl::StatusCode::kResourceExhausted, 429},
+      {absl::StatusCode::kUnavailable, 503},
+  };
+  for (const auto& [grpc_code, http] : kHttpStatus) {
+    if (grpc_code == code) return http;
   }
+  return 500;
 }
 
 WebView::WebView(storage::Store* store, const RobotRegistry* robots,
