@@ -68,37 +68,23 @@ if(TARGET calibd)
   target_compile_definitions(client_calibd_process_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>")
   add_dependencies(client_calibd_process_test calibd)
-  # calibd on PostgreSQL: one CTest test, the binary under scripts/with-postgres.sh.
-  add_executable(client_postgres_integration_test postgres_integration_test.cc)
-  target_link_libraries(client_postgres_integration_test PRIVATE calib_test_process
-    calib_test_postgres nlohmann_json::nlohmann_json absl::strings GTest::gtest GTest::gtest_main)
-  calib_set_warnings(client_postgres_integration_test)
+  # calibd on PostgreSQL.
+  calib_add_postgres_test(NAME client_postgres_integration
+    TARGET client_postgres_integration_test LABEL grpc_service
+    SOURCES postgres_integration_test.cc
+    LIBS calib_test_process nlohmann_json::nlohmann_json absl::strings)
   target_compile_definitions(client_postgres_integration_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
   add_dependencies(client_postgres_integration_test calibd calibctl)
-  add_test(NAME client_postgres_integration
-           COMMAND ${PROJECT_SOURCE_DIR}/scripts/with-postgres.sh
-                   $<TARGET_FILE:client_postgres_integration_test>)
-  set_tests_properties(client_postgres_integration PROPERTIES
-    LABELS "grpc_service;postgres" TIMEOUT 600)
-  # In calib_tests_service (the TSan build) like the calib_add_test binaries labelled service.
-  set_property(GLOBAL APPEND PROPERTY CALIB_TESTS_LABEL_grpc_service client_postgres_integration_test)
   # Two calibd replicas on one PostgreSQL database: takeover after kill -9, cancel and
   # watch through the replica that does not run the job.
-  add_executable(client_postgres_replicas_test postgres_replicas_test.cc)
-  target_link_libraries(client_postgres_replicas_test PRIVATE calib::client calib::sim
-    calib_test_process calib_test_postgres absl::strings absl::time GTest::gtest
-    GTest::gtest_main)
-  calib_set_warnings(client_postgres_replicas_test)
+  calib_add_postgres_test(NAME client_postgres_replicas
+    TARGET client_postgres_replicas_test LABEL grpc_service
+    SOURCES postgres_replicas_test.cc
+    LIBS calib::client calib::sim calib_test_process absl::strings absl::time)
   target_compile_definitions(client_postgres_replicas_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>")
   add_dependencies(client_postgres_replicas_test calibd)
-  add_test(NAME client_postgres_replicas
-           COMMAND ${PROJECT_SOURCE_DIR}/scripts/with-postgres.sh
-                   $<TARGET_FILE:client_postgres_replicas_test>)
-  set_tests_properties(client_postgres_replicas PROPERTIES
-    LABELS "grpc_service;postgres" TIMEOUT 600)
-  set_property(GLOBAL APPEND PROPERTY CALIB_TESTS_LABEL_grpc_service client_postgres_replicas_test)
   # TLS, mutual TLS, token roles, SIGHUP reload and audit, end to end (openssl at test time).
   calib_add_test(NAME client_security_test
     SOURCES security_test.cc

@@ -14,18 +14,15 @@
 #include "absl/strings/strip.h"
 #include "nlohmann/json.hpp"
 #include "process_test.h"
-#include "support/postgres_test_db.h"
+#include "support/postgres_test_fixture.h"
 
 namespace calib {
 namespace {
 
-class PostgresIntegrationTest : public ::testing::Test {
+class PostgresIntegrationTest : public testing::PostgresTest {
  protected:
   void SetUp() override {
-    absl::StatusOr<std::string> url =
-        testing::PostgresTestDatabase(testing::PostgresDatabaseNameFor(root_.path()));
-    ASSERT_TRUE(url.ok()) << url.status();
-    url_ = *url;
+    ASSERT_NO_FATAL_FAILURE(PostgresTest::SetUp());
     data_dir_ = root_.path() + "/data";
     StartServer();
   }
@@ -40,14 +37,8 @@ class PostgresIntegrationTest : public ::testing::Test {
     args.insert(args.begin(), {"--server", server_.address(), "--quiet"});
     return RunProcess(kCalibctl, args, {}, 180);
   }
-  int64_t Count(const std::string& table) {
-    absl::StatusOr<int64_t> n = testing::PostgresQueryInt(url_, "SELECT COUNT(*) FROM " + table);
-    EXPECT_TRUE(n.ok()) << n.status();
-    return n.ok() ? *n : -1;
-  }
+  int64_t Count(const std::string& table) { return QueryInt("SELECT COUNT(*) FROM " + table); }
 
-  TempDir root_;
-  std::string url_;
   std::string data_dir_;
   CalibdProcess server_;
 };

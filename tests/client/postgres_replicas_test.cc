@@ -20,7 +20,7 @@
 #include "calib/client/client.h"
 #include "calib/sim/cell.h"
 #include "process_test.h"
-#include "support/postgres_test_db.h"
+#include "support/postgres_test_fixture.h"
 
 namespace calib {
 namespace {
@@ -30,13 +30,10 @@ using client::Client;
 // The lease of the test's replicas: a dead replica's job is taken over after it.
 constexpr const char* kLeaseSeconds = "1";
 
-class PostgresReplicasTest : public ::testing::Test {
+class PostgresReplicasTest : public testing::PostgresTest {
  protected:
   void SetUp() override {
-    absl::StatusOr<std::string> url =
-        testing::PostgresTestDatabase(testing::PostgresDatabaseNameFor(root_.path()));
-    ASSERT_TRUE(url.ok()) << url.status();
-    url_ = *url;
+    ASSERT_NO_FATAL_FAILURE(PostgresTest::SetUp());
     for (int r = 0; r < 2; ++r) {
       ASSERT_NO_FATAL_FAILURE(StartReplica(r));
     }
@@ -113,25 +110,25 @@ class PostgresReplicasTest : public ::testing::Test {
     return -1;
   }
 
-  int64_t Query(const std::string& sql) {
-    absl::StatusOr<int64_t> n = testing::PostgresQueryInt(url_, sql);
-    EXPECT_TRUE(n.ok()) << n.status();
-    return n.ok() ? *n : -1;
+  // A job of `k_folds` folds on a 120-pose session uploaded through A, submitted through
+  // B: its id in *job_id, the replica that runs its first attempt in *runner.
+  void StartJobThroughB(int k_folds, std::string* job_id, int* runner) {
+    const std::string session = UploadThroughA(120);
+    ASSERT_FALSE(session.empty());
+    *job_id = SubmitThroughB(session, k_folds);
+    ASSERT_FALSE(job_id->empty());
+    *runner = RunnerOf(*job_id, 1);
+    ASSERT_GE(*runner, 0) << "no replica started the job";
   }
 
-  TempDir root_;
-  std::string url_;
   CalibdProcess replica_[2];
   std::unique_ptr<Client> client_[2];
 };
 
 TEST_F(PostgresReplicasTest, AKilledReplicasJobIsFinishedOnceByTheOther) {
-  const std::string session = UploadThroughA(120);
-  ASSERT_FALSE(session.empty());
-  const std::string job_id = SubmitThroughB(session, 40);
-  ASSERT_FALSE(job_id.empty());
-  const int runner = RunnerOf(job_id, 1);
-  ASSERT_GE(runner, 0) << "no replica started the job";
+  std::string job_id;
+  int runner = -1;
+  ASSERT_NO_FATAL_FAILURE(StartJobThroughB(40, &job_id, &runner));
   const int other = 1 - runner;
   replica_[runner].Kill9();
   absl::StatusOr<v1::Job> at_kill = client_[other]->GetJob(job_id);
@@ -148,8 +145,8 @@ TEST_F(PostgresReplicasTest, AKilledReplicasJobIsFinishedOnceByTheOther) {
   EXPECT_EQ(done->state(), v1::JOB_STATE_SUCCEEDED) << done->error().message();
   EXPECT_EQ(done->attempt(), 2);
   EXPECT_TRUE(client_[other]->GetResult(job_id).ok());
-  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs"), 1) << "one job, not lost, not duplicated";
-  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 1) << "finished exactly once";
+  EXPECT_EQ(QueryInt("SELECT COUNT(*) FROM jobs"), 1) << "one job, not lost, not duplicated";
+  EXPECT_EQ(QueryInt("SELECT COUNT(*) FROM results"), 1) << "finished exactly once";
   EXPECT_NE(replica_[other].ReadLog().find(absl::StrCat("job ", job_id, " taken over")),
             std::string::npos);
 
@@ -162,12 +159,9 @@ TEST_F(PostgresReplicasTest, AKilledReplicasJobIsFinishedOnceByTheOther) {
 }
 
 TEST_F(PostgresReplicasTest, TheOtherReplicaWatchesAndCancelsTheJob) {
-  const std::string session = UploadThroughA(120);
-  ASSERT_FALSE(session.empty());
-  const std::string job_id = SubmitThroughB(session, 100);
-  ASSERT_FALSE(job_id.empty());
-  const int runner = RunnerOf(job_id, 1);
-  ASSERT_GE(runner, 0) << "no replica started the job";
+  std::string job_id;
+  int runner = -1;
+  ASSERT_NO_FATAL_FAILURE(StartJobThroughB(100, &job_id, &runner));
   Client& other = *client_[1 - runner];
 
   // WatchJob on the replica that does not run the job: the progress it reads from the
@@ -196,7 +190,7 @@ TEST_F(PostgresReplicasTest, TheOtherReplicaWatchesAndCancelsTheJob) {
   EXPECT_NE(replica_[runner].ReadLog().find(
                 absl::StrCat("job ", job_id, ": cancel requested (seen in the store)")),
             std::string::npos);
-  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 0);
+  EXPECT_EQ(QueryInt("SELECT COUNT(*) FROM results"), 0);
 }
 
 }  // namespace

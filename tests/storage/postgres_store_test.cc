@@ -22,19 +22,18 @@
 #include "storage_test_util.h"
 #include "store_contract.h"
 #include "support/postgres_test_db.h"
+#include "support/postgres_test_fixture.h"
 
 namespace calib::storage {
 namespace {
 
 using ::calib::testing::PostgresDatabaseNameFor;
 using ::calib::testing::PostgresExec;
-using ::calib::testing::PostgresQueryInt;
 using ::calib::testing::PostgresTestDatabase;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using testutil::NewCapture;
 using testutil::NewSession;
-using testutil::TempDir;
 
 // The store of the database named after `dir` (one database per test directory).
 absl::StatusOr<std::unique_ptr<Store>> OpenForDir(const std::string& dir) {
@@ -45,22 +44,8 @@ absl::StatusOr<std::unique_ptr<Store>> OpenForDir(const std::string& dir) {
 INSTANTIATE_TEST_SUITE_P(Postgres, StoreContractTest,
                          ::testing::Values(StoreBackend{"postgres", OpenForDir}), StoreBackendName);
 
-// A fresh database of this test and its URL.
-class PostgresStoreTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    absl::StatusOr<std::string> url = PostgresTestDatabase(PostgresDatabaseNameFor(dir_.path()));
-    ASSERT_TRUE(url.ok()) << url.status();
-    url_ = *url;
-  }
-  int64_t QueryInt(const std::string& sql) {
-    absl::StatusOr<int64_t> v = PostgresQueryInt(url_, sql);
-    EXPECT_TRUE(v.ok()) << v.status();
-    return v.ok() ? *v : -2;
-  }
-  TempDir dir_;
-  std::string url_;
-};
+// A fresh database of this test and its URL (url_), QueryInt on it.
+using PostgresStoreTest = ::calib::testing::PostgresTest;
 
 TEST_F(PostgresStoreTest, FreshDatabaseIsMigratedToLatestOnce) {
   {
@@ -172,7 +157,7 @@ TEST_F(PostgresStoreTest, ReconnectsAfterTheServerDropsTheConnection) {
   ASSERT_TRUE(opened.ok()) << opened.status();
   Store& store = **opened;
   const std::string sid = store.CreateSession(NewSession())->session_id;
-  const std::string db = PostgresDatabaseNameFor(dir_.path());
+  const std::string db = PostgresDatabaseNameFor(root_.path());
   const std::string drop =
       "SELECT COUNT(*) FROM (SELECT pg_terminate_backend(pid, 5000) FROM "
       "pg_stat_activity WHERE datname = '" +
