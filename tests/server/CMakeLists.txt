@@ -16,8 +16,7 @@ calib_add_test(NAME server_test SOURCES server_test.cc
                LIBS calib_server_lib calib_server_test_util calib::base_grpc calib::sim calib::kinematics
                     calib::calibration LABELS grpc_service)
 calib_add_test(NAME server_job_runner_test SOURCES job_runner_test.cc
-               LIBS calib_server_core calib::sim calib_test_support
-               LABELS service)
+               LIBS calib_server_core calib_server_test_util calib::sim LABELS service)
 calib_add_test(NAME server_data_dir_lock_test SOURCES data_dir_lock_test.cc
                LIBS calib_server_core calib_server_test_util LABELS service)
 calib_add_test(NAME server_job_control_test SOURCES job_control_test.cc
@@ -32,6 +31,6 @@ calib_add_test(NAME server_string_limits_test SOURCES string_limits_test.cc
 add_subdirectory(web)
 calib_add_test(NAME server_metrics_test SOURCES metrics_test.cc LIBS calib_server_core)
 calib_add_test(NAME server_metered_store_test SOURCES metered_store_test.cc
-               LIBS calib_server_core LABELS service)
+               LIBS calib_server_core calib_server_test_util LABELS service)
 calib_add_test(NAME server_metrics_service_test SOURCES metrics_service_test.cc
                LIBS calib_server_lib calib_server_test_util calib::sim LABELS grpc_service)

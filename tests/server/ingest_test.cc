@@ -23,17 +23,10 @@ namespace v1 = ::calib::v1;
 class IngestTest : public testutil::TestWithTempDir {
  protected:
   void SetUp() override {
-    absl::StatusOr<std::unique_ptr<storage::Store>> store =
-        storage::Store::Open(TempPath("calib.db"));
-    ASSERT_TRUE(store.ok()) << store.status();
-    store_ = *std::move(store);
-    storage::SessionRecord s;
-    s.robot_model = "rb5-850";
-    s.joint_count = 6;
-    s.jig_leg_length_mm = 50;
-    absl::StatusOr<storage::SessionRecord> created = store_->CreateSession(s);
-    ASSERT_TRUE(created.ok()) << created.status();
-    session_ = created->session_id;
+    store_ = testutil::OpenStore(TempPath("calib.db"));
+    ASSERT_NE(store_, nullptr);
+    session_ = testutil::CreateRb5Session(*store_);
+    ASSERT_FALSE(session_.empty());
     ctx_.store = store_.get();
     ctx_.config.max_scan_points = 200'000;
     ctx_.estimate_apex = [this](const cloud::PointCloud& cloud,
@@ -44,14 +37,7 @@ class IngestTest : public testutil::TestWithTempDir {
   }
 
   v1::UploadCaptureRequest Header(int pose, int64_t points, int joints = 6) const {
-    v1::UploadCaptureRequest msg;
-    v1::UploadCaptureHeader* h = msg.mutable_header();
-    h->set_session_id(session_);
-    h->set_pose_id(pose);
-    for (int j = 0; j < joints; ++j) h->add_joints_deg(10.0 * j);
-    h->set_point_format(v1::POINT_FORMAT_XYZ_F32_LE);
-    h->set_point_count(points);
-    return msg;
+    return testutil::UploadHeader(session_, pose, points, joints);
   }
 
   // The header, then `payload` cut into `chunk_bytes` pieces.

@@ -16,7 +16,6 @@
 #include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
-#include "calib/sim/cell.h"
 #include "calib/storage/store.h"
 #include "calib/v1/capture.grpc.pb.h"
 #include "calib/v1/job.grpc.pb.h"
@@ -80,29 +79,12 @@ class JobControlTest : public testutil::TestWithTempDir {
 
   // A session with `poses` accepted measured captures of a simulated cell.
   std::string SessionWithPoses(int poses) {
-    sim::CellOptions options;
-    options.num_poses = poses;
-    options.seed = 21;
-    absl::StatusOr<sim::VirtualCell> cell = sim::SimulateCell(options);
-    EXPECT_TRUE(cell.ok()) << cell.status();
     v1::CreateSessionRequest create;
     create.set_robot_model("rb5-850");
     v1::Session session;
     grpc::ClientContext ctx;
     EXPECT_TRUE(sessions_->CreateSession(&ctx, create, &session).ok());
-    for (int i = 0; cell.ok() && i < poses; ++i) {
-      v1::AddMeasuredCaptureRequest add;
-      add.set_session_id(session.session_id());
-      add.set_pose_id(i);
-      const sim::CellPose& p = cell->poses[static_cast<size_t>(i)];
-      add.mutable_joints_deg()->Add(p.joints_deg.begin(), p.joints_deg.end());
-      add.mutable_apex_mm()->set_x(p.measured_apex_mm.x());
-      add.mutable_apex_mm()->set_y(p.measured_apex_mm.y());
-      add.mutable_apex_mm()->set_z(p.measured_apex_mm.z());
-      grpc::ClientContext add_ctx;
-      v1::Capture capture;
-      EXPECT_TRUE(captures_->AddMeasuredCapture(&add_ctx, add, &capture).ok());
-    }
+    testutil::AddSimulatedMeasuredCaptures(*captures_, session.session_id(), poses, 21);
     return session.session_id();
   }
 

@@ -17,41 +17,30 @@
 #include "server/config.h"
 #include "server/robot_registry.h"
 #include "support/temp_dir.h"
+#include "test_util.h"
 
 namespace calib::server {
 namespace {
 
-class JobRunnerRecoveryTest : public ::testing::Test {
+// A store with one rb5-850 session (session_id_) that the tests' jobs are of.
+class JobStoreTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(":memory:");
-    ASSERT_TRUE(store.ok()) << store.status();
-    store_ = *std::move(store);
-    storage::SessionRecord session;
-    session.robot_model = "rb5-850";
-    session.joint_count = 6;
-    absl::StatusOr<storage::SessionRecord> s = store_->CreateSession(session);
-    ASSERT_TRUE(s.ok()) << s.status();
-    session_id_ = s->session_id;
+  // Opens store_ at `path` and creates the session in it.
+  void OpenStoreWithSession(const std::string& path) {
+    store_ = testutil::OpenStore(path);
+    ASSERT_NE(store_, nullptr);
+    session_id_ = testutil::CreateRb5Session(*store_);
+    ASSERT_FALSE(session_id_.empty());
   }
 
-  // A stored job, QUEUED.
+  // A stored job of the session, QUEUED.
   std::string NewJob() {
     storage::JobRecord rec;
     rec.session_id = session_id_;
     calib::v1::SubmitCalibrationRequest req;
     req.set_session_id(session_id_);
     req.SerializeToString(&rec.request_data);
-    absl::StatusOr<storage::JobRecord> job = store_->CreateJob(rec);
-    EXPECT_TRUE(job.ok()) << job.status();
-    return job.ok() ? job->job_id : "";
-  }
-
-  // What a restarted server does first: a new runner over the same store recovers.
-  absl::StatusOr<int> RecoverInANewRunner() {
-    RobotRegistry robots(store_.get());
-    JobRunner runner(store_.get(), &robots, config_);
-    return runner.Recover();
+    return testutil::CreateJob(*store_, rec);
   }
 
   storage::JobRecord Job(const std::string& id) {
@@ -60,9 +49,22 @@ class JobRunnerRecoveryTest : public ::testing::Test {
     return job.ok() ? *job : storage::JobRecord{};
   }
 
+  calib::testing::TempDir dir_;  // for a store in a file; outlives it
   ServerConfig config_;
   std::unique_ptr<storage::Store> store_;
   std::string session_id_;
+};
+
+class JobRunnerRecoveryTest : public JobStoreTest {
+ protected:
+  void SetUp() override { ASSERT_NO_FATAL_FAILURE(OpenStoreWithSession(":memory:")); }
+
+  // What a restarted server does first: a new runner over the same store recovers.
+  absl::StatusOr<int> RecoverInANewRunner() {
+    RobotRegistry robots(store_.get());
+    JobRunner runner(store_.get(), &robots, config_);
+    return runner.Recover();
+  }
 };
 
 TEST_F(JobRunnerRecoveryTest, ARunningJobWithACancelRequestEndsCancelled) {
@@ -126,25 +128,18 @@ TEST_F(JobRunnerRecoveryTest, JobsWithoutACancelRequestAreQueuedAgain) {
 // postgres_replicas_test.cc runs two calibd processes on PostgreSQL).
 using storage::JobState;
 
-class LeasedRunnersTest : public ::testing::Test {
+class LeasedRunnersTest : public JobStoreTest {
  protected:
   void SetUp() override {
     config_.job_lease_seconds = 1;
     config_.workers = 1;
-    store_ = OpenHandle();
-    ASSERT_NE(store_, nullptr);
+    ASSERT_NO_FATAL_FAILURE(OpenStoreWithSession(DbPath()));
     // A small measured session: 12 apexes of the simulated cell (true arm = Table 3).
     sim::CellOptions cell_options;
     cell_options.num_poses = 12;
     cell_options.seed = 3;
     absl::StatusOr<sim::VirtualCell> cell = sim::SimulateCell(cell_options);
     ASSERT_TRUE(cell.ok()) << cell.status();
-    storage::SessionRecord session;
-    session.robot_model = "rb5-850";
-    session.joint_count = 6;
-    absl::StatusOr<storage::SessionRecord> s = store_->CreateSession(session);
-    ASSERT_TRUE(s.ok()) << s.status();
-    session_id_ = s->session_id;
     for (std::size_t i = 0; i < cell->poses.size(); ++i) {
       storage::CaptureRecord c;
       c.session_id = session_id_;
@@ -159,11 +154,8 @@ class LeasedRunnersTest : public ::testing::Test {
     }
   }
 
-  std::unique_ptr<storage::Store> OpenHandle() {
-    absl::StatusOr<std::unique_ptr<storage::Store>> s = storage::Store::Open(dir_.path() + "/db");
-    EXPECT_TRUE(s.ok()) << s.status();
-    return s.ok() ? *std::move(s) : nullptr;
-  }
+  // The SQLite file that every replica opens a handle on.
+  std::string DbPath() const { return dir_.path() + "/db"; }
 
   // A replica: a runner on its own store handle.
   struct Replica {
@@ -173,28 +165,11 @@ class LeasedRunnersTest : public ::testing::Test {
   };
   std::unique_ptr<Replica> NewReplica(RunnerHooks hooks = {}) {
     auto r = std::make_unique<Replica>();
-    r->store = OpenHandle();
+    r->store = testutil::OpenStore(DbPath());
     r->robots = std::make_unique<RobotRegistry>(r->store.get());
     r->runner = std::make_unique<JobRunner>(r->store.get(), r->robots.get(), config_,
                                             std::move(hooks), JobSharing::kLeased);
     return r;
-  }
-
-  std::string NewJob() {
-    storage::JobRecord rec;
-    rec.session_id = session_id_;
-    calib::v1::SubmitCalibrationRequest req;
-    req.set_session_id(session_id_);
-    req.SerializeToString(&rec.request_data);
-    absl::StatusOr<storage::JobRecord> job = store_->CreateJob(rec);
-    EXPECT_TRUE(job.ok()) << job.status();
-    return job.ok() ? job->job_id : "";
-  }
-
-  storage::JobRecord Job(const std::string& id) {
-    absl::StatusOr<storage::JobRecord> job = store_->GetJob(id);
-    EXPECT_TRUE(job.ok()) << job.status();
-    return job.ok() ? *job : storage::JobRecord{};
   }
 
   // Waits (at most 60 s) until job `id` is in a terminal state; returns it.
@@ -207,11 +182,6 @@ class LeasedRunnersTest : public ::testing::Test {
     }
     return job;
   }
-
-  calib::testing::TempDir dir_;
-  ServerConfig config_;
-  std::unique_ptr<storage::Store> store_;
-  std::string session_id_;
 };
 
 TEST_F(LeasedRunnersTest, TwoReplicasRunEveryJobOnce) {

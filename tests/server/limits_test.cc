@@ -76,7 +76,8 @@ class LimitsTest : public testutil::TestWithTempDir {
     v1::CreateSessionRequest req;
     req.set_robot_model("rb5-850");
     v1::Session session;
-    const grpc::Status st = v1::SessionService::NewStub(channel_)->CreateSession(&ctx, req, &session);
+    const grpc::Status st =
+        v1::SessionService::NewStub(channel_)->CreateSession(&ctx, req, &session);
     ASSERT_TRUE(st.ok()) << st.error_message();
     session_ = session.session_id();
   }
@@ -103,14 +104,7 @@ class LimitsTest : public testutil::TestWithTempDir {
       s->ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(backstop_s));
     }
     s->writer = captures_->UploadCapture(&s->ctx, &s->resp);
-    v1::UploadCaptureRequest m;
-    v1::UploadCaptureHeader* h = m.mutable_header();
-    h->set_session_id(session_);
-    h->set_pose_id(pose);
-    for (int j = 0; j < 6; ++j) h->add_joints_deg(10.0 * j);
-    h->set_point_format(v1::POINT_FORMAT_XYZ_F32_LE);
-    h->set_point_count(points);
-    s->writer->Write(m);
+    s->writer->Write(testutil::UploadHeader(session_, pose, points));
     return s;
   }
   grpc::Status UploadWhole(int pose) {
@@ -220,8 +214,9 @@ TEST_F(LimitsTest, CallsBeyondGrpcMaxThreadsAreRefused) {
   EXPECT_GE(codes[grpc::StatusCode::RESOURCE_EXHAUSTED], 1) << "every stream got a thread";
   // How many streams get one of the 2 threads depends on when gRPC's pollers run (on a
   // loaded machine, none may): the ones let in end by the idle timeout, the rest are refused.
-  EXPECT_EQ(codes[grpc::StatusCode::RESOURCE_EXHAUSTED] + codes[grpc::StatusCode::DEADLINE_EXCEEDED],
-            kStreams);
+  EXPECT_EQ(
+      codes[grpc::StatusCode::RESOURCE_EXHAUSTED] + codes[grpc::StatusCode::DEADLINE_EXCEEDED],
+      kStreams);
   // Once they are over, the server serves again (gRPC hands the threads back shortly after
   // the streams end, so the first call may still be refused: bounded retry, 10 s).
   grpc::Status listed;
@@ -280,8 +275,8 @@ TEST(LimitsConfig, DefaultsFitThePodAndEveryLimitHasAKeyAFlagAndAnEnvVar) {
   EXPECT_EQ(e->config.grpc_max_threads, 11);
   // Flags over env.
   absl::StatusOr<ParsedCommandLine> f = ParseCommandLine(
-      {"calibd", "--max-upload-bytes-in-flight", "300000000", "--upload-idle-timeout-seconds",
-       "8", "--grpc-memory-bytes", "60000000", "--grpc-max-threads", "12"},
+      {"calibd", "--max-upload-bytes-in-flight", "300000000", "--upload-idle-timeout-seconds", "8",
+       "--grpc-memory-bytes", "60000000", "--grpc-max-threads", "12"},
       fake);
   ASSERT_TRUE(f.ok()) << f.status();
   EXPECT_EQ(f->config.max_upload_bytes_in_flight, 300'000'000);

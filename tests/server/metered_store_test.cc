@@ -14,6 +14,7 @@
 #include "gtest/gtest.h"
 #include "metrics_text.h"
 #include "server/metrics.h"
+#include "test_util.h"
 
 namespace calib::server {
 namespace {
@@ -24,9 +25,9 @@ using testutil::ParseMetricsText;
 class MeteredStoreTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    absl::StatusOr<std::unique_ptr<storage::Store>> inner = storage::Store::Open(":memory:");
-    ASSERT_TRUE(inner.ok()) << inner.status();
-    store_ = std::make_unique<MeteredStore>(*std::move(inner), &metrics_);
+    std::unique_ptr<storage::Store> inner = testutil::OpenStore(":memory:");
+    ASSERT_NE(inner, nullptr);
+    store_ = std::make_unique<MeteredStore>(std::move(inner), &metrics_);
   }
 
   MetricsText Scrape() const {
@@ -44,21 +45,12 @@ class MeteredStoreTest : public ::testing::Test {
     return t.Value("calib_jobs_finished_total", {{"outcome", outcome}}).value_or(0);
   }
 
-  std::string NewSession() {
-    storage::SessionRecord s;
-    s.robot_model = "rb5-850";
-    s.joint_count = 6;
-    absl::StatusOr<storage::SessionRecord> created = store_->CreateSession(s);
-    EXPECT_TRUE(created.ok()) << created.status();
-    return created.ok() ? created->session_id : "";
-  }
+  std::string NewSession() { return testutil::CreateRb5Session(*store_); }
   std::string NewJob(const std::string& session_id) {
     storage::JobRecord j;
     j.session_id = session_id;
     j.request_data = "request";
-    absl::StatusOr<storage::JobRecord> created = store_->CreateJob(j);
-    EXPECT_TRUE(created.ok()) << created.status();
-    return created.ok() ? created->job_id : "";
+    return testutil::CreateJob(*store_, j);
   }
 
   Metrics metrics_;

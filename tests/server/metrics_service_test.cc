@@ -19,7 +19,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
-#include "calib/sim/cell.h"
 #include "calib/v1/capture.grpc.pb.h"
 #include "calib/v1/job.grpc.pb.h"
 #include "calib/v1/session.grpc.pb.h"
@@ -120,14 +119,7 @@ class MetricsServiceTest : public testutil::TestWithTempDir {
     grpc::ClientContext ctx;
     std::unique_ptr<grpc::ClientWriter<v1::UploadCaptureRequest>> writer =
         captures_->UploadCapture(&ctx, resp);
-    v1::UploadCaptureRequest msg;
-    v1::UploadCaptureHeader* h = msg.mutable_header();
-    h->set_session_id(sid);
-    h->set_pose_id(pose);
-    for (int j = 0; j < 6; ++j) h->add_joints_deg(10.0 * j);
-    h->set_point_format(v1::POINT_FORMAT_XYZ_F32_LE);
-    h->set_point_count(scan.points);
-    writer->Write(msg);
+    writer->Write(testutil::UploadHeader(sid, pose, scan.points));
     constexpr size_t kChunk = 64 << 10;
     for (size_t off = 0; off < scan.bytes.size(); off += kChunk) {
       v1::UploadCaptureRequest chunk;
@@ -140,25 +132,8 @@ class MetricsServiceTest : public testutil::TestWithTempDir {
 
   // A session with `poses` accepted measured captures of a simulated cell.
   std::string SessionWithPoses(int poses) {
-    sim::CellOptions options;
-    options.num_poses = poses;
-    options.seed = 5;
-    absl::StatusOr<sim::VirtualCell> cell = sim::SimulateCell(options);
-    EXPECT_TRUE(cell.ok()) << cell.status();
     const std::string sid = NewSession();
-    for (int i = 0; cell.ok() && i < poses; ++i) {
-      v1::AddMeasuredCaptureRequest add;
-      add.set_session_id(sid);
-      add.set_pose_id(i);
-      const sim::CellPose& p = cell->poses[static_cast<size_t>(i)];
-      add.mutable_joints_deg()->Add(p.joints_deg.begin(), p.joints_deg.end());
-      add.mutable_apex_mm()->set_x(p.measured_apex_mm.x());
-      add.mutable_apex_mm()->set_y(p.measured_apex_mm.y());
-      add.mutable_apex_mm()->set_z(p.measured_apex_mm.z());
-      grpc::ClientContext ctx;
-      v1::Capture capture;
-      EXPECT_TRUE(captures_->AddMeasuredCapture(&ctx, add, &capture).ok());
-    }
+    testutil::AddSimulatedMeasuredCaptures(*captures_, sid, poses, 5);
     return sid;
   }
 
@@ -285,14 +260,11 @@ TEST_F(MetricsServiceTest, ScrapeShowsExactlyTheCallsMade) {
 
   // A second calibd asking for this metrics port does not start (before its gRPC port).
   ServerConfig second = LocalServerConfig();
-  second.data_dir = TempPath("data2");
   second.metrics_port = server_->metrics_port();
-  absl::StatusOr<std::unique_ptr<CalibServer>> other = CalibServer::Start(second);
-  ASSERT_FALSE(other.ok());
-  EXPECT_EQ(other.status().code(), absl::StatusCode::kUnavailable);
-  EXPECT_THAT(other.status().message(),
+  const std::string not_started = UnavailableStartMessage(second);
+  EXPECT_THAT(not_started,
               HasSubstr(absl::StrCat("cannot serve metrics on 127.0.0.1:", second.metrics_port)));
-  EXPECT_THAT(other.status().message(), HasSubstr("--metrics-port"));
+  EXPECT_THAT(not_started, HasSubstr("--metrics-port"));
 }
 
 TEST_F(MetricsServiceTest, AFinishedJobIsCountedWithItsRunTime) {

@@ -183,13 +183,7 @@ class ServerTest : public testutil::TestWithTempDir {
 
   v1::UploadCaptureHeader Header(const std::string& session, int pose, int64_t points,
                                  int joints = 6) {
-    v1::UploadCaptureHeader h;
-    h.set_session_id(session);
-    h.set_pose_id(pose);
-    for (int j = 0; j < joints; ++j) h.add_joints_deg(10.0 * j);
-    h.set_point_format(v1::POINT_FORMAT_XYZ_F32_LE);
-    h.set_point_count(points);
-    return h;
+    return testutil::UploadHeader(session, pose, points, joints).header();
   }
 
   grpc::Status Reprocess(const std::string& session, int pose, v1::Capture* out) {

@@ -4,6 +4,7 @@
 #include "absl/time/clock.h"
 #include "calib/base/sync.h"
 #include "calib/feature/jig.h"
+#include "calib/sim/cell.h"
 #include "calib/sim/scanner.h"
 #include "gtest/gtest.h"
 
@@ -19,6 +20,15 @@ ServerConfig TestWithTempDir::LocalServerConfig() const {
   return config;
 }
 
+std::string TestWithTempDir::UnavailableStartMessage(ServerConfig config) const {
+  config.data_dir = TempPath("data2");
+  absl::StatusOr<std::unique_ptr<CalibServer>> server = CalibServer::Start(config);
+  EXPECT_FALSE(server.ok()) << "a second calibd started";
+  if (server.ok()) return "";
+  EXPECT_EQ(server.status().code(), absl::StatusCode::kUnavailable) << server.status();
+  return std::string(server.status().message());
+}
+
 absl::Status StartLocalServer(const ServerConfig& config, const ServerHooks& hooks,
                               std::unique_ptr<CalibServer>* server,
                               std::shared_ptr<grpc::Channel>* channel) {
@@ -27,6 +37,63 @@ absl::Status StartLocalServer(const ServerConfig& config, const ServerHooks& hoo
   *server = *std::move(started);
   *channel = grpc::CreateChannel((*server)->address(), grpc::InsecureChannelCredentials());
   return absl::OkStatus();
+}
+
+std::unique_ptr<storage::Store> OpenStore(const std::string& path) {
+  absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(path);
+  EXPECT_TRUE(store.ok()) << path << ": " << store.status();
+  return store.ok() ? *std::move(store) : nullptr;
+}
+
+std::string CreateRb5Session(storage::Store& store, const std::string& name) {
+  storage::SessionRecord s;
+  s.display_name = name;
+  s.robot_model = "rb5-850";
+  s.joint_count = 6;
+  s.jig_leg_length_mm = 50;
+  absl::StatusOr<storage::SessionRecord> created = store.CreateSession(s);
+  EXPECT_TRUE(created.ok()) << created.status();
+  return created.ok() ? created->session_id : "";
+}
+
+std::string CreateJob(storage::Store& store, const storage::JobRecord& job) {
+  absl::StatusOr<storage::JobRecord> created = store.CreateJob(job);
+  EXPECT_TRUE(created.ok()) << created.status();
+  return created.ok() ? created->job_id : "";
+}
+
+calib::v1::UploadCaptureRequest UploadHeader(const std::string& session_id, int pose,
+                                             int64_t points, int joints) {
+  calib::v1::UploadCaptureRequest msg;
+  calib::v1::UploadCaptureHeader* h = msg.mutable_header();
+  h->set_session_id(session_id);
+  h->set_pose_id(pose);
+  for (int j = 0; j < joints; ++j) h->add_joints_deg(10.0 * j);
+  h->set_point_format(calib::v1::POINT_FORMAT_XYZ_F32_LE);
+  h->set_point_count(points);
+  return msg;
+}
+
+void AddSimulatedMeasuredCaptures(calib::v1::CaptureService::Stub& captures,
+                                  const std::string& session_id, int poses, uint64_t seed) {
+  sim::CellOptions options;
+  options.num_poses = poses;
+  options.seed = seed;
+  absl::StatusOr<sim::VirtualCell> cell = sim::SimulateCell(options);
+  ASSERT_TRUE(cell.ok()) << cell.status();
+  for (int i = 0; i < poses; ++i) {
+    calib::v1::AddMeasuredCaptureRequest add;
+    add.set_session_id(session_id);
+    add.set_pose_id(i);
+    const sim::CellPose& p = cell->poses[static_cast<size_t>(i)];
+    add.mutable_joints_deg()->Add(p.joints_deg.begin(), p.joints_deg.end());
+    add.mutable_apex_mm()->set_x(p.measured_apex_mm.x());
+    add.mutable_apex_mm()->set_y(p.measured_apex_mm.y());
+    add.mutable_apex_mm()->set_z(p.measured_apex_mm.z());
+    grpc::ClientContext ctx;
+    calib::v1::Capture capture;
+    EXPECT_TRUE(captures.AddMeasuredCapture(&ctx, add, &capture).ok());
+  }
 }
 
 int CaptureCount(calib::v1::CaptureService::Stub& captures, const std::string& session_id) {

@@ -1,5 +1,6 @@
-// Shared by the tests of server/: per-test temporary directories, rendered jig scans and
-// the outcomes of the server's uploads.
+// Shared by the tests of server/: per-test temporary directories, stores with sessions and
+// jobs, rendered jig scans, upload headers, simulated measured captures and the outcomes of
+// the server's uploads.
 #ifndef CALIB_TESTS_SERVER_TEST_UTIL_H_
 #define CALIB_TESTS_SERVER_TEST_UTIL_H_
 
@@ -17,6 +18,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/time/time.h"
+#include "calib/storage/store.h"
 #include "calib/v1/capture.grpc.pb.h"
 #include "gtest/gtest.h"
 #include "server/config.h"
@@ -36,6 +38,11 @@ class TestWithTempDir : public ::testing::Test {
   // TempPath("data"), one worker, no drain on shutdown.
   ServerConfig LocalServerConfig() const;
 
+  // Starts another calibd with `config` but its own data directory (TempPath("data2")),
+  // which must fail UNAVAILABLE (a port the running calibd holds): its message. Another
+  // code fails the test; a start fails it and gives "".
+  std::string UnavailableStartMessage(ServerConfig config) const;
+
  private:
   ::calib::testing::TempDir dir_{"calib-server-test"};
 };
@@ -45,6 +52,30 @@ class TestWithTempDir : public ::testing::Test {
 absl::Status StartLocalServer(const ServerConfig& config, const ServerHooks& hooks,
                               std::unique_ptr<CalibServer>* server,
                               std::shared_ptr<grpc::Channel>* channel);
+
+// The store at `path` (":memory:": SQLite in memory); nullptr and a failed test when it
+// does not open.
+std::unique_ptr<storage::Store> OpenStore(const std::string& path);
+
+// Creates a session of an rb5-850 (6 joints, the 50 mm jig of JigScan) named `name` in
+// `store`: its id; "" and a failed test when the store refuses.
+std::string CreateRb5Session(storage::Store& store, const std::string& name = "");
+
+// Creates `job` (its session_id set) in `store`: its id; "" and a failed test when the
+// store refuses.
+std::string CreateJob(storage::Store& store, const storage::JobRecord& job);
+
+// The first message of an UploadCapture stream: the header of pose `pose` of session
+// `session_id` with `joints` joint angles (0, 10, 20, ... degrees) and `points` points as
+// packed little-endian float32 xyz.
+calib::v1::UploadCaptureRequest UploadHeader(const std::string& session_id, int pose,
+                                             int64_t points, int joints = 6);
+
+// Adds poses 0 .. poses - 1 of a simulated cell (calib::sim, the given seed, otherwise
+// the defaults) to session `session_id` through AddMeasuredCapture: their joints and
+// measured apexes. A cell that cannot be simulated or a refused capture fails the test.
+void AddSimulatedMeasuredCaptures(calib::v1::CaptureService::Stub& captures,
+                                  const std::string& session_id, int poses, uint64_t seed);
 
 // The number of captures ListCaptures returns for `session_id` on its first page (a
 // failed call fails the test and counts 0).
