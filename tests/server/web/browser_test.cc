@@ -26,6 +26,8 @@
 #include "served_report.h"
 #include "server/server.h"
 #include "support/temp_dir.h"
+#include "tests/server/test_util.h"
+#include "web_test_util.h"
 
 namespace calib::server {
 namespace {
@@ -34,13 +36,7 @@ namespace rt = ::calib::report::testing;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-// SHA-256 of "engineer-secret-1" by sha256sum(1).
-constexpr char kTokens[] = R"(tokens:
-  - name: eng-1
-    role: engineer
-    sha256: 8c2ba5084d209e88ef90f337fefe9bcf6799b0d8af73a32af6ec7b1300b2ef54
-)";
-constexpr char kToken[] = "engineer-secret-1";
+constexpr char kToken[] = "engineer-secret-1";  // testutil::kEngineerToken's
 constexpr char kHostile[] = "<img src=x onerror=\"document.body.dataset.pwned=1\">";
 
 int Count(const std::string& text, const std::string& what) {
@@ -65,15 +61,9 @@ TEST(WebBrowserTest, PagesRenderWithoutConsoleErrorsAndPollLiveProgress) {
   const std::string session = served->job.session_id();
   const std::string done_job = served->job.job_id();
   {
-    absl::StatusOr<std::unique_ptr<storage::Store>> store =
-        storage::Store::Open(data + "/calib.db");
-    ASSERT_TRUE(store.ok()) << store.status();
-    storage::SessionRecord s;
-    s.display_name = kHostile;
-    s.robot_model = "rb5-850";
-    s.joint_count = 6;
-    s.jig_leg_length_mm = 50;
-    ASSERT_TRUE((*store)->CreateSession(s).ok());
+    std::unique_ptr<storage::Store> store = testutil::OpenStore(data + "/calib.db");
+    ASSERT_NE(store, nullptr);
+    ASSERT_FALSE(testutil::CreateRb5Session(*store, kHostile).empty());
   }
 
   // A calibration that stays RUNNING (after its first solver iteration) until released.
@@ -97,7 +87,7 @@ TEST(WebBrowserTest, PagesRenderWithoutConsoleErrorsAndPollLiveProgress) {
   config.drain_seconds = 0;
   config.http_port = 0;
   config.auth_tokens_file = dir.File("tokens.yaml");
-  { std::ofstream(config.auth_tokens_file) << kTokens; }
+  { std::ofstream(config.auth_tokens_file) << testutil::TokensYaml({testutil::kEngineerToken}); }
   absl::StatusOr<std::unique_ptr<CalibServer>> server = CalibServer::Start(config, hooks);
   ASSERT_TRUE(server.ok()) << server.status();
   auto stub = calib::v1::CalibrationService::NewStub(

@@ -8,7 +8,6 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <string>
 
 #include "absl/strings/str_cat.h"
@@ -17,6 +16,7 @@
 #include "server/server.h"
 #include "tests/client/test_pki.h"
 #include "tests/server/test_util.h"
+#include "web_test_util.h"
 
 // Last: after Eigen (test_util.h), which does not compile after it.
 #include <httplib.h>
@@ -26,26 +26,10 @@ namespace {
 
 using ::testing::HasSubstr;
 using ::testing::Not;
+using testutil::WithoutTimes;
 
 constexpr char kHostile[] = "<script>alert(1)</script>";
 constexpr char kHostileEscaped[] = "&lt;script&gt;alert(1)&lt;/script&gt;";
-
-// SHA-256 of "engineer-secret-1" and "cell-secret-2" by sha256sum(1).
-constexpr char kTokens[] = R"(tokens:
-  - name: eng-1
-    role: engineer
-    sha256: 8c2ba5084d209e88ef90f337fefe9bcf6799b0d8af73a32af6ec7b1300b2ef54
-  - name: cell-07
-    role: cell
-    sha256: eb38557233c59da2678193d43648662f5e6f5f56b7fd0468bb0dbd4ffbf3e965
-)";
-
-// `html` without its ISO timestamps (the report's "report generated" is the time of
-// rendering, to the second).
-std::string WithoutTimes(const std::string& html) {
-  static const std::regex kTime("[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9]{2}:[0-9]{2}:[0-9]{2}Z");
-  return std::regex_replace(html, kTime, "TIME");
-}
 
 class WebHttpTest : public testutil::TestWithTempDir {
  protected:
@@ -53,25 +37,17 @@ class WebHttpTest : public testutil::TestWithTempDir {
   // data directory before calibd opens it.
   void SetUp() override {
     std::filesystem::create_directories(TempPath("data"));
-    absl::StatusOr<std::unique_ptr<storage::Store>> store =
-        storage::Store::Open(TempPath("data") + "/calib.db");
-    ASSERT_TRUE(store.ok()) << store.status();
-    storage::SessionRecord s;
-    s.display_name = kHostile;
-    s.robot_model = "rb5-850";
-    s.joint_count = 6;
-    s.jig_leg_length_mm = 50;
-    absl::StatusOr<storage::SessionRecord> session = (*store)->CreateSession(s);
-    ASSERT_TRUE(session.ok()) << session.status();
-    session_id_ = session->session_id;
+    std::unique_ptr<storage::Store> store = testutil::OpenStore(TempPath("data") + "/calib.db");
+    ASSERT_NE(store, nullptr);
+    session_id_ = testutil::CreateRb5Session(*store, kHostile);
+    ASSERT_FALSE(session_id_.empty());
     storage::JobRecord j;
     j.session_id = session_id_;
     j.display_name = "failed one";
-    absl::StatusOr<storage::JobRecord> job = (*store)->CreateJob(j);
-    ASSERT_TRUE(job.ok()) << job.status();
-    job_id_ = job->job_id;
-    ASSERT_TRUE((*store)->StartJob(job_id_).ok());
-    ASSERT_TRUE((*store)
+    job_id_ = testutil::CreateJob(*store, j);
+    ASSERT_FALSE(job_id_.empty());
+    ASSERT_TRUE(store->StartJob(job_id_).ok());
+    ASSERT_TRUE(store
                     ->FinishJob(job_id_, storage::JobState::kFailed,
                                 absl::FailedPreconditionError("only 0 accepted captures"),
                                 std::nullopt)
@@ -161,7 +137,10 @@ TEST_F(WebHttpTest, OffByDefault) {
 TEST_F(WebHttpTest, TokensAreRequiredAndACellTokenIsRefused) {
   ServerConfig config = WebConfig();
   config.auth_tokens_file = TempPath("tokens.yaml");
-  { std::ofstream(config.auth_tokens_file) << kTokens; }
+  {
+    std::ofstream(config.auth_tokens_file)
+        << testutil::TokensYaml({testutil::kEngineerToken, testutil::kCellToken});
+  }
   absl::StatusOr<std::unique_ptr<CalibServer>> server = CalibServer::Start(config);
   ASSERT_TRUE(server.ok()) << server.status();
   httplib::Client http("127.0.0.1", (*server)->http_port());
@@ -259,12 +238,8 @@ TEST_F(WebHttpTest, APortInUseIsAnErrorNamingTheFlag) {
   std::shared_ptr<grpc::Channel> channel;
   ASSERT_TRUE(testutil::StartLocalServer(WebConfig(), {}, &first, &channel).ok());
   ServerConfig config = WebConfig();
-  config.data_dir = TempPath("data2");
   config.http_port = first->http_port();
-  absl::StatusOr<std::unique_ptr<CalibServer>> second = CalibServer::Start(config);
-  ASSERT_FALSE(second.ok());
-  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable);
-  EXPECT_THAT(second.status().message(), HasSubstr("--http-port"));
+  EXPECT_THAT(UnavailableStartMessage(config), HasSubstr("--http-port"));
 }
 
 }  // namespace

@@ -7,7 +7,6 @@
 
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <set>
 #include <string>
 #include <vector>
@@ -16,55 +15,34 @@
 #include "calib/storage/store.h"
 #include "server/auth/token_file.h"
 #include "server/stored_job.h"
+#include "tests/server/test_util.h"
+#include "web_test_util.h"
 
 namespace calib::server::web {
 namespace {
 
 using ::testing::HasSubstr;
 using ::testing::Not;
-
-// SHA-256 of "engineer-secret-1", "cell-secret-2" and "admin-secret-3", computed with
-// sha256sum(1) (independent of calibd's hashing).
-constexpr char kTokens[] = R"(tokens:
-  - name: eng-1
-    role: engineer
-    sha256: 8c2ba5084d209e88ef90f337fefe9bcf6799b0d8af73a32af6ec7b1300b2ef54
-  - name: cell-07
-    role: cell
-    sha256: eb38557233c59da2678193d43648662f5e6f5f56b7fd0468bb0dbd4ffbf3e965
-  - name: boss
-    role: admin
-    sha256: 57ed99c004d0a5fedec135055639665edd3c73129a2d235e89ae25cd12efe880
-)";
+using testutil::WithoutTimes;
 
 class WebViewTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(":memory:");
-    ASSERT_TRUE(store.ok()) << store.status();
-    store_ = *std::move(store);
+    store_ = testutil::OpenStore(":memory:");
+    ASSERT_NE(store_, nullptr);
     robots_ = std::make_unique<RobotRegistry>(store_.get());
     view_ = std::make_unique<WebView>(store_.get(), robots_.get(), nullptr);
   }
 
   std::string NewSession(const std::string& name) {
-    storage::SessionRecord s;
-    s.display_name = name;
-    s.robot_model = "rb5-850";
-    s.joint_count = 6;
-    s.jig_leg_length_mm = 50;
-    absl::StatusOr<storage::SessionRecord> made = store_->CreateSession(s);
-    EXPECT_TRUE(made.ok()) << made.status();
-    return made.ok() ? made->session_id : "";
+    return testutil::CreateRb5Session(*store_, name);
   }
 
   std::string NewJob(const std::string& session) {
     storage::JobRecord j;
     j.session_id = session;
     j.display_name = "job";
-    absl::StatusOr<storage::JobRecord> made = store_->CreateJob(j);
-    EXPECT_TRUE(made.ok()) << made.status();
-    return made.ok() ? made->job_id : "";
+    return testutil::CreateJob(*store_, j);
   }
 
   WebResponse Get(const std::string& path, std::map<std::string, std::string> params = {}) {
@@ -96,13 +74,6 @@ std::string NextToken(const std::string& html) {
     }
   }
   return out;
-}
-
-// `html` without its ISO timestamps (the report's "report generated" is the time of
-// rendering, to the second).
-std::string WithoutTimes(const std::string& html) {
-  static const std::regex kTime("[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9]{2}:[0-9]{2}:[0-9]{2}Z");
-  return std::regex_replace(html, kTime, "TIME");
 }
 
 // Every session id linked from a sessions page.
@@ -227,7 +198,10 @@ class WebViewAuthTest : public WebViewTest {
  protected:
   void SetUp() override {
     WebViewTest::SetUp();
-    absl::StatusOr<auth::TokenSet> tokens = auth::ParseTokenYaml(kTokens, "test");
+    absl::StatusOr<auth::TokenSet> tokens =
+        auth::ParseTokenYaml(testutil::TokensYaml({testutil::kEngineerToken, testutil::kCellToken,
+                                                   testutil::kAdminToken}),
+                             "test");
     ASSERT_TRUE(tokens.ok()) << tokens.status();
     authorizer_ =
         std::make_unique<auth::Authorizer>(*std::move(tokens), auth::DefaultOpenMethods());
