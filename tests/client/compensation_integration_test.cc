@@ -5,7 +5,6 @@
 // nominal joints, compared after the best rigid fit of the frame (computed here).
 #include <gtest/gtest.h>
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -23,6 +22,7 @@
 #include "calib/sim/cell.h"
 #include "nlohmann/json.hpp"
 #include "process_test.h"
+#include "support/rigid_fit.h"
 
 namespace calib {
 namespace {
@@ -37,27 +37,6 @@ sim::VirtualCell Cell(int poses, std::uint64_t seed) {
   absl::StatusOr<sim::VirtualCell> cell = sim::SimulateCell(o);
   EXPECT_TRUE(cell.ok()) << cell.status();
   return *cell;
-}
-
-// Mean |R a + t - b| after the least-squares rigid fit of a onto b (Kabsch, SVD).
-double MeanAfterRigidFit(const std::vector<Eigen::Vector3d>& a,
-                         const std::vector<Eigen::Vector3d>& b) {
-  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
-  for (size_t k = 0; k < a.size(); ++k) {
-    ca += a[k] / static_cast<double>(a.size());
-    cb += b[k] / static_cast<double>(b.size());
-  }
-  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-  for (size_t k = 0; k < a.size(); ++k) h += (a[k] - ca) * (b[k] - cb).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
-  const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
-  double mean = 0;
-  for (size_t k = 0; k < a.size(); ++k) {
-    mean += (r * (a[k] - ca) + cb - b[k]).norm() / static_cast<double>(a.size());
-  }
-  return mean;
 }
 
 std::string ReadFile(const std::string& path) {
@@ -162,8 +141,8 @@ TEST_F(CompensationIntegrationTest, HeldOutTargetsThroughCalibctl) {
     ASSERT_TRUE(absl::SimpleAtod(row[9], &x));
     EXPECT_NEAR(x, kinematics::ToolPosition(nominal, q)->x(), 1e-5);
   }
-  const double before = MeanAfterRigidFit(at_nominal, goal);
-  const double after = MeanAfterRigidFit(at_corrected, goal);
+  const double before = testing::ErrorsAfterRigidFit(at_nominal, goal).mean_mm;
+  const double after = testing::ErrorsAfterRigidFit(at_corrected, goal).mean_mm;
   EXPECT_GT(before, 0.5);
   EXPECT_LT(after, 0.2 * before) << "before " << before << " mm, after " << after << " mm";
 

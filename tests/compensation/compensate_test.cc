@@ -1,12 +1,11 @@
 // Compensation against the virtual cell's true arm (lib/sim: the paper's Table 3 RB5-850,
 // preset rb5-850-table3), on held-out targets, after the best rigid fit of the frame
 // (distances leave the base frame free). The fit is computed here (Horn's closed form with
-// an SVD), independently of the library's Eigen::umeyama.
+// an SVD, tests/support/rigid_fit.h), independently of the library's Eigen::umeyama.
 #include "calib/compensation/compensate.h"
 
 #include <gtest/gtest.h>
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -16,39 +15,13 @@
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
 #include "calib/sim/cell.h"
+#include "support/rigid_fit.h"
 
 namespace calib::compensation {
 namespace {
 
-struct ErrorFigures {
-  double mean_mm = 0.0;
-  double max_mm = 0.0;
-};
-
-// Mean / max of |R a_k + t - b_k| after the least-squares rigid fit (R, t) of a onto b.
-ErrorFigures AfterRigidFit(const std::vector<Eigen::Vector3d>& a,
-                           const std::vector<Eigen::Vector3d>& b) {
-  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
-  for (size_t k = 0; k < a.size(); ++k) {
-    ca += a[k];
-    cb += b[k];
-  }
-  ca /= static_cast<double>(a.size());
-  cb /= static_cast<double>(b.size());
-  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-  for (size_t k = 0; k < a.size(); ++k) h += (a[k] - ca) * (b[k] - cb).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
-  const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
-  ErrorFigures f;
-  for (size_t k = 0; k < a.size(); ++k) {
-    const double e = (r * (a[k] - ca) + cb - b[k]).norm();
-    f.mean_mm += e / static_cast<double>(a.size());
-    f.max_mm = std::max(f.max_mm, e);
-  }
-  return f;
-}
+using ErrorFigures = ::calib::testing::RigidFitErrors;
+using ::calib::testing::ErrorsAfterRigidFit;
 
 sim::VirtualCell Cell(std::uint64_t seed, int poses) {
   sim::CellOptions o;
@@ -97,7 +70,7 @@ BeforeAfter TrueArmErrors(const std::vector<Target>& targets, const Compensation
     at_nominal.push_back(*kinematics::ToolPosition(truth, r.targets[k].nominal_joints_deg));
     at_corrected.push_back(*kinematics::ToolPosition(truth, r.targets[k].corrected_joints_deg));
   }
-  return {AfterRigidFit(at_nominal, goal), AfterRigidFit(at_corrected, goal)};
+  return {ErrorsAfterRigidFit(at_nominal, goal), ErrorsAfterRigidFit(at_corrected, goal)};
 }
 
 TEST(Compensate, TrueArmErrorDropsOnHeldOutTargets) {
@@ -217,8 +190,12 @@ TEST(Compensate, UnreachableTargetsAreFlaggedWithAReason) {
       Target{q, {}, {}},                           // corrections blocked by the limits
       Target{{0, 0, 400, 0, 0, 0}, {}, {}},        // nominal joints outside the limits
   };
-  auto far = Compensate(nominal, kinematics::Rb5_850Table3(),
-                        absl::MakeConstSpan(targets).subspan(0, 1), {});
+  // targets[k] alone, compensated with `model` as the nominal model.
+  const auto compensate_one = [&](const kinematics::RobotModel& model, size_t k) {
+    return Compensate(model, kinematics::Rb5_850Table3(),
+                      absl::MakeConstSpan(targets).subspan(k, 1), {});
+  };
+  auto far = compensate_one(nominal, 0);
   ASSERT_TRUE(far.ok()) << far.status();
   EXPECT_FALSE(far->targets[0].reachable);
   EXPECT_NE(far->targets[0].reason.find("nominal model does not reach"), std::string::npos)
@@ -229,8 +206,7 @@ TEST(Compensate, UnreachableTargetsAreFlaggedWithAReason) {
                 .norm(),
             1e-9);
 
-  auto pinned = Compensate(limited, kinematics::Rb5_850Table3(),
-                           absl::MakeConstSpan(targets).subspan(1, 1), {});
+  auto pinned = compensate_one(limited, 1);
   ASSERT_TRUE(pinned.ok()) << pinned.status();
   const TargetResult& p = pinned->targets[0];
   EXPECT_FALSE(p.reachable);
@@ -243,8 +219,7 @@ TEST(Compensate, UnreachableTargetsAreFlaggedWithAReason) {
 
   kinematics::RobotModel narrow = nominal;
   narrow.links[2].joint_max_deg = 150;
-  auto outside = Compensate(narrow, kinematics::Rb5_850Table3(),
-                            absl::MakeConstSpan(targets).subspan(2, 1), {});
+  auto outside = compensate_one(narrow, 2);
   ASSERT_TRUE(outside.ok()) << outside.status();
   EXPECT_FALSE(outside->targets[0].reachable);
   EXPECT_NE(outside->targets[0].reason.find("q3 = 400"), std::string::npos)

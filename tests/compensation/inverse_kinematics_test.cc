@@ -10,6 +10,7 @@
 #include "calib/compensation/frame_alignment.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
+#include "support/rigid_fit.h"
 
 namespace calib::compensation {
 namespace {
@@ -106,7 +107,6 @@ TEST(FitCalibratedFrame, MatchesAnIndependentKabsch) {
   auto fit = FitCalibratedFrame(nom, cal, 50, 3);
   ASSERT_TRUE(fit.ok()) << fit.status();
   const auto qs = SampleJointSets(nom, 50, 3);
-  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> a, b;
   for (const auto& q : qs) {
     for (size_t i = 0; i < q.size(); ++i) {
@@ -115,18 +115,10 @@ TEST(FitCalibratedFrame, MatchesAnIndependentKabsch) {
     }
     a.push_back(*kinematics::ToolPosition(cal, q));
     b.push_back(*kinematics::ToolPosition(nom, q));
-    ca += a.back() / 50.0;
-    cb += b.back() / 50.0;
   }
-  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-  for (size_t k = 0; k < a.size(); ++k) h += (a[k] - ca) * (b[k] - cb).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
-  const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
-  const Eigen::Vector3d t = cb - r * ca;
-  EXPECT_TRUE(fit->nominal_from_calibrated.linear().isApprox(r, 1e-9));
-  EXPECT_LT((fit->nominal_from_calibrated.translation() - t).norm(), 1e-7);
+  const testing::RigidFit expected = testing::FitRigid(a, b);
+  EXPECT_TRUE(fit->nominal_from_calibrated.linear().isApprox(expected.rotation, 1e-9));
+  EXPECT_LT((fit->nominal_from_calibrated.translation() - expected.translation).norm(), 1e-7);
   EXPECT_GT(fit->rms_mm, 0.1);  // the two arms do differ in shape
   EXPECT_GE(fit->max_mm, fit->rms_mm);
 }
