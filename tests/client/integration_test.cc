@@ -278,12 +278,8 @@ TEST_F(IntegrationTest, WholeWorkflowThroughCalibctl) {
 // of the symmetric jig is its own) reach the calibration, which identifies more than the
 // distance model on the same captures and returns the jig's mounting rotation.
 TEST_F(IntegrationTest, PoseModelUsesTheScansOrientations) {
-  const std::string dir = root_.path() + "/dataset";
-  RunResult sim = Calibctl({"simulate", dir, "--poses", "30", "--density", "1.5", "--seed", "5"});
-  ASSERT_EQ(sim.exit_code, 0) << sim.err;
-  RunResult up = Calibctl({"upload", dir, "--robot", "rb5-850", "-j", "2"});
-  ASSERT_EQ(up.exit_code, 0) << up.err;
-  const std::string session(absl::StripAsciiWhitespace(up.out));
+  std::string session;
+  ASSERT_NO_FATAL_FAILURE(SimulateAndUpload(server_, root_.path() + "/dataset", 30, 5, &session));
   RunResult distance = Calibctl({"calibrate", "-s", session, "--wait", "--json"});
   ASSERT_EQ(distance.exit_code, 0) << distance.err;
   RunResult pose = Calibctl({"calibrate", "-s", session, "--model", "pose", "--wait", "--json"});

@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "absl/strings/strip.h"
 #include "nlohmann/json.hpp"
 #include "process_test.h"
 #include "support/postgres_test_fixture.h"
@@ -44,12 +43,8 @@ class PostgresIntegrationTest : public testing::PostgresTest {
 };
 
 TEST_F(PostgresIntegrationTest, UploadAndCalibrateOneSession) {
-  const std::string dir = root_.path() + "/dataset";
-  RunResult sim = Calibctl({"simulate", dir, "--poses", "24", "--density", "1.5", "--seed", "5"});
-  ASSERT_EQ(sim.exit_code, 0) << sim.err;
-  RunResult up = Calibctl({"upload", dir, "--robot", "rb5-850", "-j", "2"});
-  ASSERT_EQ(up.exit_code, 0) << up.err;
-  const std::string session(absl::StripAsciiWhitespace(up.out));
+  std::string session;
+  ASSERT_NO_FATAL_FAILURE(SimulateAndUpload(server_, root_.path() + "/dataset", 24, 5, &session));
   ASSERT_FALSE(session.empty());
 
   RunResult cal = Calibctl({"calibrate", "-s", session, "--wait", "--json"});
