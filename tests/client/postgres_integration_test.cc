@@ -11,21 +11,17 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "absl/strings/strip.h"
 #include "nlohmann/json.hpp"
 #include "process_test.h"
-#include "support/postgres_test_db.h"
+#include "support/postgres_test_fixture.h"
 
 namespace calib {
 namespace {
 
-class PostgresIntegrationTest : public ::testing::Test {
+class PostgresIntegrationTest : public testing::PostgresTest {
  protected:
   void SetUp() override {
-    absl::StatusOr<std::string> url =
-        testing::PostgresTestDatabase(testing::PostgresDatabaseNameFor(root_.path()));
-    ASSERT_TRUE(url.ok()) << url.status();
-    url_ = *url;
+    ASSERT_NO_FATAL_FAILURE(PostgresTest::SetUp());
     data_dir_ = root_.path() + "/data";
     StartServer();
   }
@@ -40,25 +36,15 @@ class PostgresIntegrationTest : public ::testing::Test {
     args.insert(args.begin(), {"--server", server_.address(), "--quiet"});
     return RunProcess(kCalibctl, args, {}, 180);
   }
-  int64_t Count(const std::string& table) {
-    absl::StatusOr<int64_t> n = testing::PostgresQueryInt(url_, "SELECT COUNT(*) FROM " + table);
-    EXPECT_TRUE(n.ok()) << n.status();
-    return n.ok() ? *n : -1;
-  }
+  int64_t Count(const std::string& table) { return QueryInt("SELECT COUNT(*) FROM " + table); }
 
-  TempDir root_;
-  std::string url_;
   std::string data_dir_;
   CalibdProcess server_;
 };
 
 TEST_F(PostgresIntegrationTest, UploadAndCalibrateOneSession) {
-  const std::string dir = root_.path() + "/dataset";
-  RunResult sim = Calibctl({"simulate", dir, "--poses", "24", "--density", "1.5", "--seed", "5"});
-  ASSERT_EQ(sim.exit_code, 0) << sim.err;
-  RunResult up = Calibctl({"upload", dir, "--robot", "rb5-850", "-j", "2"});
-  ASSERT_EQ(up.exit_code, 0) << up.err;
-  const std::string session(absl::StripAsciiWhitespace(up.out));
+  std::string session;
+  ASSERT_NO_FATAL_FAILURE(SimulateAndUpload(server_, root_.path() + "/dataset", 24, 5, &session));
   ASSERT_FALSE(session.empty());
 
   RunResult cal = Calibctl({"calibrate", "-s", session, "--wait", "--json"});
