@@ -7,10 +7,12 @@
 #include <memory>
 #include <string>
 
+#include "absl/strings/string_view.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "calib/base/grpc_status.h"
 #include "calib/base/text.h"
+#include "server/interceptor_factory.h"
 
 namespace calib::server {
 namespace {
@@ -29,8 +31,9 @@ class RpcLogInterceptor : public grpc::experimental::Interceptor {
     if (methods->QueryInterceptionHookPoint(
             grpc::experimental::InterceptionHookPoints::PRE_SEND_STATUS)) {
       const grpc::Status status = methods->GetSendStatus();
+      const absl::string_view full_method = FullMethodName(*info_);
       const std::string method =
-          base::QuoteForMessage(info_->method() != nullptr ? info_->method() : "?", 128);
+          base::QuoteForMessage(full_method.empty() ? "?" : full_method, 128);
       const std::string peer = base::QuoteForMessage(info_->server_context()->peer(), 128);
       const double ms = absl::ToDoubleMilliseconds(absl::Now() - start_);
       const bool noisy = method.rfind("/grpc.", 0) == 0;  // health, reflection
@@ -52,19 +55,11 @@ class RpcLogInterceptor : public grpc::experimental::Interceptor {
   absl::Time start_;
 };
 
-class RpcLogInterceptorFactory : public grpc::experimental::ServerInterceptorFactoryInterface {
- public:
-  grpc::experimental::Interceptor* CreateServerInterceptor(
-      grpc::experimental::ServerRpcInfo* info) override {
-    return new RpcLogInterceptor(info);
-  }
-};
-
 }  // namespace
 
 std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>
 NewRpcLogInterceptorFactory() {
-  return std::make_unique<RpcLogInterceptorFactory>();
+  return MakeInterceptorFactory<RpcLogInterceptor>();
 }
 
 }  // namespace calib::server

@@ -10,6 +10,7 @@
 
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "server/interceptor_factory.h"
 
 namespace calib::server {
 namespace {
@@ -33,8 +34,7 @@ class RpcMetricsInterceptor : public grpc::experimental::Interceptor {
     if (methods->QueryInterceptionHookPoint(
             grpc::experimental::InterceptionHookPoints::PRE_SEND_STATUS)) {
       const grpc::Status status = methods->GetSendStatus();
-      const auto [service, method] =
-          RpcMethodLabels(info_->method() != nullptr ? info_->method() : "");
+      const auto [service, method] = RpcMethodLabels(FullMethodName(*info_));
       metrics_->RecordRpc(service, method, static_cast<absl::StatusCode>(status.error_code()),
                           absl::Now() - start_);
     }
@@ -45,18 +45,6 @@ class RpcMetricsInterceptor : public grpc::experimental::Interceptor {
   grpc::experimental::ServerRpcInfo* info_;
   Metrics* metrics_;
   absl::Time start_;
-};
-
-class RpcMetricsInterceptorFactory : public grpc::experimental::ServerInterceptorFactoryInterface {
- public:
-  explicit RpcMetricsInterceptorFactory(Metrics* metrics) : metrics_(metrics) {}
-  grpc::experimental::Interceptor* CreateServerInterceptor(
-      grpc::experimental::ServerRpcInfo* info) override {
-    return new RpcMetricsInterceptor(info, metrics_);
-  }
-
- private:
-  Metrics* metrics_;
 };
 
 }  // namespace
@@ -77,7 +65,7 @@ std::pair<std::string, std::string> RpcMethodLabels(std::string_view full_method
 
 std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>
 NewRpcMetricsInterceptorFactory(Metrics* metrics) {
-  return std::make_unique<RpcMetricsInterceptorFactory>(metrics);
+  return MakeInterceptorFactory<RpcMetricsInterceptor>(metrics);
 }
 
 }  // namespace calib::server

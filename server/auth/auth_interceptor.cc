@@ -10,6 +10,7 @@
 #include "absl/strings/strip.h"
 #include "calib/base/grpc_status.h"
 #include "calib/base/text.h"
+#include "server/interceptor_factory.h"
 
 namespace calib::server::auth {
 
@@ -17,11 +18,8 @@ using grpc::experimental::InterceptionHookPoints;
 
 class AuthInterceptor : public grpc::experimental::Interceptor {
  public:
-  AuthInterceptor(AuthGate* gate, grpc::experimental::ServerRpcInfo* info)
-      : gate_(gate),
-        info_(info),
-        method_(info->method() != nullptr ? info->method() : ""),
-        rule_(RuleFor(method_)) {}
+  AuthInterceptor(grpc::experimental::ServerRpcInfo* info, AuthGate* gate)
+      : gate_(gate), info_(info), method_(FullMethodName(*info)), rule_(RuleFor(method_)) {}
   ~AuthInterceptor() override { gate_->Forget(info_->server_context(), this); }
 
   void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
@@ -85,25 +83,9 @@ class AuthInterceptor : public grpc::experimental::Interceptor {
   std::string audit_role_ = "-";
 };
 
-namespace {
-
-class AuthInterceptorFactory : public grpc::experimental::ServerInterceptorFactoryInterface {
- public:
-  explicit AuthInterceptorFactory(AuthGate* gate) : gate_(gate) {}
-  grpc::experimental::Interceptor* CreateServerInterceptor(
-      grpc::experimental::ServerRpcInfo* info) override {
-    return new AuthInterceptor(gate_, info);
-  }
-
- private:
-  AuthGate* gate_;
-};
-
-}  // namespace
-
 std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>
 AuthGate::NewInterceptorFactory() {
-  return std::make_unique<AuthInterceptorFactory>(this);
+  return MakeInterceptorFactory<AuthInterceptor>(this);
 }
 
 absl::StatusOr<Caller> AuthGate::CallerOf(const grpc::ServerContextBase* call) const {
