@@ -48,6 +48,7 @@ add_library(calib_server_lib STATIC
   planning_service.cc
   metrics_endpoint.cc
   compensation_service.cc
+  handler.cc
   robot_service.cc
   rpc_log.cc
   rpc_metrics.cc

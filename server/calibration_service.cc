@@ -13,10 +13,9 @@
 #include "calib/base/status_macros.h"
 #include "calib/base/text.h"
 #include "calib/v1/job.grpc.pb.h"
-#include "server/access.h"
 #include "server/convert.h"
+#include "server/handler.h"
 #include "server/services.h"
-#include "server/string_limits.h"
 #include "server/stored_job.h"
 #include "server/validation.h"
 
@@ -31,11 +30,11 @@ class CalibrationService final : public v1::CalibrationService::Service {
 
   grpc::Status SubmitCalibration(grpc::ServerContext* context,
                                  const v1::SubmitCalibrationRequest* req, v1::Job* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    absl::StatusOr<storage::JobRecord> job = Submit(*req);
-    if (job.ok()) JobToProto(*job, nullptr, resp);
-    return base::ToGrpcStatus(job.status());
+    return Serve(*ctx_, context, *req, Access::Session(req->session_id()), [&]() -> absl::Status {
+      ASSIGN_OR_RETURN(const storage::JobRecord job, Submit(*req));
+      JobToProto(job, nullptr, resp);
+      return absl::OkStatus();
+    });
   }
 
   grpc::Status GetJob(grpc::ServerContext* context, const v1::GetJobRequest* req,
@@ -47,19 +46,18 @@ class CalibrationService final : public v1::CalibrationService::Service {
   // A cell token's list holds only the jobs of its own sessions (a page may then be short).
   grpc::Status ListJobs(grpc::ServerContext* context, const v1::ListJobsRequest* req,
                         v1::ListJobsResponse* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    absl::StatusOr<auth::Caller> caller = CallerForSession(*ctx_, context, req->session_id());
-    CALIB_RETURN_IF_REFUSED(caller.status());
-    absl::StatusOr<int> size = PageSize(req->page_size(), 50, kMaxJobsPage);
-    if (!size.ok()) return base::ToGrpcStatus(size.status());
-    absl::flat_hash_map<std::string, bool> visible;  // session id -> caller may see it
-    return base::ToGrpcStatus(
-        FillPage(ctx_->store->ListJobs(req->session_id(), *size, req->page_token()), resp,
-                 [&](const storage::JobRecord& j) {
-                   if (SeesSession(*caller, j.session_id, visible)) {
-                     JobToProto(j, nullptr, resp->add_jobs());
-                   }
-                 }));
+    return Serve(*ctx_, context, *req, Access::Session(req->session_id()),
+                 [&](const auth::Caller& caller) -> absl::Status {
+                   ASSIGN_OR_RETURN(const int size, PageSize(req->page_size(), 50, kMaxJobsPage));
+                   absl::flat_hash_map<std::string, bool> visible;  // session id -> may see it
+                   return FillPage(
+                       ctx_->store->ListJobs(req->session_id(), size, req->page_token()), resp,
+                       [&](const storage::JobRecord& j) {
+                         if (SeesSession(caller, j.session_id, visible)) {
+                           JobToProto(j, nullptr, resp->add_jobs());
+                         }
+                       });
+                 });
   }
 
   grpc::Status CancelJob(grpc::ServerContext* context, const v1::CancelJobRequest* req,
@@ -72,41 +70,36 @@ class CalibrationService final : public v1::CalibrationService::Service {
   // the whole job. UNAVAILABLE when the server shuts down, CANCELLED when the watcher left.
   grpc::Status WatchJob(grpc::ServerContext* context, const v1::WatchJobRequest* req,
                         grpc::ServerWriter<v1::WatchJobResponse>* writer) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
-    return base::ToGrpcStatus(Watch(*context, req->job_id(), *writer));
+    return Serve(*ctx_, context, *req, Access::Job(req->job_id()),
+                 [&] { return Watch(*context, req->job_id(), *writer); });
   }
 
   grpc::Status GetJobResult(grpc::ServerContext* context, const v1::GetJobResultRequest* req,
                             v1::CalibrationResult* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
-    absl::StatusOr<v1::CalibrationResult> result = Result(req->job_id());
-    if (result.ok()) *resp = *std::move(result);
-    return base::ToGrpcStatus(result.status());
+    return Serve(*ctx_, context, *req, Access::Job(req->job_id()), [&]() -> absl::Status {
+      ASSIGN_OR_RETURN(*resp, Result(req->job_id()));
+      return absl::OkStatus();
+    });
   }
 
   grpc::Status GetJobReport(grpc::ServerContext* context, const v1::GetJobReportRequest* req,
                             v1::JobReport* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
-    absl::StatusOr<v1::JobReport> report =
-        RenderStoredJobReport(*ctx_->store, *ctx_->robots, req->job_id());
-    if (report.ok()) *resp = *std::move(report);
-    return base::ToGrpcStatus(report.status());
+    return Serve(*ctx_, context, *req, Access::Job(req->job_id()), [&]() -> absl::Status {
+      ASSIGN_OR_RETURN(*resp, RenderStoredJobReport(*ctx_->store, *ctx_->robots, req->job_id()));
+      return absl::OkStatus();
+    });
   }
 
  private:
-  // GetJob / CancelJob: after the request's limits, the job as `act(req.job_id())` leaves
-  // it, for a caller that may see it.
+  // GetJob / CancelJob: the job as `act(req.job_id())` leaves it, for a caller that may
+  // see it.
   template <typename Request, typename Act>
   grpc::Status AnswerJob(grpc::ServerContext* context, const Request& req, v1::Job* resp, Act act) {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(req));
-    const std::string& job_id = req.job_id();
-    CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, job_id).status());
-    absl::Status s = RequireNonEmpty(job_id, "job_id");
-    if (s.ok()) s = FillJob(*ctx_->store, act(job_id), resp);
-    return base::ToGrpcStatus(s);
+    return Serve(*ctx_, context, req, Access::Job(req.job_id()), [&] {
+      absl::Status s = RequireNonEmpty(req.job_id(), "job_id");
+      if (s.ok()) s = FillJob(*ctx_->store, act(req.job_id()), resp);
+      return s;
+    });
   }
 
   // Whether `caller` may see session `session_id` (memoized in `visible`; a session that

@@ -9,12 +9,10 @@
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
 #include "calib/v1/capture.grpc.pb.h"
-#include "server/access.h"
-#include "server/alloc_guard.h"
 #include "server/convert.h"
+#include "server/handler.h"
 #include "server/ingest/ingest.h"
 #include "server/services.h"
-#include "server/string_limits.h"
 #include "server/validation.h"
 
 namespace calib::server {
@@ -39,63 +37,63 @@ class CaptureService final : public v1::CaptureService::Service {
                 .metrics = ctx->metrics} {}
 
   // The header is checked (BeginScanUpload) before any chunk is read; then the chunks
-  // until the client half-closes.
+  // until the client half-closes. A cell token's upload is refused after the header (whose
+  // session it names), before any chunk.
   grpc::Status UploadCapture(grpc::ServerContext* context,
                              grpc::ServerReader<v1::UploadCaptureRequest>* reader,
                              v1::UploadCaptureResponse* resp) override {
-    return GuardAllocation("UploadCapture", [&] {
-      const absl::StatusOr<storage::CaptureRecord> stored = ReceiveUpload(context, reader);
-      if (ctx_->on_upload_finished) ctx_->on_upload_finished(stored.status());
-      return AnswerCapture(stored, resp->mutable_capture());
-    });
+    return ServeStream(*ctx_, context, "UploadCapture", Access::Any(),
+                       [&](const auth::Caller& caller) {
+                         const absl::StatusOr<storage::CaptureRecord> stored =
+                             ReceiveUpload(context, caller, *reader);
+                         if (ctx_->on_upload_finished) ctx_->on_upload_finished(stored.status());
+                         return AnswerCapture(stored, resp->mutable_capture());
+                       });
   }
 
   grpc::Status AddMeasuredCapture(grpc::ServerContext* context,
                                   const v1::AddMeasuredCaptureRequest* req,
                                   v1::Capture* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    return AnswerCapture(IngestMeasured(ingest_, *req), resp);
+    return Serve(*ctx_, context, *req, Access::Session(req->session_id()),
+                 [&] { return AnswerCapture(IngestMeasured(ingest_, *req), resp); });
   }
 
   grpc::Status GetCapture(grpc::ServerContext* context, const v1::GetCaptureRequest* req,
                           v1::Capture* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    if (absl::Status s = RequireNonEmpty(req->session_id(), "session_id"); !s.ok()) {
-      return base::ToGrpcStatus(s);
-    }
-    return AnswerCapture(ctx_->store->GetCapture(req->session_id(), req->pose_id()), resp);
+    return Serve(*ctx_, context, *req, Access::Session(req->session_id()), [&] {
+      if (absl::Status s = RequireNonEmpty(req->session_id(), "session_id"); !s.ok()) {
+        return base::ToGrpcStatus(s);
+      }
+      return AnswerCapture(ctx_->store->GetCapture(req->session_id(), req->pose_id()), resp);
+    });
   }
 
   grpc::Status ListCaptures(grpc::ServerContext* context, const v1::ListCapturesRequest* req,
                             v1::ListCapturesResponse* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    absl::StatusOr<int> size = PageSize(req->page_size(), 100, kMaxCapturesPage);
-    absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
-    if (s.ok()) s = size.status();
-    if (!s.ok()) return base::ToGrpcStatus(s);
-    return base::ToGrpcStatus(FillPage(
-        ctx_->store->ListCaptures(req->session_id(), *size, req->page_token()), resp,
-        [&](const storage::CaptureRecord& c) { CaptureToProto(c, resp->add_captures()); }));
+    return Serve(*ctx_, context, *req, Access::Session(req->session_id()), [&] {
+      absl::StatusOr<int> size = PageSize(req->page_size(), 100, kMaxCapturesPage);
+      absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
+      if (s.ok()) s = size.status();
+      if (!s.ok()) return s;
+      return FillPage(
+          ctx_->store->ListCaptures(req->session_id(), *size, req->page_token()), resp,
+          [&](const storage::CaptureRecord& c) { CaptureToProto(c, resp->add_captures()); });
+    });
   }
 
   grpc::Status DeleteCapture(grpc::ServerContext* context, const v1::DeleteCaptureRequest* req,
                              v1::DeleteCaptureResponse*) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
-    if (s.ok()) s = ctx_->store->DeleteCapture(req->session_id(), req->pose_id());
-    return base::ToGrpcStatus(s);
+    return Serve(*ctx_, context, *req, Access::Session(req->session_id()), [&] {
+      absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
+      if (s.ok()) s = ctx_->store->DeleteCapture(req->session_id(), req->pose_id());
+      return s;
+    });
   }
 
   grpc::Status ReprocessCapture(grpc::ServerContext* context,
                                 const v1::ReprocessCaptureRequest* req,
                                 v1::Capture* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    return GuardAllocation("ReprocessCapture", [&] {
+    return Serve(*ctx_, context, *req, Access::Session(req->session_id()), [&] {
       return AnswerCapture(server::ReprocessCapture(ingest_, req->session_id(), req->pose_id()),
                            resp);
     });
@@ -103,10 +101,8 @@ class CaptureService final : public v1::CaptureService::Service {
 
  private:
   absl::StatusOr<storage::CaptureRecord> ReceiveUpload(
-      grpc::ServerContext* context, grpc::ServerReader<v1::UploadCaptureRequest>* reader) {
-    // Refused before the first message is read; a cell token's upload is refused after
-    // the header (whose session it names), before any chunk.
-    ASSIGN_OR_RETURN(const auth::Caller caller, CallerOf(*ctx_, context));
+      grpc::ServerContext* context, const auth::Caller& caller,
+      grpc::ServerReader<v1::UploadCaptureRequest>& reader) {
     // A stream silent for upload_idle_timeout_seconds is cancelled with DEADLINE_EXCEEDED
     // (the blocked Read returns false); the budget goes back when `upload` is dropped.
     std::unique_ptr<IdleWatchdog::Watch> idle;
@@ -117,22 +113,24 @@ class CaptureService final : public v1::CaptureService::Service {
       });
     }
     v1::UploadCaptureRequest msg;
+    // The next message, its limits checked (a second header's too).
     auto read = [&] {
-      const bool got = reader->Read(&msg);
+      absl::StatusOr<bool> got = ReadRequest(reader, msg);
       if (idle != nullptr) idle->Touch();
       return got;
     };
-    const bool got_first = read();
+    const absl::StatusOr<bool> got_first = read();
     if (idle != nullptr && idle->fired()) return absl::DeadlineExceededError(IdleMessage());
-    if (got_first) RETURN_IF_ERROR(CheckRequestLimits(msg));
-    ASSIGN_OR_RETURN(ScanUpload upload, BeginScanUpload(ingest_, got_first ? &msg : nullptr));
+    RETURN_IF_ERROR(got_first);
+    ASSIGN_OR_RETURN(ScanUpload upload, BeginScanUpload(ingest_, *got_first ? &msg : nullptr));
     RETURN_IF_ERROR(CheckSessionAccess(*ctx_, context, caller, upload.session));
     if (ctx_->on_upload_begun) ctx_->on_upload_begun();
-    while (read()) {
+    while (true) {
+      ASSIGN_OR_RETURN(const bool got, read());
+      if (!got) break;
       if (ctx_->metrics != nullptr && msg.payload_case() == v1::UploadCaptureRequest::kChunk) {
         ctx_->metrics->AddUploadBytes(static_cast<int64_t>(msg.chunk().size()));
       }
-      RETURN_IF_ERROR(CheckRequestLimits(msg));  // a second header, too
       RETURN_IF_ERROR(upload.assembler.Add(msg));
     }
     if (idle != nullptr && idle->fired()) return absl::DeadlineExceededError(IdleMessage());

@@ -11,11 +11,10 @@
 #include "calib/compensation/compensate.h"
 #include "calib/compensation/euler_angles.h"
 #include "calib/v1/compensation.grpc.pb.h"
-#include "server/access.h"
+#include "server/handler.h"
 #include "server/robot_registry.h"
 #include "server/services.h"
 #include "server/stored_job.h"
-#include "server/string_limits.h"
 #include "server/validation.h"
 
 namespace calib::server {
@@ -117,13 +116,11 @@ class CompensationService final : public v1::CompensationService::Service {
 
   grpc::Status Compensate(grpc::ServerContext* context, const v1::CompensateRequest* req,
                           v1::CompensateResponse* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    if (req->model_case() == v1::CompensateRequest::kJobId) {
-      CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
-    } else {
-      CALIB_RETURN_IF_REFUSED(CallerOf(*ctx_, context).status());
-    }
-    return base::ToGrpcStatus(Run(*req, resp));
+    // A job's models are the job's session's: its caller must see that session.
+    const Access access = req->model_case() == v1::CompensateRequest::kJobId
+                              ? Access::Job(req->job_id())
+                              : Access::Any();
+    return Serve(*ctx_, context, *req, access, [&] { return Run(*req, resp); });
   }
 
  private:

@@ -9,9 +9,8 @@
 #include "calib/base/status_macros.h"
 #include "calib/planning/plan.h"
 #include "calib/v1/planning.grpc.pb.h"
-#include "server/access.h"
+#include "server/handler.h"
 #include "server/services.h"
-#include "server/string_limits.h"
 #include "server/validation.h"
 
 namespace calib::server {
@@ -119,9 +118,7 @@ class PlanningService final : public v1::PlanningService::Service {
 
   grpc::Status PlanPoses(grpc::ServerContext* context, const v1::PlanPosesRequest* req,
                          v1::PlanPosesResponse* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerOf(*ctx_, context).status());
-    return base::ToGrpcStatus(Plan(*req, resp));
+    return Serve(*ctx_, context, *req, Access::Any(), [&] { return Plan(*req, resp); });
   }
 
  private:

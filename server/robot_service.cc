@@ -5,10 +5,9 @@
 #include "calib/base/grpc_status.h"
 #include "calib/base/status_macros.h"
 #include "calib/v1/robot.grpc.pb.h"
-#include "server/access.h"
 #include "server/convert.h"
+#include "server/handler.h"
 #include "server/services.h"
-#include "server/string_limits.h"
 #include "server/validation.h"
 
 namespace calib::server {
@@ -25,43 +24,42 @@ class RobotService final : public v1::RobotService::Service {
  public:
   explicit RobotService(ServiceContext* ctx) : ctx_(ctx) {}
 
-  grpc::Status ListRobotModels(grpc::ServerContext* context, const v1::ListRobotModelsRequest*,
+  grpc::Status ListRobotModels(grpc::ServerContext* context, const v1::ListRobotModelsRequest* req,
                                v1::ListRobotModelsResponse* resp) override {
-    CALIB_RETURN_IF_REFUSED(CallerOf(*ctx_, context).status());
-    absl::StatusOr<std::vector<RegisteredModel>> all = ctx_->robots->List();
-    if (all.ok()) {
-      for (const RegisteredModel& m : *all) (void)AnswerModel(m, resp->add_robot_models());
-    }
-    return base::ToGrpcStatus(all.status());
+    return Serve(*ctx_, context, *req, Access::Any(), [&]() -> absl::Status {
+      ASSIGN_OR_RETURN(const std::vector<RegisteredModel> all, ctx_->robots->List());
+      for (const RegisteredModel& m : all) (void)AnswerModel(m, resp->add_robot_models());
+      return absl::OkStatus();
+    });
   }
 
   grpc::Status GetRobotModel(grpc::ServerContext* context, const v1::GetRobotModelRequest* req,
                              v1::RobotModel* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerOf(*ctx_, context).status());
-    if (absl::Status s = RequireNonEmpty(req->name(), "name", "ListRobotModels lists the names");
-        !s.ok()) {
-      return base::ToGrpcStatus(s);
-    }
-    return AnswerModel(ctx_->robots->Get(req->name()), resp);
+    return Serve(*ctx_, context, *req, Access::Any(), [&] {
+      if (absl::Status s = RequireNonEmpty(req->name(), "name", "ListRobotModels lists the names");
+          !s.ok()) {
+        return base::ToGrpcStatus(s);
+      }
+      return AnswerModel(ctx_->robots->Get(req->name()), resp);
+    });
   }
 
   grpc::Status CreateRobotModel(grpc::ServerContext* context,
                                 const v1::CreateRobotModelRequest* req,
                                 v1::RobotModel* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerOf(*ctx_, context).status());
-    if (!req->urdf_text().empty() || !req->base_link().empty() || !req->tip_link().empty()) {
-      if (!req->model_text().empty()) {
-        return base::ToGrpcStatus(absl::InvalidArgumentError(
-            "set either model_text (a model file) or urdf_text (with base_link and tip_link), "
-            "not both"));
+    return Serve(*ctx_, context, *req, Access::Any(), [&] {
+      if (!req->urdf_text().empty() || !req->base_link().empty() || !req->tip_link().empty()) {
+        if (!req->model_text().empty()) {
+          return base::ToGrpcStatus(absl::InvalidArgumentError(
+              "set either model_text (a model file) or urdf_text (with base_link and tip_link), "
+              "not both"));
+        }
+        return AnswerModel(ctx_->robots->CreateFromUrdf(req->name(), req->urdf_text(),
+                                                        req->base_link(), req->tip_link()),
+                           resp);
       }
-      return AnswerModel(ctx_->robots->CreateFromUrdf(req->name(), req->urdf_text(),
-                                                      req->base_link(), req->tip_link()),
-                         resp);
-    }
-    return AnswerModel(ctx_->robots->Create(req->name(), req->model_text()), resp);
+      return AnswerModel(ctx_->robots->Create(req->name(), req->model_text()), resp);
+    });
   }
 
  private:

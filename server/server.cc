@@ -136,6 +136,7 @@ absl::StatusOr<std::unique_ptr<CalibServer>> CalibServer::Start(const ServerConf
   impl->context.on_upload_finished = std::move(hooks.on_upload_finished);
   impl->context.estimate_apex = std::move(hooks.estimate_apex);
   impl->context.on_upload_begun = std::move(hooks.on_upload_begun);
+  impl->context.on_call = std::move(hooks.on_call);
   impl->context.metrics = impl->metrics.get();
   impl->upload_budget = std::make_unique<UploadBudget>(config.max_upload_bytes_in_flight);
   impl->upload_watchdog =

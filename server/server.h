@@ -20,8 +20,9 @@ namespace calib::server {
 struct ServerHooks {
   // Hooks of the job runner (see job_runner.h).
   RunnerHooks runner;
-  // Called with the outcome of every UploadCapture call, on the call's thread, before the
-  // status is sent: a test knows the server is done with an upload (e.g. a cancelled one).
+  // Called with the outcome of every UploadCapture call past the caller check (Serve), on
+  // the call's thread, before the status is sent: a test knows the server is done with an
+  // upload (e.g. a cancelled one).
   std::function<void(const absl::Status&)> on_upload_finished;
   // Called by Shutdown() once health has shown NOT_SERVING for its window, just before the
   // gRPC server stops accepting calls and starts draining the ones in flight.
@@ -30,6 +31,9 @@ struct ServerHooks {
   ApexEstimator estimate_apex;
   // Called when an upload's header was accepted (its budget reserved), before its chunks.
   std::function<void()> on_upload_begun;
+  // Called by every calib.v1 handler with its method name ("GetSession") after the limits
+  // and the caller check, before its work (e.g. one that throws std::bad_alloc).
+  std::function<void(const std::string& method)> on_call;
 };
 
 class CalibServer {

@@ -4,6 +4,7 @@
 #define CALIB_SERVER_SERVICE_CONTEXT_H_
 
 #include <functional>
+#include <string>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -30,8 +31,8 @@ struct ServiceContext {
   ServerConfig config;
   // Who calls (server/access.h); null: authentication off.
   const auth::AuthGate* auth = nullptr;
-  // Test hook (empty in production): called with the outcome of every UploadCapture call,
-  // on the call's thread, before the status is sent to the client.
+  // Test hook (empty in production): called with the outcome of every UploadCapture call
+  // past the caller check, on the call's thread, before the status is sent to the client.
   std::function<void(const absl::Status&)> on_upload_finished;
   // Memory limits of the uploads (owned by CalibServer; null: none). See
   // ingest/upload_budget.h and ingest/idle_watchdog.h.
@@ -41,6 +42,10 @@ struct ServiceContext {
   // upload's header was accepted, before its chunks are read.
   ApexEstimator estimate_apex;
   std::function<void()> on_upload_begun;
+  // Test hook (empty in production): called by every calib.v1 handler with its method name
+  // ("GetSession") once the request's limits and the caller were checked, before the
+  // handler's own work, inside its allocation guard (server/handler.h).
+  std::function<void(const std::string& method)> on_call;
   // Where the services record (owned by CalibServer); null: metrics are off.
   Metrics* metrics = nullptr;
 };

@@ -1,6 +1,7 @@
 // The calib.v1 services, one implementation file each: robot_service.cc,
 // session_service.cc, capture_service.cc (over the ingest core, server/ingest/),
-// calibration_service.cc (over the JobRunner). Each method checks its request, calls the
+// calibration_service.cc (over the JobRunner). Each method is one Serve (handler.h: the
+// request's limits, the caller, the allocation guard), then checks its request, calls the
 // store / registry / core, and turns the absl::Status into the grpc::Status it returns
 // (calib::base::ToGrpcStatus: same code, same message). CalibServer owns the context and
 // registers the services.

@@ -5,10 +5,9 @@
 #include "calib/base/status_macros.h"
 #include "calib/feature/jig.h"
 #include "calib/v1/session.grpc.pb.h"
-#include "server/access.h"
 #include "server/convert.h"
+#include "server/handler.h"
 #include "server/services.h"
-#include "server/string_limits.h"
 #include "server/validation.h"
 
 namespace calib::server {
@@ -22,41 +21,37 @@ class SessionService final : public v1::SessionService::Service {
 
   grpc::Status CreateSession(grpc::ServerContext* context, const v1::CreateSessionRequest* req,
                              v1::Session* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    absl::StatusOr<auth::Caller> caller = CallerOf(*ctx_, context);
-    CALIB_RETURN_IF_REFUSED(caller.status());
-    return AnswerSession(Create(*req, caller->name), resp);
+    return Serve(*ctx_, context, *req, Access::Any(), [&](const auth::Caller& caller) {
+      return AnswerSession(Create(*req, caller.name), resp);
+    });
   }
 
   grpc::Status GetSession(grpc::ServerContext* context, const v1::GetSessionRequest* req,
                           v1::Session* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    return AnswerSession(LoadSession(*ctx_->store, req->session_id()), resp);
+    return Serve(*ctx_, context, *req, Access::Session(req->session_id()),
+                 [&] { return AnswerSession(LoadSession(*ctx_->store, req->session_id()), resp); });
   }
 
   // A cell token's list holds only its own sessions (a page may then be short).
   grpc::Status ListSessions(grpc::ServerContext* context, const v1::ListSessionsRequest* req,
                             v1::ListSessionsResponse* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    absl::StatusOr<auth::Caller> caller = CallerOf(*ctx_, context);
-    CALIB_RETURN_IF_REFUSED(caller.status());
-    absl::StatusOr<int> size = PageSize(req->page_size(), 50, kMaxSessionsPage);
-    if (!size.ok()) return base::ToGrpcStatus(size.status());
-    return base::ToGrpcStatus(FillPage(ctx_->store->ListSessions(*size, req->page_token()), resp,
-                                       [&](const storage::SessionRecord& s) {
-                                         if (caller->MaySeeSession(s.owner))
-                                           SessionToProto(s, resp->add_sessions());
-                                       }));
+    return Serve(
+        *ctx_, context, *req, Access::Any(), [&](const auth::Caller& caller) -> absl::Status {
+          ASSIGN_OR_RETURN(const int size, PageSize(req->page_size(), 50, kMaxSessionsPage));
+          return FillPage(ctx_->store->ListSessions(size, req->page_token()), resp,
+                          [&](const storage::SessionRecord& s) {
+                            if (caller.MaySeeSession(s.owner))
+                              SessionToProto(s, resp->add_sessions());
+                          });
+        });
   }
 
   grpc::Status DeleteSession(grpc::ServerContext* context, const v1::DeleteSessionRequest* req,
                              v1::DeleteSessionResponse*) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    absl::Status s = RequireNonEmpty(req->session_id(), "session_id");
-    if (s.ok()) s = ctx_->store->DeleteSession(req->session_id());
-    return base::ToGrpcStatus(s);
+    return Serve(*ctx_, context, *req, Access::Session(req->session_id()), [&]() -> absl::Status {
+      RETURN_IF_ERROR(RequireNonEmpty(req->session_id(), "session_id"));
+      return ctx_->store->DeleteSession(req->session_id());
+    });
   }
 
  private:

@@ -3,12 +3,12 @@
 // limit in one table, and CheckRequestLimits walks a request with protobuf reflection
 // (descriptors) and answers INVALID_ARGUMENT naming the first field over its limit, by its
 // full path ("SubmitCalibrationRequest.options.pinned_parameters[2]"), with the limit.
-// Repeated fields also have a limit on their number of values. The services call it first
-// thing in every handler (before the caller check, which may look the session up: the
-// walker reads only the request, and the auth interceptor gives a refused call its refusal
-// status whatever the handler answered), and on every message of a client stream
-// (docs/server.md "String limits"). Scan data (UploadCaptureRequest.chunk) is exempt: the upload
-// assembler bounds it (max_chunk_bytes, max_scan_points).
+// Repeated fields also have a limit on their number of values. Serve (server/handler.h)
+// calls it first thing in every handler (before the caller check, which may look the
+// session up: the walker reads only the request, and the auth interceptor gives a refused
+// call its refusal status whatever the handler answered), and ReadRequest on every message
+// of a client stream (docs/server.md "String limits"). Scan data (UploadCaptureRequest.chunk) is
+// exempt: the upload assembler bounds it (max_chunk_bytes, max_scan_points).
 #ifndef CALIB_SERVER_STRING_LIMITS_H_
 #define CALIB_SERVER_STRING_LIMITS_H_
 

@@ -3,8 +3,9 @@
 // remembers the verdict for the services, and writes the audit log.
 //
 // gRPC's synchronous server cannot refuse a call from an interceptor, so:
-//   * every calib.v1 handler asks AuthGate::CallerOf first and answers a refused call
-//     with its status before doing anything (tests/client/auth_test.cc calls every RPC);
+//   * every calib.v1 handler asks AuthGate::CallerOf first (Serve, server/handler.h, after
+//     the request's limits) and answers a refused call with its status before doing
+//     anything (tests/client/security_test.cc: every role against every kind of call);
 //   * as a backstop for handlers that do not ask (gRPC's own health and reflection
 //     services when they are not open), the interceptor empties every message of a refused
 //     call and replaces its status with the refusal.

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <optional>
 #include <string>
@@ -17,6 +18,7 @@
 #include "absl/time/clock.h"
 #include "calib/feature/apex.h"
 #include "calib/v1/capture.grpc.pb.h"
+#include "calib/v1/planning.grpc.pb.h"
 #include "calib/v1/session.grpc.pb.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -76,7 +78,8 @@ class LimitsTest : public testutil::TestWithTempDir {
     v1::CreateSessionRequest req;
     req.set_robot_model("rb5-850");
     v1::Session session;
-    const grpc::Status st = v1::SessionService::NewStub(channel_)->CreateSession(&ctx, req, &session);
+    const grpc::Status st =
+        v1::SessionService::NewStub(channel_)->CreateSession(&ctx, req, &session);
     ASSERT_TRUE(st.ok()) << st.error_message();
     session_ = session.session_id();
   }
@@ -201,6 +204,49 @@ TEST_F(LimitsTest, BadAllocInTheHandlerIsResourceExhaustedAndStoresNothing) {
   EXPECT_EQ(Captures(), 1);
 }
 
+// Every handler runs inside the allocation guard (server/handler.h), not only the two
+// upload ones: GetSession and PlanPoses never had a guard of their own.
+TEST_F(LimitsTest, BadAllocInAnyHandlerIsResourceExhaustedNamingTheMethod) {
+  struct Seen {
+    std::mutex mu;
+    std::vector<std::string> methods;
+  };
+  auto seen = std::make_shared<Seen>();
+  hooks_.on_call = [seen](const std::string& method) {
+    {
+      std::lock_guard<std::mutex> lock(seen->mu);
+      seen->methods.push_back(method);
+    }
+    if (method == "GetSession" || method == "PlanPoses") throw std::bad_alloc();
+  };
+  Start();
+  auto sessions = v1::SessionService::NewStub(channel_);
+  v1::GetSessionRequest get;
+  get.set_session_id(session_);
+  v1::Session session;
+  grpc::ClientContext get_ctx;
+  const grpc::Status st = sessions->GetSession(&get_ctx, get, &session);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << st.error_message();
+  EXPECT_THAT(st.error_message(), HasSubstr("GetSession: the server ran out of memory"));
+
+  v1::PlanPosesResponse plan;
+  grpc::ClientContext plan_ctx;
+  const grpc::Status planned =
+      v1::PlanningService::NewStub(channel_)->PlanPoses(&plan_ctx, v1::PlanPosesRequest(), &plan);
+  EXPECT_EQ(planned.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << planned.error_message();
+  EXPECT_THAT(planned.error_message(), HasSubstr("PlanPoses: the server ran out of memory"));
+
+  // The server goes on: the session is there, the other handlers unaffected.
+  v1::ListSessionsResponse list;
+  grpc::ClientContext list_ctx;
+  const grpc::Status listed = sessions->ListSessions(&list_ctx, v1::ListSessionsRequest(), &list);
+  ASSERT_TRUE(listed.ok()) << listed.error_message();
+  EXPECT_EQ(list.sessions_size(), 1);
+  std::lock_guard<std::mutex> lock(seen->mu);
+  EXPECT_THAT(seen->methods,
+              ::testing::ElementsAre("CreateSession", "GetSession", "PlanPoses", "ListSessions"));
+}
+
 TEST_F(LimitsTest, CallsBeyondGrpcMaxThreadsAreRefused) {
   config_.grpc_max_threads = 2;
   config_.upload_idle_timeout_seconds = 2;  // ends the streams that were let in
@@ -220,8 +266,9 @@ TEST_F(LimitsTest, CallsBeyondGrpcMaxThreadsAreRefused) {
   EXPECT_GE(codes[grpc::StatusCode::RESOURCE_EXHAUSTED], 1) << "every stream got a thread";
   // How many streams get one of the 2 threads depends on when gRPC's pollers run (on a
   // loaded machine, none may): the ones let in end by the idle timeout, the rest are refused.
-  EXPECT_EQ(codes[grpc::StatusCode::RESOURCE_EXHAUSTED] + codes[grpc::StatusCode::DEADLINE_EXCEEDED],
-            kStreams);
+  EXPECT_EQ(
+      codes[grpc::StatusCode::RESOURCE_EXHAUSTED] + codes[grpc::StatusCode::DEADLINE_EXCEEDED],
+      kStreams);
   // Once they are over, the server serves again (gRPC hands the threads back shortly after
   // the streams end, so the first call may still be refused: bounded retry, 10 s).
   grpc::Status listed;
@@ -280,8 +327,8 @@ TEST(LimitsConfig, DefaultsFitThePodAndEveryLimitHasAKeyAFlagAndAnEnvVar) {
   EXPECT_EQ(e->config.grpc_max_threads, 11);
   // Flags over env.
   absl::StatusOr<ParsedCommandLine> f = ParseCommandLine(
-      {"calibd", "--max-upload-bytes-in-flight", "300000000", "--upload-idle-timeout-seconds",
-       "8", "--grpc-memory-bytes", "60000000", "--grpc-max-threads", "12"},
+      {"calibd", "--max-upload-bytes-in-flight", "300000000", "--upload-idle-timeout-seconds", "8",
+       "--grpc-memory-bytes", "60000000", "--grpc-max-threads", "12"},
       fake);
   ASSERT_TRUE(f.ok()) << f.status();
   EXPECT_EQ(f->config.max_upload_bytes_in_flight, 300'000'000);

@@ -154,6 +154,37 @@ TEST_F(StringLimitsTest, ANineKilobyteIdGetsAShortAnswerAndTheChannelStaysUsable
   ExpectChannelUsable();
 }
 
+// The limits hold for every message of a client stream, not only its first: a second
+// header over a limit, after a header that was accepted, ends the upload.
+TEST_F(StringLimitsTest, AnUploadWhoseSecondMessageIsOverALimitIsRefusedAndStoresNothing) {
+  v1::Session session;
+  ASSERT_TRUE(CreateSession("stream", &session).ok());
+  v1::UploadCaptureRequest header;
+  v1::UploadCaptureHeader* h = header.mutable_header();
+  h->set_session_id(session.session_id());
+  h->set_pose_id(1);
+  for (int j = 0; j < 6; ++j) h->add_joints_deg(10.0 * j);
+  h->set_point_format(v1::POINT_FORMAT_XYZ_F32_LE);
+  h->set_point_count(1000);
+  v1::UploadCaptureRequest second = header;
+  second.mutable_header()->set_session_id(std::string(9 * 1024, 'i'));
+
+  grpc::ClientContext ctx;
+  v1::UploadCaptureResponse out;
+  std::unique_ptr<grpc::ClientWriter<v1::UploadCaptureRequest>> w =
+      Stub<v1::CaptureService>()->UploadCapture(&ctx, &out);
+  w->Write(header);
+  w->Write(second);
+  w->WritesDone();
+  const grpc::Status st = w->Finish();
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << st.error_message();
+  EXPECT_THAT(st.error_message(),
+              AllOf(HasSubstr("UploadCaptureRequest.header.session_id is 9216 bytes"),
+                    HasSubstr("limit of 128")));
+  EXPECT_EQ(testutil::CaptureCount(*Stub<v1::CaptureService>(), session.session_id()), 0);
+  ExpectChannelUsable();
+}
+
 TEST_F(StringLimitsTest, AnIdWithANewlineCannotForgeALogLine) {
   grpc::ClientContext ctx;
   v1::GetSessionRequest req;
