@@ -7,6 +7,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "calib/kinematics/forward_kinematics.h"
@@ -199,6 +200,47 @@ TEST(Verify, ModelErrorAgainstIndependentComputation) {
   EXPECT_NEAR(r->repeated_poses[0].ap_mm, ap, 1e-9);
   EXPECT_GT(ap, 0.05);
   EXPECT_EQ(r->max_ap_mm, r->repeated_poses[0].ap_mm);
+}
+
+// The simulator's repeated poses measured with the true arm's model: the fit leaves only
+// the apex noise (sigma per axis), so the distances to a barycentre of n measurements are
+// sigma sqrt(1 - 1/n) chi_3 and RP ~ sigma sqrt(1 - 1/n) (E chi_3 + 3 sd chi_3), with
+// E chi_3 = 2 sqrt(2 / pi), sd chi_3 = sqrt(3 - 8 / pi). AP is the barycentre's noise
+// (sigma / sqrt(n) per axis: E = 2 sqrt(2 / pi) sigma / sqrt(n)).
+TEST(Verify, SimulatedRepeatsOfTheTrueArmGiveTheNoiseRepeatability) {
+  sim::CellOptions o;
+  o.seed = 7;
+  o.num_poses = 30;
+  o.repeat_poses = 12;
+  o.repeats = 10;
+  const double sigma = 0.02;
+  o.apex_noise_mm = sigma;
+  auto cell = sim::SimulateCell(o);
+  ASSERT_TRUE(cell.ok()) << cell.status();
+  const auto obs = testing::ToObservations(*cell);
+  auto r = Verify(cell->true_model, obs);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->pose_count, 30);
+  ASSERT_EQ(r->repeated_poses.size(), 12u);
+  const double n = 10;
+  const double mean_chi = 2 * std::sqrt(2 / std::numbers::pi);
+  const double sd_chi = std::sqrt(3 - 8 / std::numbers::pi);
+  const double rp_expected = sigma * std::sqrt(1 - 1 / n) * (mean_chi + 3 * sd_chi);
+  const double ap_expected = mean_chi * sigma / std::sqrt(n);
+  double rp_mean = 0, ap_mean = 0;
+  for (const RepeatedPose& p : r->repeated_poses) {
+    EXPECT_EQ(p.pose_ids.size(), 10u);
+    rp_mean += p.rp_mm / 12;
+    ap_mean += p.ap_mm / 12;
+  }
+  EXPECT_NEAR(rp_mean, rp_expected, 0.15 * rp_expected);
+  EXPECT_NEAR(ap_mean, ap_expected, 0.35 * ap_expected);
+  // The nominal model on the same data: AP of the model error (~0.5 mm), RP unchanged.
+  auto nominal = Verify(cell->nominal, obs);
+  ASSERT_TRUE(nominal.ok());
+  EXPECT_NEAR(nominal->max_rp_mm, r->max_rp_mm, 1e-12);
+  EXPECT_GT(nominal->max_ap_mm, 10 * r->max_ap_mm);
+  EXPECT_GT(nominal->distance_errors.rms_mm, 10 * r->distance_errors.rms_mm);
 }
 
 TEST(Verify, ThresholdsPassAtTheirValueAndFailJustBelow) {

@@ -135,6 +135,40 @@ TEST(Cell, RendersScansOfTheJigAtItsTruePose) {
   }
 }
 
+TEST(Cell, RepeatedPosesFollowTheUnchangedPoses) {
+  CellOptions o;
+  o.num_poses = 10;
+  o.seed = 5;
+  auto plain = SimulateCell(o);
+  o.repeat_poses = 3;
+  o.repeats = 4;
+  auto rep = SimulateCell(o);
+  ASSERT_TRUE(plain.ok() && rep.ok()) << rep.status();
+  ASSERT_EQ(rep->poses.size(), 10u + 3u * 3u);
+  for (size_t i = 0; i < 10; ++i) {
+    EXPECT_EQ(rep->poses[i].pose_id, plain->poses[i].pose_id);
+    EXPECT_EQ(rep->poses[i].joints_deg, plain->poses[i].joints_deg);
+    EXPECT_EQ(rep->poses[i].measured_apex_mm, plain->poses[i].measured_apex_mm);
+  }
+  // Pose by pose, then repeat by repeat: ids 11..13 repeat pose 1, 14..16 pose 2, ...
+  for (size_t k = 0; k < 9; ++k) {
+    const CellPose& r = rep->poses[10 + k];
+    const CellPose& orig = rep->poses[k / 3];
+    EXPECT_EQ(r.pose_id, static_cast<std::int32_t>(11 + k));
+    EXPECT_EQ(r.joints_deg, orig.joints_deg);
+    EXPECT_EQ(r.true_joints_deg, orig.true_joints_deg);
+    EXPECT_EQ(r.true_apex_mm, orig.true_apex_mm);
+    const double moved = (r.measured_apex_mm - orig.measured_apex_mm).norm();
+    EXPECT_GT(moved, 1e-4) << r.pose_id;  // new noise (sigma 0.02 mm per axis)
+    EXPECT_LT((r.measured_apex_mm - r.true_apex_mm).norm(), 0.02 * 6) << r.pose_id;
+  }
+  o.repeat_poses = 11;
+  EXPECT_EQ(SimulateCell(o).status().code(), absl::StatusCode::kInvalidArgument);
+  o.repeat_poses = 1;
+  o.repeats = 0;
+  EXPECT_EQ(SimulateCell(o).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(Cell, ErrorsAreValues) {
   CellOptions o;
   o.num_poses = 0;

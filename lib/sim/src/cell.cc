@@ -112,6 +112,13 @@ absl::Status CellOptions::Validate() const {
     return bad(
         absl::StrFormat("max_face_angle_deg must be in (0, 90], got %g", max_face_angle_deg));
   }
+  if (repeat_poses < 0 || repeat_poses > num_poses) {
+    return bad(absl::StrFormat("repeat_poses must be in [0, num_poses = %d], got %d", num_poses,
+                               repeat_poses));
+  }
+  if (repeats < 1 || repeats > 1000) {
+    return bad(absl::StrCat("repeats must be in [1, 1000], got ", repeats));
+  }
   if (!(joint_noise_deg >= 0 && joint_noise_deg < 10)) {
     return bad(absl::StrFormat("joint_noise_deg must be in [0, 10), got %g", joint_noise_deg));
   }
@@ -269,6 +276,29 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
         "found only %d of %d valid poses in %d tries (IK failures, joint limits, field or face "
         "visibility); widen field_mm / max_tilt_deg or check home_joints_deg",
         cell.poses.size(), options.num_poses, tries));
+  }
+  // Repeated measurements of the first repeat_poses poses, from their own stream.
+  std::mt19937_64 repeat_rng(options.seed ^ 0x9E3779B97F4A7C15ULL);
+  std::normal_distribution<double> repeat_gauss(0.0, 1.0);
+  for (int k = 0; k < options.repeat_poses; ++k) {
+    for (int m = 1; m < options.repeats; ++m) {
+      CellPose pose = cell.poses[static_cast<std::size_t>(k)];
+      pose.pose_id = static_cast<std::int32_t>(cell.poses.size() + 1);
+      pose.measured_apex_mm =
+          pose.true_apex_mm + options.apex_noise_mm * base::DrawVector3(repeat_gauss, repeat_rng);
+      pose.scan.reset();
+      if (options.render_scans) {
+        ScanOptions so = options.scan;
+        so.seed = options.scan.seed * 1000003ULL + cell.poses.size();
+        auto scan = RenderScan(options.jig, {pose.true_jig_pose}, so);
+        if (!scan.ok()) {
+          return absl::Status(scan.status().code(), absl::StrCat("rendering pose ", pose.pose_id,
+                                                                 ": ", scan.status().message()));
+        }
+        pose.scan = std::move(*scan);
+      }
+      cell.poses.push_back(std::move(pose));
+    }
   }
   return cell;
 }

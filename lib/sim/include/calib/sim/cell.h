@@ -64,6 +64,14 @@ struct CellOptions {
   double max_face_angle_deg = 80.0;  // a face seen more obliquely than this: pose rejected
 
   int num_poses = 64;
+  // Repeated poses (verification, ISO 9283 repeatability): the first `repeat_poses` poses
+  // are measured `repeats` times each. The extra measurements follow the num_poses poses
+  // (pose ids num_poses + 1, ...; pose by pose, then repeat by repeat), with the same true
+  // and reported joints (the arm returns exactly: the spread is the measurement's) and new
+  // apex noise and scan noise, drawn from their own random stream, so the first num_poses
+  // poses are the same with and without repeats. 0 / 1: none.
+  int repeat_poses = 0;
+  int repeats = 1;
   double joint_noise_deg = 0.0;
   double apex_noise_mm = 0.02;
 
