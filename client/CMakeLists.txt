@@ -48,6 +48,7 @@ if(TARGET calib::proto)
     calibctl/upload_cmd.cc
     calibctl/jobs_cmds.cc
     calibctl/compensate_cmd.cc
+    calibctl/verify_cmd.cc
     calibctl/simulate_cmds.cc
     calibctl/plan_cmd.cc)
   target_link_libraries(calibctl PRIVATE

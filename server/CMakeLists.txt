@@ -29,7 +29,8 @@ add_library(calib_server_core STATIC
   robot_registry.cc
   string_limits.cc
   stored_job.cc
-  validation.cc)
+  validation.cc
+  verification.cc)
 target_include_directories(calib_server_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calib_server_core
   PUBLIC calib::base calib::proto calib::storage calib::feature calib::cloud calib::kinematics

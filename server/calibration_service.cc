@@ -16,9 +16,10 @@
 #include "server/access.h"
 #include "server/convert.h"
 #include "server/services.h"
-#include "server/string_limits.h"
 #include "server/stored_job.h"
+#include "server/string_limits.h"
 #include "server/validation.h"
+#include "server/verification.h"
 
 namespace calib::server {
 namespace {
@@ -94,6 +95,20 @@ class CalibrationService final : public v1::CalibrationService::Service {
         RenderStoredJobReport(*ctx_->store, *ctx_->robots, req->job_id());
     if (report.ok()) *resp = *std::move(report);
     return base::ToGrpcStatus(report.status());
+  }
+
+  // Synchronous: the model against the session's accepted captures (server/verification.h).
+  grpc::Status Verify(grpc::ServerContext* context, const v1::VerifyRequest* req,
+                      v1::VerifyResponse* resp) override {
+    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
+    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
+    if (req->model_case() == v1::VerifyRequest::kJobId) {
+      CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
+    }
+    absl::StatusOr<v1::VerifyResponse> verified =
+        RunVerification(*ctx_->store, *ctx_->robots, *req);
+    if (verified.ok()) *resp = *std::move(verified);
+    return base::ToGrpcStatus(verified.status());
   }
 
  private:

@@ -69,6 +69,10 @@ FieldLimits MakeRequestFieldLimits() {
   add("WatchJobRequest", "job_id", kId);
   add("GetJobResultRequest", "job_id", kId);
   add("GetJobReportRequest", "job_id", kId);
+  add("VerifyRequest", "session_id", kId);
+  add("VerifyRequest", "job_id", kId);
+  add("VerifyRequest", "model_text", kModelText);
+  add("VerifyRequest", "robot_model", kName);
   // PlanningService
   add("PlanPosesRequest", "robot_name", kName);
   // CompensationService

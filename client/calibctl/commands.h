@@ -17,8 +17,9 @@ namespace calibctl {
 
 // Exit codes (documented in docs/cli.md).
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitError = 1;  // the server, a job or the input failed
-inline constexpr int kExitUsage = 2;  // bad command line
+inline constexpr int kExitError = 1;            // the server, a job or the input failed
+inline constexpr int kExitUsage = 2;            // bad command line
+inline constexpr int kExitThresholdFailed = 3;  // verify: a threshold failed
 
 struct Context {
   std::string server = "127.0.0.1:50051";  // --server / CALIB_SERVER
@@ -74,6 +75,8 @@ void AddJobCommands(CLI::App& app, Context& ctx);       // calibrate, jobs ..., 
 void AddPlanCommand(CLI::App& app, Context& ctx);       // plan
 // compensate (compensate_cmd.cc)
 void AddCompensateCommand(CLI::App& app, Context& ctx);
+// verify (verify_cmd.cc)
+void AddVerifyCommand(CLI::App& app, Context& ctx);
 // Simulation (demo also talks to calibd).
 void AddSimulateCommands(CLI::App& app, Context& ctx);  // simulate, demo
 

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   calibctl::AddJobCommands(app, ctx);
   calibctl::AddPlanCommand(app, ctx);
   calibctl::AddCompensateCommand(app, ctx);
+  calibctl::AddVerifyCommand(app, ctx);
   calibctl::AddSimulateCommands(app, ctx);
 
   try {

@@ -26,6 +26,8 @@ struct SimArgs {
   double scan_noise_mm = 0.02;
   double density = 4.0;
   double joint_noise_deg = 0.0;
+  int repeat_poses = 0;  // simulate only
+  int repeats = 1;
   // demo
   std::string robot = "rb5-850";
   int parallel = 2;
@@ -39,6 +41,8 @@ absl::StatusOr<calib::sim::VirtualCell> Simulate(const SimArgs& a) {
   options.seed = a.seed;
   options.apex_noise_mm = a.apex_noise_mm;
   options.joint_noise_deg = a.joint_noise_deg;
+  options.repeat_poses = a.repeat_poses;
+  options.repeats = a.repeats;
   options.render_scans = !a.no_scans;
   options.scan.noise_sigma_mm = a.scan_noise_mm;
   options.scan.density_pts_per_mm2 = a.density;
@@ -144,6 +148,17 @@ void AddSimulateCommands(CLI::App& app, Context& ctx) {
       app, "simulate", "write the dataset of a virtual RB5-850 cell (rendered scans + truth)",
       "OUTDIR", &SimArgs::out_dir, "output directory");
   AddSimOptions(sim.cmd, *sim.args);
+  sim.cmd
+      ->add_option("--repeat-poses", sim.args->repeat_poses,
+                   "measure the first K poses repeatedly (verification: ISO 9283 RP / AP; such a "
+                   "session is for calibctl verify, calibrate refuses repeated poses)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sim.cmd
+      ->add_option("--repeats", sim.args->repeats,
+                   "measurements of each repeated pose (extra pose ids after --poses)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   BindAction(sim.cmd, ctx, [&ctx, a = sim.args] { return RunSimulate(*a, ctx); });
 
   CLI::App* demo = app.add_subcommand(

@@ -399,4 +399,8 @@ absl::StatusOr<v1::CompensateResponse> Client::Compensate(const v1::CompensateRe
   return connection_->Compensate(request);
 }
 
+absl::StatusOr<v1::VerifyResponse> Client::Verify(const v1::VerifyRequest& request) {
+  return connection_->Verify(request);
+}
+
 }  // namespace calib::client

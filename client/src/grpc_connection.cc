@@ -148,6 +148,7 @@ class GrpcConnection final : public Connection {
   }
   CALIB_UNARY_RPC(JobStub, GetJobResult, v1::CalibrationResult)
   CALIB_UNARY_RPC(JobStub, GetJobReport, v1::JobReport)
+  CALIB_UNARY_RPC(JobStub, Verify, v1::VerifyResponse)
   CALIB_UNARY_RPC(CompensationStub, Compensate, v1::CompensateResponse)
 
   absl::StatusOr<HealthState> CheckHealth(const std::string& service) override {

@@ -40,6 +40,8 @@ constexpr MethodRule kRules[] = {
     {"/calib.v1.CalibrationService/WatchJob", kCell, kReading},
     {"/calib.v1.CalibrationService/GetJobResult", kCell, kReading},
     {"/calib.v1.CalibrationService/GetJobReport", kCell, kReading},
+    // Computes from a stored result (or a model) and a session's captures; stores nothing.
+    {"/calib.v1.CalibrationService/Verify", kCell, kReading},
     // Computes a plan, stores nothing.
     {"/calib.v1.PlanningService/PlanPoses", kCell, kReading},
     // Computes from a stored result or the request; stores nothing.

@@ -61,6 +61,14 @@ if(TARGET calibd)
   target_compile_definitions(client_compensation_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
   add_dependencies(client_compensation_test calibd calibctl)
+  # calibctl verify against calibd (docs/verification.md).
+  calib_add_test(NAME client_verify_test
+    SOURCES verify_integration_test.cc
+    LIBS calib::client calib_test_process nlohmann_json::nlohmann_json
+    LABELS grpc_service)
+  target_compile_definitions(client_verify_test PRIVATE
+    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
+  add_dependencies(client_verify_test calibd calibctl)
 
   calib_add_test(NAME client_calibd_process_test
     SOURCES calibd_process_test.cc

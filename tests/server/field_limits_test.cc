@@ -139,8 +139,8 @@ TEST(RequestFieldLimits, EveryFieldOfEveryRequestHasAnEntryAndEveryEntryIsAField
       CollectLimitedFields(*service.method(m)->input_type(), fields, seen);
     }
   }
-  // robots, sessions, captures, jobs (with GetJobReport), planning, compensation
-  EXPECT_EQ(methods, 3 + 4 + 6 + 7 + 1 + 1);
+  // robots, sessions, captures, jobs (with GetJobReport and Verify), planning, compensation
+  EXPECT_EQ(methods, 3 + 4 + 6 + 8 + 1 + 1);
   const FieldLimits& table = RequestFieldLimits();
   for (const std::string& f : fields) EXPECT_TRUE(table.contains(f)) << f << " has no limit";
   for (const auto& [name, limit] : table) {

@@ -49,7 +49,7 @@ TEST(PolicyTest, TheTableHasExactlyOneRowPerRpcOfTheProtos) {
     if (absl::StartsWith(method, "/calib.v1.")) rows.insert(method);
   }
   const std::set<std::string> protos = ProtoMethods();
-  EXPECT_EQ(protos.size(), 22u);  // keep docs/server.md's table in step when this changes
+  EXPECT_EQ(protos.size(), 23u);  // keep docs/server.md's table in step when this changes
   EXPECT_EQ(rows, protos);
   // Besides: health and both reflection versions, readable by any token when not open.
   for (const char* grpc_method : {"/grpc.health.v1.Health/Check", "/grpc.health.v1.Health/Watch",
@@ -63,14 +63,14 @@ TEST(PolicyTest, TheTableHasExactlyOneRowPerRpcOfTheProtos) {
 }
 
 // The verbs of the API: reads are Get/List/Watch, Plan (PlanPoses computes a plan and
-// stores nothing) and Compensate (a computation from a stored result or the request that
-// stores nothing), everything else changes state. Written independently of the table's
+// stores nothing), Compensate and Verify (computations from a stored result or the request
+// that store nothing), everything else changes state. Written independently of the table's
 // `mutating` column.
 bool ReadsOnly(absl::string_view method) {
   const absl::string_view name = method.substr(method.rfind('/') + 1);
   return absl::StartsWith(name, "Get") || absl::StartsWith(name, "List") ||
          absl::StartsWith(name, "Watch") || absl::StartsWith(name, "Plan") ||
-         name == "Compensate";
+         name == "Compensate" || name == "Verify";
 }
 
 TEST(PolicyTest, EveryStateChangingCallIsAuditedAndEveryReadIsOpenToCells) {

@@ -159,6 +159,11 @@ class Connection {
     (void)request;
     return absl::UnimplementedError("this connection does not implement PlanPoses");
   }
+  // CalibrationService/Verify. Not pure, for the same reason (UNIMPLEMENTED).
+  virtual absl::StatusOr<v1::VerifyResponse> Verify(const v1::VerifyRequest& request) {
+    (void)request;
+    return absl::UnimplementedError("this connection does not implement Verify");
+  }
 };
 
 // The gRPC connection to calibd at `address` ("host:port"), plaintext or TLS as `options`
@@ -277,6 +282,10 @@ class Client {
   // Corrected joints for the request's targets, from a SUCCEEDED job's models or an inline
   // calibrated model. A target that cannot be met is flagged in its result, not an error.
   absl::StatusOr<v1::CompensateResponse> Compensate(const v1::CompensateRequest& request);
+  // --- Verification (docs/verification.md) ----------------------------------------
+  // A model against a session's accepted captures: distance errors, RP / AP of repeated
+  // poses, pass/fail per threshold (a failed threshold is passed = false, not an error).
+  absl::StatusOr<v1::VerifyResponse> Verify(const v1::VerifyRequest& request);
 
   Connection& connection() const { return *connection_; }
 
