@@ -366,6 +366,18 @@ TEST(Verify, Errors) {
   auto negative = good;
   negative[0].pose_id = -1;
   EXPECT_EQ(Verify(model, negative).status().code(), absl::StatusCode::kInvalidArgument);
+
+  // Too many observations (checked before any pair is visited).
+  std::vector<Observation> many;
+  for (int k = 0; k <= kMaxVerifyObservations; ++k) {
+    Observation o = good[static_cast<std::size_t>(k) % good.size()];
+    o.pose_id = k;
+    many.push_back(o);
+  }
+  r = Verify(model, many);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kResourceExhausted) << r.status();
+  many.pop_back();
+  EXPECT_TRUE(Verify(model, many).ok());
 }
 
 }  // namespace

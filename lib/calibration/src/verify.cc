@@ -116,6 +116,12 @@ absl::StatusOr<VerificationReport> Verify(const kinematics::RobotModel& model,
                                           const std::vector<Observation>& observations,
                                           const VerifyOptions& options) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (observations.size() > static_cast<std::size_t>(kMaxVerifyObservations)) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "%d observations: verification takes at most %d (it visits every pair); verify the "
+        "poses in several sessions",
+        observations.size(), kMaxVerifyObservations));
+  }
   if (absl::Status s = CheckVerifyObservations(model, observations); !s.ok()) return s;
 
   // 1. Commanded poses.

@@ -22,7 +22,8 @@
 // model that does not validate; an observation with another joint count than the model, a
 // NaN/Inf joint or apex, a negative or duplicate pose id; fewer than 3 distinct commanded
 // poses, or tool points all on one line (the rigid fit is not unique); FailedPrecondition
-// when an RP or AP threshold is asked for and no pose is repeated.
+// when an RP or AP threshold is asked for and no pose is repeated; ResourceExhausted for
+// more than kMaxVerifyObservations observations.
 #ifndef CALIB_CALIBRATION_VERIFY_H_
 #define CALIB_CALIBRATION_VERIFY_H_
 
@@ -42,6 +43,9 @@ namespace calib::calibration {
 
 // Fewest distinct commanded poses Verify accepts (the rigid fit needs 3 points).
 inline constexpr int kMinVerifyPoses = 3;
+// Most observations Verify accepts (ResourceExhausted above): the distance errors visit
+// every pair, 5e7 pairs for 10000 observations (about a second).
+inline constexpr int kMaxVerifyObservations = 10000;
 
 struct VerifyOptions {
   // Thresholds [mm]; 0 = not checked. A value equal to its threshold passes.
