@@ -95,15 +95,14 @@ class CalibrationService final : public v1::CalibrationService::Service {
   // Synchronous: the model against the session's accepted captures (server/verification.h).
   grpc::Status Verify(grpc::ServerContext* context, const v1::VerifyRequest* req,
                       v1::VerifyResponse* resp) override {
-    CALIB_RETURN_IF_REFUSED(CheckRequestLimits(*req));
-    CALIB_RETURN_IF_REFUSED(CallerForSession(*ctx_, context, req->session_id()).status());
-    if (req->model_case() == v1::VerifyRequest::kJobId) {
-      CALIB_RETURN_IF_REFUSED(CallerForJob(*ctx_, context, req->job_id()).status());
-    }
-    absl::StatusOr<v1::VerifyResponse> verified =
-        RunVerification(*ctx_->store, *ctx_->robots, *req);
-    if (verified.ok()) *resp = *std::move(verified);
-    return base::ToGrpcStatus(verified.status());
+    // The session's caller check here; a job's, when the model is a job's, inside.
+    return Serve(*ctx_, context, *req, Access::Session(req->session_id()), [&]() -> absl::Status {
+      if (req->model_case() == v1::VerifyRequest::kJobId) {
+        RETURN_IF_ERROR(CallerForJob(*ctx_, context, req->job_id()).status());
+      }
+      ASSIGN_OR_RETURN(*resp, RunVerification(*ctx_->store, *ctx_->robots, *req));
+      return absl::OkStatus();
+    });
   }
 
  private:
