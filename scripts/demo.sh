@@ -32,13 +32,14 @@ for bin in "$CALIBD" "$CALIBCTL"; do
 done
 
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/calib-demo-XXXXXX")
+# shellcheck source=scripts/local-calibd.sh
+. scripts/local-calibd.sh
 CALIBD_PID=""
 cleanup() {
   local rc=$?
   if [ -n "$CALIBD_PID" ] && kill -0 "$CALIBD_PID" 2>/dev/null; then
     echo "demo: stopping calibd (pid $CALIBD_PID)"
-    kill -TERM "$CALIBD_PID" 2>/dev/null || true
-    wait "$CALIBD_PID" 2>/dev/null || true
+    stop_local_calibd
   fi
   if [ "${CALIB_DEMO_KEEP:-0}" = "1" ] || [ $rc -ne 0 ]; then
     echo "demo: dataset, data directory and calibd log kept in $WORK"
@@ -49,27 +50,7 @@ cleanup() {
 }
 trap cleanup EXIT INT TERM
 
-# --port 0: calibd picks a free port and prints "calibd listening on ADDR" on stdout.
-"$CALIBD" --bind 127.0.0.1 --port 0 --data-dir "$WORK/data" \
-  >"$WORK/calibd.out" 2>"$WORK/calibd.log" &
-CALIBD_PID=$!
-ADDR=""
-for _ in $(seq 1 300); do
-  if ! kill -0 "$CALIBD_PID" 2>/dev/null; then
-    echo "demo: calibd exited; its log:" >&2
-    cat "$WORK/calibd.log" >&2
-    exit 1
-  fi
-  ADDR=$(sed -n 's/^calibd listening on //p' "$WORK/calibd.out" | head -n 1)
-  [ -n "$ADDR" ] && break
-  sleep 0.1
-done
-if [ -z "$ADDR" ]; then
-  echo "demo: calibd did not start within 30 s; its log:" >&2
-  cat "$WORK/calibd.log" >&2
-  exit 1
-fi
-export CALIB_SERVER="127.0.0.1:${ADDR##*:}"
+start_local_calibd "$CALIBD" "$WORK" demo
 echo "demo: calibd (pid $CALIBD_PID) listening on $CALIB_SERVER, data in $WORK/data"
 "$CALIBCTL" health >/dev/null
 

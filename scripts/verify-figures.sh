@@ -18,29 +18,17 @@ for bin in "$CALIBD" "$CALIBCTL"; do
   [ -x "$bin" ] || { echo "verify-figures: $bin not found: build first" >&2; exit 1; }
 done
 WORK=$(mktemp -d)
+# shellcheck source=scripts/local-calibd.sh
+. scripts/local-calibd.sh
 CALIBD_PID=""
 cleanup() {
   local rc=$?
-  if [ -n "$CALIBD_PID" ] && kill -0 "$CALIBD_PID" 2>/dev/null; then
-    kill -TERM "$CALIBD_PID" 2>/dev/null || true
-    wait "$CALIBD_PID" 2>/dev/null || true
-  fi
+  stop_local_calibd
   rm -rf "$WORK"
   exit $rc
 }
 trap cleanup EXIT INT TERM
-"$CALIBD" --bind 127.0.0.1 --port 0 --data-dir "$WORK/data" \
-  >"$WORK/calibd.out" 2>"$WORK/calibd.log" &
-CALIBD_PID=$!
-ADDR=""
-for _ in $(seq 1 300); do
-  kill -0 "$CALIBD_PID" 2>/dev/null || { cat "$WORK/calibd.log" >&2; exit 1; }
-  ADDR=$(sed -n 's/^calibd listening on //p' "$WORK/calibd.out" | head -n 1)
-  [ -n "$ADDR" ] && break
-  sleep 0.1
-done
-[ -n "$ADDR" ] || { echo "verify-figures: calibd did not start" >&2; exit 1; }
-export CALIB_SERVER="127.0.0.1:${ADDR##*:}"
+start_local_calibd "$CALIBD" "$WORK" verify-figures
 C=("$CALIBCTL" --quiet)
 
 "${C[@]}" simulate "$WORK/train" --poses 64 --seed 1 "$@" >/dev/null

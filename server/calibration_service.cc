@@ -139,13 +139,8 @@ class CalibrationService final : public v1::CalibrationService::Service {
     if (ctx_->runner->shutting_down()) {
       return absl::UnavailableError("the server is shutting down: submit again after it restarts");
     }
-    if (session.accepted_capture_count < kMinCapturesForCalibration) {
-      return absl::FailedPreconditionError(absl::StrFormat(
-          "session '%s' has %d accepted captures (%d rejected); calibration "
-          "needs at least %d (the paper uses 64): upload more poses",
-          session.session_id, session.accepted_capture_count,
-          session.capture_count - session.accepted_capture_count, kMinCapturesForCalibration));
-    }
+    RETURN_IF_ERROR(RequireAcceptedCaptures(session, kMinCapturesForCalibration, "calibration",
+                                            " (the paper uses 64)"));
     RETURN_IF_ERROR(CheckKFolds(options.k_folds, session));
     storage::JobRecord rec;
     rec.session_id = req.session_id();

@@ -11,6 +11,7 @@
 #include "calib/compensation/compensate.h"
 #include "calib/compensation/euler_angles.h"
 #include "calib/v1/compensation.grpc.pb.h"
+#include "server/convert.h"
 #include "server/handler.h"
 #include "server/robot_registry.h"
 #include "server/services.h"
@@ -27,23 +28,6 @@ struct Models {
   kinematics::RobotModel nominal;
   kinematics::RobotModel calibrated;
 };
-
-absl::StatusOr<kinematics::RobotModel> ParseField(const std::string& text,
-                                                  const std::string& field) {
-  absl::StatusOr<kinematics::RobotModel> m = ParseModelText(text);
-  if (!m.ok()) {
-    return absl::Status(m.status().code(), absl::StrCat(field, ": ", m.status().message()));
-  }
-  return m;
-}
-
-void SetVec(const Eigen::Vector3d& v, v1::Vec3* out) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
-
-Eigen::Vector3d FromVec(const v1::Vec3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 
 // The request's options over the library's defaults (0 = default).
 absl::StatusOr<comp::CompensationOptions> OptionsFrom(const v1::CompensationOptions& in) {
@@ -79,8 +63,8 @@ std::vector<comp::Target> TargetsFrom(const v1::CompensateRequest& req) {
   for (const v1::CompensationTarget& t : req.targets()) {
     comp::Target& c = targets.emplace_back();
     c.joints_deg.assign(t.joints_deg().begin(), t.joints_deg().end());
-    if (t.has_position_mm()) c.position_mm = FromVec(t.position_mm());
-    if (t.has_rotation_deg()) c.rotation_deg = FromVec(t.rotation_deg());
+    if (t.has_position_mm()) c.position_mm = Vec3FromProto(t.position_mm());
+    if (t.has_rotation_deg()) c.rotation_deg = Vec3FromProto(t.rotation_deg());
   }
   return targets;
 }
@@ -89,9 +73,9 @@ void ResultToProto(const comp::CompensationResult& r, const Models& models,
                    v1::CompensateResponse* resp) {
   resp->set_nominal_model_name(models.nominal.name);
   resp->set_calibrated_model_name(models.calibrated.name);
-  SetVec(r.frame.nominal_from_calibrated.translation(), resp->mutable_frame_translation_mm());
-  SetVec(comp::ToEulerXyzDeg(r.frame.nominal_from_calibrated.linear()),
-         resp->mutable_frame_rotation_deg());
+  Vec3ToProto(r.frame.nominal_from_calibrated.translation(), resp->mutable_frame_translation_mm());
+  Vec3ToProto(comp::ToEulerXyzDeg(r.frame.nominal_from_calibrated.linear()),
+              resp->mutable_frame_rotation_deg());
   resp->set_frame_fit_rms_mm(r.frame.rms_mm);
   resp->set_frame_fit_max_mm(r.frame.max_mm);
   for (size_t i = 0; i < r.targets.size(); ++i) {
@@ -105,8 +89,8 @@ void ResultToProto(const comp::CompensationResult& r, const Models& models,
     out->set_reachable(t.reachable);
     out->set_reason(t.reason);
     out->set_iterations(t.iterations);
-    SetVec(t.filtered_position_mm, out->mutable_filtered_position_mm());
-    SetVec(t.filtered_rotation_deg, out->mutable_filtered_rotation_deg());
+    Vec3ToProto(t.filtered_position_mm, out->mutable_filtered_position_mm());
+    Vec3ToProto(t.filtered_rotation_deg, out->mutable_filtered_rotation_deg());
   }
 }
 
@@ -159,19 +143,20 @@ class CompensationService final : public v1::CompensationService::Service {
         ASSIGN_OR_RETURN(const v1::CalibrationResult result,
                          LoadResult(*ctx_->store, req.job_id()));
         ASSIGN_OR_RETURN(m.nominal,
-                         ParseField(result.nominal_model_text(), "the job's nominal model"));
-        ASSIGN_OR_RETURN(m.calibrated,
-                         ParseField(result.calibrated_model_text(), "the job's calibrated model"));
+                         ParseModelText(result.nominal_model_text(), "the job's nominal model"));
+        ASSIGN_OR_RETURN(m.calibrated, ParseModelText(result.calibrated_model_text(),
+                                                      "the job's calibrated model"));
         return m;
       }
       case v1::CompensateRequest::kModelText: {
-        ASSIGN_OR_RETURN(m.calibrated, ParseField(req.model_text(), "model_text"));
+        ASSIGN_OR_RETURN(m.calibrated, ParseModelText(req.model_text(), "model_text"));
         if (!req.nominal_robot_model().empty() && !req.nominal_model_text().empty()) {
           return absl::InvalidArgumentError(
               "give nominal_robot_model or nominal_model_text, not both");
         }
         if (!req.nominal_model_text().empty()) {
-          ASSIGN_OR_RETURN(m.nominal, ParseField(req.nominal_model_text(), "nominal_model_text"));
+          ASSIGN_OR_RETURN(m.nominal,
+                           ParseModelText(req.nominal_model_text(), "nominal_model_text"));
           return m;
         }
         const std::string name =

@@ -14,19 +14,6 @@
 namespace calib::server {
 namespace {
 
-void SetVec(const Eigen::Vector3d& v, calib::v1::Vec3* out) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
-
-void StatsToProto(const calibration::ErrorStats& s, calib::v1::ErrorStats* out) {
-  out->set_count(s.count);
-  out->set_max_abs_mm(s.max_abs_mm);
-  out->set_mean_abs_mm(s.mean_abs_mm);
-  out->set_rms_mm(s.rms_mm);
-}
-
 // One table per enum: the API's value and the library's, in both directions. The
 // UNSPECIFIED (0) value of the API is not in the tables: it keeps the library's default.
 template <typename Proto, typename Lib>
@@ -77,6 +64,23 @@ Proto EnumToProto(Lib value, const EnumPair<Proto, Lib> (&table)[N]) {
 
 }  // namespace
 
+void Vec3ToProto(const Eigen::Vector3d& v, calib::v1::Vec3* out) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
+Eigen::Vector3d Vec3FromProto(const calib::v1::Vec3& v) {
+  return Eigen::Vector3d(v.x(), v.y(), v.z());
+}
+
+void ErrorStatsToProto(const calibration::ErrorStats& s, calib::v1::ErrorStats* out) {
+  out->set_count(s.count);
+  out->set_max_abs_mm(s.max_abs_mm);
+  out->set_mean_abs_mm(s.mean_abs_mm);
+  out->set_rms_mm(s.rms_mm);
+}
+
 void ToErrorStatus(const absl::Status& status, calib::v1::ErrorStatus* out) {
   out->set_code(static_cast<int>(status.code()));
   out->set_message(std::string(status.message()));
@@ -118,14 +122,14 @@ void CaptureToProto(const storage::CaptureRecord& r, calib::v1::Capture* out) {
 
 void FeatureToProto(const feature::ApexResult& r, double estimate_ms,
                     calib::v1::FeatureResult* out) {
-  SetVec(r.apex_mm, out->mutable_apex_mm());
-  SetVec(r.rotation.col(0), out->mutable_axis_x());
-  SetVec(r.rotation.col(1), out->mutable_axis_y());
-  SetVec(r.rotation.col(2), out->mutable_axis_z());
+  Vec3ToProto(r.apex_mm, out->mutable_apex_mm());
+  Vec3ToProto(r.rotation.col(0), out->mutable_axis_x());
+  Vec3ToProto(r.rotation.col(1), out->mutable_axis_y());
+  Vec3ToProto(r.rotation.col(2), out->mutable_axis_z());
   double sum_sq = 0;
   double n = 0;
   for (const feature::FaceFit& f : r.faces) {
-    SetVec(f.normal, out->add_face_normals());
+    Vec3ToProto(f.normal, out->add_face_normals());
     calib::v1::FaceQuality* q = out->add_faces();
     q->set_point_count(static_cast<int>(f.num_points));
     q->set_rms_residual_mm(f.rms_residual_mm);
@@ -162,10 +166,10 @@ void ModelToProto(const kinematics::RobotModel& m, bool builtin, const std::stri
       p->set_joint_max_deg(l.joint_max_deg);
     }
   }
-  SetVec(m.tool_mm, out->mutable_tool_offset_mm());
+  Vec3ToProto(m.tool_mm, out->mutable_tool_offset_mm());
   if (m.has_base()) {
-    SetVec(m.base_xyz_mm, out->mutable_base_xyz_mm());
-    SetVec(m.base_rpy_deg, out->mutable_base_rpy_deg());
+    Vec3ToProto(m.base_xyz_mm, out->mutable_base_xyz_mm());
+    Vec3ToProto(m.base_rpy_deg, out->mutable_base_rpy_deg());
   }
   out->set_model_text(kinematics::ModelToYaml(m));
   out->set_description(description);
@@ -237,10 +241,10 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
       for (Eigen::Index k = 0; k < pc.rho.cols(); ++k) c->add_rho(pc.rho(i, k));
     }
   }
-  StatsToProto(r.stats.train_before, out->mutable_stats()->mutable_train_before());
-  StatsToProto(r.stats.train_after, out->mutable_stats()->mutable_train_after());
-  StatsToProto(r.stats.test_before, out->mutable_stats()->mutable_test_before());
-  StatsToProto(r.stats.test_after, out->mutable_stats()->mutable_test_after());
+  ErrorStatsToProto(r.stats.train_before, out->mutable_stats()->mutable_train_before());
+  ErrorStatsToProto(r.stats.train_after, out->mutable_stats()->mutable_train_after());
+  ErrorStatsToProto(r.stats.test_before, out->mutable_stats()->mutable_test_before());
+  ErrorStatsToProto(r.stats.test_after, out->mutable_stats()->mutable_test_after());
   for (const calibration::IterationRecord& it : r.history) {
     calib::v1::IterationRecord* q = out->add_history();
     q->set_iteration(it.iteration);
@@ -271,14 +275,14 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) t->add_rotation(rot(i, j));
     }
-    SetVec(d.scanner_from_base->translation(), t->mutable_translation_mm());
+    Vec3ToProto(d.scanner_from_base->translation(), t->mutable_translation_mm());
   }
   if (d.flange_to_jig.has_value()) {
     calib::v1::RigidTransform* t = dq->mutable_flange_to_jig();
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) t->add_rotation((*d.flange_to_jig)(i, j));
     }
-    SetVec(r.calibrated_model.tool_mm, t->mutable_translation_mm());
+    Vec3ToProto(r.calibrated_model.tool_mm, t->mutable_translation_mm());
   }
   out->set_converged(r.converged);
   out->set_termination_reason(r.termination_reason);
@@ -289,8 +293,8 @@ void ResultToProto(const calibration::CalibrationResult& r, calib::v1::Calibrati
     for (const calibration::FoldResult& f : r.kfold->folds) {
       calib::v1::FoldResult* fq = k->add_folds();
       for (std::int32_t id : f.test_pose_ids) fq->add_test_pose_ids(id);
-      StatsToProto(f.test_before, fq->mutable_test_before());
-      StatsToProto(f.test_after, fq->mutable_test_after());
+      ErrorStatsToProto(f.test_before, fq->mutable_test_before());
+      ErrorStatsToProto(f.test_after, fq->mutable_test_after());
       fq->set_converged(f.converged);
     }
     k->set_mean_test_rms_before_mm(r.kfold->mean_test_rms_before_mm);

@@ -20,6 +20,13 @@
 
 namespace calib::server {
 
+// A vector in mm (or deg) as a calib.v1.Vec3, and back.
+void Vec3ToProto(const Eigen::Vector3d& v, calib::v1::Vec3* out);
+Eigen::Vector3d Vec3FromProto(const calib::v1::Vec3& v);
+
+// Error statistics (count, max / mean abs, RMS in mm) as a calib.v1.ErrorStats.
+void ErrorStatsToProto(const calibration::ErrorStats& stats, calib::v1::ErrorStats* out);
+
 // A job's error field: the status code (google.rpc.Code numbering, the same as absl's)
 // and message.
 void ToErrorStatus(const absl::Status& status, calib::v1::ErrorStatus* out);

@@ -23,14 +23,6 @@ constexpr int kMaxCandidates = 50000;
 constexpr int kMaxPoses = 500;
 constexpr int kMaxRandomSets = 100;
 
-Eigen::Vector3d FromVec3(const v1::Vec3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-
-void ToVec3(const Eigen::Vector3d& p, v1::Vec3* v) {
-  v->set_x(p.x());
-  v->set_y(p.y());
-  v->set_z(p.z());
-}
-
 void IndicesToProto(const planning::ObservabilityIndices& i, v1::ObservabilityIndices* out) {
   out->set_o1(i.o1);
   out->set_o2(i.o2);
@@ -48,8 +40,8 @@ absl::StatusOr<planning::PlanOptions> OptionsFromRequest(const v1::PlanPosesRequ
         "scanner.position_mm and scanner.look_at_mm are required (the scanner's rough place "
         "and a point it looks at, robot base frame, mm)");
   }
-  o.scanner.position_mm = FromVec3(s.position_mm());
-  o.scanner.look_at_mm = FromVec3(s.look_at_mm());
+  o.scanner.position_mm = Vec3FromProto(s.position_mm());
+  o.scanner.look_at_mm = Vec3FromProto(s.look_at_mm());
   if (s.working_distance_mm() != 0) o.scanner.working_distance_mm = s.working_distance_mm();
   if (s.fov_width_mm() != 0) o.scanner.fov_width_mm = s.fov_width_mm();
   if (s.fov_height_mm() != 0) o.scanner.fov_height_mm = s.fov_height_mm();
@@ -86,7 +78,7 @@ void ResultToProto(const planning::PlanResult& r, double apex_noise_mm,
     v1::PlannedPose* p = resp->add_poses();
     p->set_pose_id(static_cast<int>(i + 1));
     for (double q : r.poses[i].joints_deg) p->add_joints_deg(q);
-    ToVec3(r.poses[i].apex_mm, p->mutable_apex_mm());
+    Vec3ToProto(r.poses[i].apex_mm, p->mutable_apex_mm());
     p->set_max_incidence_deg(r.poses[i].max_incidence_deg);
   }
   resp->set_num_candidates(r.num_candidates);

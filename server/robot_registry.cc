@@ -28,6 +28,15 @@ absl::StatusOr<kinematics::RobotModel> ParseModelText(const std::string& text) {
                                 : kinematics::ParseModelYaml(trimmed);
 }
 
+absl::StatusOr<kinematics::RobotModel> ParseModelText(const std::string& text,
+                                                      const std::string& what) {
+  absl::StatusOr<kinematics::RobotModel> m = ParseModelText(text);
+  if (!m.ok()) {
+    return absl::Status(m.status().code(), absl::StrCat(what, ": ", m.status().message()));
+  }
+  return m;
+}
+
 namespace {
 
 bool IsPreset(const std::string& name) {

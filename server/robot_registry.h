@@ -22,6 +22,11 @@ inline constexpr int kMaxCustomRobotModels = 256;
 // empty or when it does not parse (the message names the line or field).
 absl::StatusOr<kinematics::RobotModel> ParseModelText(const std::string& text);
 
+// ParseModelText with `what` ("model_text", "the job's calibrated model") before its
+// error message.
+absl::StatusOr<kinematics::RobotModel> ParseModelText(const std::string& text,
+                                                      const std::string& what);
+
 struct RegisteredModel {
   kinematics::RobotModel model;
   bool builtin = false;

@@ -21,7 +21,8 @@ absl::StatusOr<calib::v1::CalibrationResult> LoadResult(storage::Store& store,
   ASSIGN_OR_RETURN(const storage::ResultRecord r, store.GetResult(job_id));
   calib::v1::CalibrationResult result;
   if (!result.ParseFromString(r.result_data)) {
-    return absl::DataLossError(absl::StrCat("stored result of job '", base::QuoteForMessage(job_id), "' is corrupt"));
+    return absl::DataLossError(
+        absl::StrCat("stored result of job '", base::QuoteForMessage(job_id), "' is corrupt"));
   }
   return result;
 }

@@ -95,4 +95,14 @@ absl::Status CheckKFolds(int k_folds, const storage::SessionRecord& session) {
       usable));
 }
 
+absl::Status RequireAcceptedCaptures(const storage::SessionRecord& session, int minimum,
+                                     absl::string_view purpose, absl::string_view detail) {
+  if (session.accepted_capture_count >= minimum) return absl::OkStatus();
+  return absl::FailedPreconditionError(absl::StrFormat(
+      "session '%s' has %d accepted captures (%d rejected); %s needs at least %d%s: upload "
+      "more poses",
+      session.session_id, session.accepted_capture_count,
+      session.capture_count - session.accepted_capture_count, purpose, minimum, detail));
+}
+
 }  // namespace calib::server

@@ -57,6 +57,12 @@ absl::Status CheckJobDeadline(double deadline_seconds, double default_s, double 
 // (caught at submit, not after the main fit).
 absl::Status CheckKFolds(int k_folds, const storage::SessionRecord& session);
 
+// FailedPrecondition "session 'S' has N accepted captures (R rejected); <purpose> needs at
+// least <minimum><detail>: upload more poses" when `session` has fewer than `minimum`
+// accepted captures. E.g. purpose "calibration", detail " (the paper uses 64)".
+absl::Status RequireAcceptedCaptures(const storage::SessionRecord& session, int minimum,
+                                     absl::string_view purpose, absl::string_view detail);
+
 }  // namespace calib::server
 
 #endif  // CALIB_SERVER_VALIDATION_H_

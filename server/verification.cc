@@ -10,6 +10,8 @@
 #include "absl/strings/str_format.h"
 #include "calib/base/status_macros.h"
 #include "calib/calibration/verify.h"
+#include "server/convert.h"
+#include "server/robot_registry.h"
 #include "server/stored_job.h"
 #include "server/validation.h"
 
@@ -19,37 +21,24 @@ namespace {
 namespace v1 = ::calib::v1;
 namespace cal = ::calib::calibration;
 
-void VerifyVecToProto(const Eigen::Vector3d& v, v1::Vec3* out) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
-
-void VerifyStatsToProto(const cal::ErrorStats& s, v1::ErrorStats* out) {
-  out->set_count(s.count);
-  out->set_max_abs_mm(s.max_abs_mm);
-  out->set_mean_abs_mm(s.mean_abs_mm);
-  out->set_rms_mm(s.rms_mm);
-}
-
 void VerificationToProto(const cal::VerificationReport& r, const std::string& model_name,
                          v1::VerificationReport* out) {
   out->set_model_name(model_name);
   out->set_capture_count(r.observation_count);
   out->set_pose_count(r.pose_count);
-  VerifyStatsToProto(r.distance_errors, out->mutable_distance_errors());
-  VerifyStatsToProto(r.position_errors, out->mutable_position_errors());
+  ErrorStatsToProto(r.distance_errors, out->mutable_distance_errors());
+  ErrorStatsToProto(r.position_errors, out->mutable_position_errors());
   v1::RigidTransform* t = out->mutable_scanner_from_base();
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) t->add_rotation(r.scanner_from_base.linear()(i, j));
   }
-  VerifyVecToProto(r.scanner_from_base.translation(), t->mutable_translation_mm());
+  Vec3ToProto(r.scanner_from_base.translation(), t->mutable_translation_mm());
   for (const cal::RepeatedPose& p : r.repeated_poses) {
     v1::RepeatedPoseStats* g = out->add_repeated_poses();
     for (std::int32_t id : p.pose_ids) g->add_pose_ids(id);
     for (double q : p.joints_deg) g->add_joints_deg(q);
-    VerifyVecToProto(p.barycentre_mm, g->mutable_barycentre_mm());
-    VerifyVecToProto(p.commanded_mm, g->mutable_commanded_mm());
+    Vec3ToProto(p.barycentre_mm, g->mutable_barycentre_mm());
+    Vec3ToProto(p.commanded_mm, g->mutable_commanded_mm());
     g->set_mean_distance_mm(p.mean_distance_mm);
     g->set_std_distance_mm(p.std_distance_mm);
     g->set_rp_mm(p.rp_mm);
@@ -80,15 +69,6 @@ absl::StatusOr<cal::VerifyOptions> VerifyOptionsFrom(const v1::VerifyOptions& in
   return o;
 }
 
-absl::StatusOr<kinematics::RobotModel> ParseVerifyModel(const std::string& text,
-                                                        const std::string& what) {
-  absl::StatusOr<kinematics::RobotModel> m = ParseModelText(text);
-  if (!m.ok()) {
-    return absl::Status(m.status().code(), absl::StrCat(what, ": ", m.status().message()));
-  }
-  return m;
-}
-
 struct VerifyModels {
   kinematics::RobotModel model;
   std::optional<kinematics::RobotModel> nominal;  // with job_id
@@ -109,13 +89,13 @@ absl::StatusOr<VerifyModels> VerifyModelsOf(storage::Store& store, const RobotRe
       }
       ASSIGN_OR_RETURN(const v1::CalibrationResult result, LoadResult(store, req.job_id()));
       ASSIGN_OR_RETURN(
-          m.model, ParseVerifyModel(result.calibrated_model_text(), "the job's calibrated model"));
+          m.model, ParseModelText(result.calibrated_model_text(), "the job's calibrated model"));
       ASSIGN_OR_RETURN(m.nominal,
-                       ParseVerifyModel(result.nominal_model_text(), "the job's nominal model"));
+                       ParseModelText(result.nominal_model_text(), "the job's nominal model"));
       return m;
     }
     case v1::VerifyRequest::kModelText: {
-      ASSIGN_OR_RETURN(m.model, ParseVerifyModel(req.model_text(), "model_text"));
+      ASSIGN_OR_RETURN(m.model, ParseModelText(req.model_text(), "model_text"));
       return m;
     }
     case v1::VerifyRequest::kRobotModel: {
@@ -139,13 +119,8 @@ absl::StatusOr<v1::VerifyResponse> RunVerification(storage::Store& store,
   ASSIGN_OR_RETURN(const storage::SessionRecord session, LoadSession(store, req.session_id()));
   ASSIGN_OR_RETURN(const cal::VerifyOptions options, VerifyOptionsFrom(req.options()));
   ASSIGN_OR_RETURN(const VerifyModels models, VerifyModelsOf(store, robots, req));
-  if (session.accepted_capture_count < kMinCapturesForVerification) {
-    return absl::FailedPreconditionError(absl::StrFormat(
-        "session '%s' has %d accepted captures (%d rejected); verification needs at least %d "
-        "at distinct poses: upload more poses",
-        session.session_id, session.accepted_capture_count,
-        session.capture_count - session.accepted_capture_count, kMinCapturesForVerification));
-  }
+  RETURN_IF_ERROR(RequireAcceptedCaptures(session, kMinCapturesForVerification, "verification",
+                                          " at distinct poses"));
   ASSIGN_OR_RETURN(const std::vector<storage::CaptureRecord> captures,
                    store.ListAcceptedCaptures(session.session_id));
   std::vector<cal::Observation> observations;
