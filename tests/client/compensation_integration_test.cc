@@ -20,6 +20,7 @@
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/presets.h"
 #include "calib/sim/cell.h"
+#include "calibd_client_test.h"
 #include "nlohmann/json.hpp"
 #include "process_test.h"
 #include "support/rigid_fit.h"
@@ -54,23 +55,8 @@ std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
   return rows;
 }
 
-class CompensationIntegrationTest : public ::testing::Test {
+class CompensationIntegrationTest : public CalibdClientTest {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(server_.Start(kCalibd, root_.path() + "/data", {"--workers", "1"}).ok());
-    absl::StatusOr<Client> c = Client::Connect(server_.address());
-    ASSERT_TRUE(c.ok()) << c.status();
-    client_ = std::make_unique<Client>(*c);
-  }
-  void TearDown() override {
-    if (HasFailure()) std::cerr << "---- calibd log ----\n" << server_.ReadLog() << "\n";
-  }
-
-  RunResult Calibctl(std::vector<std::string> args) {
-    args.insert(args.begin(), {"--server", server_.address(), "--quiet"});
-    return RunProcess(kCalibctl, args, {}, 120);
-  }
-
   // A succeeded calibration job of 48 measured poses of the cell (seed 11).
   std::string CalibratedJob() {
     absl::StatusOr<v1::Session> s = client_->CreateSession("rb5-850", "compensation");
@@ -93,10 +79,6 @@ class CompensationIntegrationTest : public ::testing::Test {
     EXPECT_EQ(done->state(), v1::JOB_STATE_SUCCEEDED) << done->error().message();
     return job->job_id();
   }
-
-  TempDir root_;
-  CalibdProcess server_;
-  std::unique_ptr<Client> client_;
 };
 
 TEST_F(CompensationIntegrationTest, HeldOutTargetsThroughCalibctl) {

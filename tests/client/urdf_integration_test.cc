@@ -21,6 +21,7 @@
 #include "calib/kinematics/model_file.h"
 #include "calib/sim/cell.h"
 #include "calib/urdf/urdf_import.h"
+#include "calibd_client_test.h"
 #include "nlohmann/json.hpp"
 #include "process_test.h"
 #include "support/urdf_chain.h"
@@ -40,31 +41,7 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
-class UrdfIntegrationTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    absl::Status s = server_.Start(kCalibd, root_.path() + "/data", {"--workers", "1"});
-    ASSERT_TRUE(s.ok()) << s;
-    client::ConnectionOptions options;
-    options.call_timeout = absl::Seconds(60);
-    absl::StatusOr<client::Client> c = client::Client::Connect(server_.address(), options);
-    ASSERT_TRUE(c.ok()) << c.status();
-    client_ = std::make_unique<client::Client>(*c);
-  }
-  void TearDown() override {
-    if (HasFailure() && server_.running()) {
-      std::cerr << "---- calibd log ----\n" << server_.ReadLog() << "\n";
-    }
-  }
-  RunResult Calibctl(std::vector<std::string> args) {
-    args.insert(args.begin(), {"--server", server_.address(), "--quiet"});
-    return RunProcess(kCalibctl, args, {}, 120);
-  }
-
-  TempDir root_;
-  CalibdProcess server_;
-  std::unique_ptr<client::Client> client_;
-};
+class UrdfIntegrationTest : public CalibdClientTest {};
 
 TEST_F(UrdfIntegrationTest, RegisterUrdfCalibrateAndExport) {
   // Register: the server converts the chain.

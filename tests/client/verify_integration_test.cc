@@ -13,6 +13,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "calib/client/client.h"
+#include "calibd_client_test.h"
 #include "nlohmann/json.hpp"
 #include "process_test.h"
 
@@ -21,23 +22,8 @@ namespace {
 
 using client::Client;
 
-class VerifyIntegrationTest : public ::testing::Test {
+class VerifyIntegrationTest : public CalibdClientTest {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(server_.Start(kCalibd, root_.path() + "/data", {"--workers", "1"}).ok());
-    absl::StatusOr<Client> c = Client::Connect(server_.address());
-    ASSERT_TRUE(c.ok()) << c.status();
-    client_ = std::make_unique<Client>(*c);
-  }
-  void TearDown() override {
-    if (HasFailure()) std::cerr << "---- calibd log ----\n" << server_.ReadLog() << "\n";
-  }
-
-  RunResult Calibctl(std::vector<std::string> args) {
-    args.insert(args.begin(), {"--server", server_.address(), "--quiet"});
-    return RunProcess(kCalibctl, args, {}, 120);
-  }
-
   // Simulates a cell into `name` and uploads it: the session id.
   std::string SimulateAndUpload(const std::string& name, std::vector<std::string> sim_args) {
     const std::string dir = root_.path() + "/" + name;
@@ -48,10 +34,6 @@ class VerifyIntegrationTest : public ::testing::Test {
     EXPECT_EQ(up.exit_code, 0) << up.err;
     return std::string(absl::StripAsciiWhitespace(up.out));
   }
-
-  TempDir root_;
-  CalibdProcess server_;
-  std::unique_ptr<Client> client_;
 };
 
 TEST_F(VerifyIntegrationTest, CalibratedModelPassesOnAFreshSessionAndTheNominalFails) {
