@@ -136,15 +136,6 @@ int RunPlan(Client& client, const PlanArgs& a) {
 
 }  // namespace
 
-// A flag whose value goes straight into one field of a request message, through the
-// field's generated setter; a flag not given leaves the field unset (0).
-template <typename Message, typename T>
-CLI::Option* AddField(CLI::App* cmd, const std::string& flag, Message* message,
-                      void (Message::*set)(T), const std::string& help) {
-  return cmd->add_option_function<T>(
-      flag, [message, set](T value) { (message->*set)(value); }, help);
-}
-
 void AddPlanCommand(CLI::App& app, Context& ctx) {
   auto a = std::make_shared<PlanArgs>();
   CLI::App* cmd = app.add_subcommand(

@@ -35,6 +35,15 @@ void BindConnected(CLI::App* cmd, Context& ctx, Body body) {
   });
 }
 
+// A flag whose value goes straight into one field of a request message, through the
+// field's generated setter; a flag not given leaves the field unset (0).
+template <typename Message, typename T>
+CLI::Option* AddField(CLI::App* cmd, const std::string& flag, Message* message,
+                      void (Message::*set)(T), const std::string& help) {
+  return cmd->add_option_function<T>(
+      flag, [message, set](T value) { (message->*set)(value); }, help);
+}
+
 // Prints `item`: its JSON (`to_json(item)`) when `json`, else the table
 // `print_table({item})`. Returns kExitOk, or Fail(status) when `item` is an error.
 template <typename T, typename ToJson, typename PrintTable>

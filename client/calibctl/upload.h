@@ -27,10 +27,9 @@ struct UploadSummary {
 // progress bar on stderr when `progress`. A rejected scan is counted, not an error. The
 // first RPC error stops it and is returned with the pose and file named (the captures
 // already stored stay).
-absl::StatusOr<UploadSummary> UploadDataset(calib::client::Client& client,
-                                            const std::string& session_id,
-                                            const std::vector<calib::dataset::CaptureSource>& dataset,
-                                            int parallel, bool progress);
+absl::StatusOr<UploadSummary> UploadDataset(
+    calib::client::Client& client, const std::string& session_id,
+    const std::vector<calib::dataset::CaptureSource>& dataset, int parallel, bool progress);
 
 // "session S: N captures uploaded in T s (P points): A accepted, R rejected" and the table
 // of the rejected scans with their reasons.

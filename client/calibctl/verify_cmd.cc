@@ -1,10 +1,8 @@
 // calibctl verify --session ID (--job JOB | --model FILE | --robot NAME) [thresholds]
 // [--json]: a model against a session's accepted captures (CalibrationService/Verify;
 // docs/verification.md, docs/cli.md). Exit 0 when every threshold passes, 3 when one fails.
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -12,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "calib/base/file.h"
 #include "service_common.h"
 
 namespace calibctl {
@@ -22,21 +21,9 @@ struct VerifyArgs {
   std::string job;
   std::string model;  // a model file
   std::string robot;  // a registered robot model
-  double max_rp_mm = 0;
-  double max_ap_mm = 0;
-  double max_distance_error_mm = 0;
-  double max_distance_error_rms_mm = 0;
-  double same_pose_tolerance_deg = 0;
   bool json = false;
+  v1::VerifyOptions options;  // the flags write into it; unset = 0 = the server's default
 };
-
-absl::StatusOr<std::string> ReadVerifyModelFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("model file '", path, "' cannot be read"));
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // The report of one model as tables: the figures, the repeated poses, the checks.
 void PrintVerificationTables(const std::string& title, const v1::VerificationReport& r) {
@@ -79,18 +66,13 @@ int RunVerify(Client& c, const VerifyArgs& a, const Context& ctx) {
   if (!a.job.empty()) {
     req.set_job_id(a.job);
   } else if (!a.model.empty()) {
-    absl::StatusOr<std::string> text = ReadVerifyModelFile(a.model);
+    absl::StatusOr<std::string> text = calib::base::ReadFileToString(a.model, "model file");
     if (!text.ok()) return Fail(text.status());
     req.set_model_text(*text);
   } else {
     req.set_robot_model(a.robot);
   }
-  v1::VerifyOptions* o = req.mutable_options();
-  o->set_max_rp_mm(a.max_rp_mm);
-  o->set_max_ap_mm(a.max_ap_mm);
-  o->set_max_distance_error_mm(a.max_distance_error_mm);
-  o->set_max_distance_error_rms_mm(a.max_distance_error_rms_mm);
-  o->set_same_pose_tolerance_deg(a.same_pose_tolerance_deg);
+  *req.mutable_options() = a.options;
 
   absl::StatusOr<v1::VerifyResponse> r = c.Verify(req);
   if (!r.ok()) return Fail(r.status());
@@ -134,14 +116,18 @@ void AddVerifyCommand(CLI::App& app, Context& ctx) {
   auto* robot = cmd->add_option("--robot", a->robot, "a registered robot model or preset");
   job->excludes(model)->excludes(robot);
   model->excludes(robot);
-  cmd->add_option("--max-rp-mm", a->max_rp_mm, "threshold on the largest RP (0: not checked)");
-  cmd->add_option("--max-ap-mm", a->max_ap_mm, "threshold on the largest AP (0: not checked)");
-  cmd->add_option("--max-distance-error-mm", a->max_distance_error_mm,
-                  "threshold on the largest distance error (0: not checked)");
-  cmd->add_option("--max-distance-error-rms-mm", a->max_distance_error_rms_mm,
-                  "threshold on the distance errors' RMS (0: not checked)");
-  cmd->add_option("--same-pose-tolerance-deg", a->same_pose_tolerance_deg,
-                  "captures whose joints all differ by at most this are one pose (0.001)");
+  v1::VerifyOptions* o = &a->options;
+  using O = v1::VerifyOptions;
+  AddField(cmd, "--max-rp-mm", o, &O::set_max_rp_mm,
+           "threshold on the largest RP (0: not checked)");
+  AddField(cmd, "--max-ap-mm", o, &O::set_max_ap_mm,
+           "threshold on the largest AP (0: not checked)");
+  AddField(cmd, "--max-distance-error-mm", o, &O::set_max_distance_error_mm,
+           "threshold on the largest distance error (0: not checked)");
+  AddField(cmd, "--max-distance-error-rms-mm", o, &O::set_max_distance_error_rms_mm,
+           "threshold on the distance errors' RMS (0: not checked)");
+  AddField(cmd, "--same-pose-tolerance-deg", o, &O::set_same_pose_tolerance_deg,
+           "captures whose joints all differ by at most this are one pose (0.001)");
   cmd->add_flag("--json", a->json, "print the whole response as JSON");
   BindAction(cmd, ctx, [a, &ctx]() -> int {
     if (a->job.empty() && a->model.empty() && a->robot.empty()) {
