@@ -9,6 +9,7 @@
 #include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/jacobian.h"
+#include "error_accumulator.h"
 
 namespace calib::calibration::internal {
 
@@ -266,27 +267,18 @@ void InitialTransform(const Problem& problem, State* state) {
 ErrorStats DistanceStats(const kinematics::RobotModel& robot,
                          const std::vector<Observation>& observations, int reference,
                          const std::vector<int>& poses) {
-  ErrorStats s;
   const Observation& ref = observations[static_cast<size_t>(reference)];
   const Eigen::Vector3d p_ref =
       kinematics::ToolPoseUnchecked(robot, ref.joints_deg.data()).translation();
-  double sum = 0, sum2 = 0;
+  ErrorAccumulator errors;
   for (int idx : poses) {
     if (idx == reference) continue;
     const Observation& o = observations[static_cast<size_t>(idx)];
     const Eigen::Vector3d p =
         kinematics::ToolPoseUnchecked(robot, o.joints_deg.data()).translation();
-    const double e = std::abs((p - p_ref).norm() - (o.apex_mm - ref.apex_mm).norm());
-    s.max_abs_mm = std::max(s.max_abs_mm, e);
-    sum += e;
-    sum2 += e * e;
-    ++s.count;
+    errors.Add((p - p_ref).norm() - (o.apex_mm - ref.apex_mm).norm());
   }
-  if (s.count > 0) {
-    s.mean_abs_mm = sum / s.count;
-    s.rms_mm = std::sqrt(sum2 / s.count);
-  }
-  return s;
+  return errors.Stats();
 }
 
 }  // namespace calib::calibration::internal

@@ -11,34 +11,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "calib/kinematics/forward_kinematics.h"
+#include "error_accumulator.h"
 
 namespace calib::calibration {
 namespace {
 
-// Accumulates |e| values into ErrorStats.
-class VerifyErrorAccumulator {
- public:
-  void Add(double e) {
-    e = std::abs(e);
-    sum_ += e;
-    sum_sq_ += e * e;
-    max_ = std::max(max_, e);
-    ++count_;
-  }
-  ErrorStats Stats() const {
-    ErrorStats s;
-    s.count = count_;
-    if (count_ == 0) return s;
-    s.max_abs_mm = max_;
-    s.mean_abs_mm = sum_ / count_;
-    s.rms_mm = std::sqrt(sum_sq_ / count_);
-    return s;
-  }
-
- private:
-  double sum_ = 0, sum_sq_ = 0, max_ = 0;
-  int count_ = 0;
-};
+using internal::ErrorAccumulator;
 
 bool SameCommandedPose(const std::vector<double>& a, const std::vector<double>& b,
                        double tolerance_deg) {
@@ -176,7 +154,7 @@ absl::StatusOr<VerificationReport> Verify(const kinematics::RobotModel& model,
   r.pose_count = static_cast<int>(groups.size());
 
   // 2. Distance errors.
-  VerifyErrorAccumulator distances;
+  ErrorAccumulator distances;
   for (std::size_t i = 0; i < m; ++i) {
     for (std::size_t j = i + 1; j < m; ++j) {
       if (group_of[i] == group_of[j]) continue;
@@ -189,7 +167,7 @@ absl::StatusOr<VerificationReport> Verify(const kinematics::RobotModel& model,
 
   // 3. The rigid fit and the position errors.
   r.scanner_from_base.matrix() = Eigen::umeyama(predicted, measured, /*with_scaling=*/false);
-  VerifyErrorAccumulator positions;
+  ErrorAccumulator positions;
   for (std::size_t i = 0; i < m; ++i) {
     const auto ii = static_cast<Eigen::Index>(i);
     positions.Add((measured.col(ii) - r.scanner_from_base * predicted.col(ii)).norm());
