@@ -12,6 +12,9 @@ calib_add_test(NAME server_upload_assembler_test SOURCES upload_assembler_test.c
                LIBS calib_server_core LABELS service)
 calib_add_test(NAME server_ingest_test SOURCES ingest_test.cc
                LIBS calib_server_core calib_server_test_util LABELS service)
+calib_add_test(NAME server_verification_test SOURCES verification_test.cc
+               LIBS calib_server_core calib_server_test_util calib::sim calib::kinematics
+               LABELS service)
 calib_add_test(NAME server_test SOURCES server_test.cc
                LIBS calib_server_lib calib_server_test_util calib::base_grpc calib::sim calib::kinematics
                     calib::calibration LABELS grpc_service)
