@@ -9,6 +9,7 @@
 #include "calib/base/status_macros.h"
 #include "calib/planning/plan.h"
 #include "calib/v1/planning.grpc.pb.h"
+#include "server/convert.h"
 #include "server/handler.h"
 #include "server/services.h"
 #include "server/validation.h"
