@@ -135,23 +135,8 @@ class LeasedRunnersTest : public JobStoreTest {
     config_.workers = 1;
     ASSERT_NO_FATAL_FAILURE(OpenStoreWithSession(DbPath()));
     // A small measured session: 12 apexes of the simulated cell (true arm = Table 3).
-    sim::CellOptions cell_options;
-    cell_options.num_poses = 12;
-    cell_options.seed = 3;
-    absl::StatusOr<sim::VirtualCell> cell = sim::SimulateCell(cell_options);
-    ASSERT_TRUE(cell.ok()) << cell.status();
-    for (std::size_t i = 0; i < cell->poses.size(); ++i) {
-      storage::CaptureRecord c;
-      c.session_id = session_id_;
-      c.pose_id = static_cast<int>(i);
-      c.joints_deg = cell->poses[i].joints_deg;
-      c.source = storage::CaptureSource::kMeasured;
-      const Eigen::Vector3d& a = cell->poses[i].measured_apex_mm;
-      c.apex_mm[0] = a.x();
-      c.apex_mm[1] = a.y();
-      c.apex_mm[2] = a.z();
-      ASSERT_TRUE(store_->CreateCapture(c).ok());
-    }
+    ASSERT_NO_FATAL_FAILURE(
+        testutil::StoreSimulatedMeasuredCaptures(*store_, session_id_, 12, /*seed=*/3));
   }
 
   // The SQLite file that every replica opens a handle on.

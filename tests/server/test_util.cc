@@ -74,12 +74,21 @@ calib::v1::UploadCaptureRequest UploadHeader(const std::string& session_id, int 
   return msg;
 }
 
-void AddSimulatedMeasuredCaptures(calib::v1::CaptureService::Stub& captures,
-                                  const std::string& session_id, int poses, uint64_t seed) {
+namespace {
+
+// The cell of the two functions below: `poses` poses, seed `seed`, otherwise the defaults.
+absl::StatusOr<sim::VirtualCell> SimulatedCell(int poses, uint64_t seed) {
   sim::CellOptions options;
   options.num_poses = poses;
   options.seed = seed;
-  absl::StatusOr<sim::VirtualCell> cell = sim::SimulateCell(options);
+  return sim::SimulateCell(options);
+}
+
+}  // namespace
+
+void AddSimulatedMeasuredCaptures(calib::v1::CaptureService::Stub& captures,
+                                  const std::string& session_id, int poses, uint64_t seed) {
+  const absl::StatusOr<sim::VirtualCell> cell = SimulatedCell(poses, seed);
   ASSERT_TRUE(cell.ok()) << cell.status();
   for (int i = 0; i < poses; ++i) {
     calib::v1::AddMeasuredCaptureRequest add;
@@ -93,6 +102,22 @@ void AddSimulatedMeasuredCaptures(calib::v1::CaptureService::Stub& captures,
     grpc::ClientContext ctx;
     calib::v1::Capture capture;
     EXPECT_TRUE(captures.AddMeasuredCapture(&ctx, add, &capture).ok());
+  }
+}
+
+void StoreSimulatedMeasuredCaptures(storage::Store& store, const std::string& session_id, int poses,
+                                    uint64_t seed) {
+  const absl::StatusOr<sim::VirtualCell> cell = SimulatedCell(poses, seed);
+  ASSERT_TRUE(cell.ok()) << cell.status();
+  for (int i = 0; i < poses; ++i) {
+    const sim::CellPose& p = cell->poses[static_cast<size_t>(i)];
+    storage::CaptureRecord c;
+    c.session_id = session_id;
+    c.pose_id = i;
+    c.joints_deg = p.joints_deg;
+    c.source = storage::CaptureSource::kMeasured;
+    for (int k = 0; k < 3; ++k) c.apex_mm[k] = p.measured_apex_mm[k];
+    ASSERT_TRUE(store.CreateCapture(c).ok());
   }
 }
 

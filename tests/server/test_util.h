@@ -79,6 +79,11 @@ void AddSimulatedMeasuredCaptures(calib::v1::CaptureService::Stub& captures,
 
 // The number of captures ListCaptures returns for `session_id` on its first page (a
 // failed call fails the test and counts 0).
+// The same poses written straight into `store` as measured captures of `session_id` (no
+// server): for the tests of the runner and of the gRPC-free cores.
+void StoreSimulatedMeasuredCaptures(storage::Store& store, const std::string& session_id, int poses,
+                                    uint64_t seed);
+
 int CaptureCount(calib::v1::CaptureService::Stub& captures, const std::string& session_id);
 
 // A rendered scan of a 50 mm jig facing the scanner (calib::sim), as packed float32 bytes,

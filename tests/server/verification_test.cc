@@ -10,7 +10,6 @@
 
 #include "calib/kinematics/model_file.h"
 #include "calib/kinematics/presets.h"
-#include "calib/sim/cell.h"
 #include "calib/storage/store.h"
 #include "server/robot_registry.h"
 #include "support/temp_dir.h"
@@ -31,20 +30,8 @@ class RunVerificationTest : public ::testing::Test {
     robots_ = std::make_unique<RobotRegistry>(store_.get());
     session_id_ = CreateRb5Session(*store_, "verify");
     // 12 measured apexes of the virtual cell (true arm = Table 3), noise 0.02 mm.
-    sim::CellOptions cell_options;
-    cell_options.num_poses = 12;
-    cell_options.seed = 5;
-    absl::StatusOr<sim::VirtualCell> cell = sim::SimulateCell(cell_options);
-    ASSERT_TRUE(cell.ok()) << cell.status();
-    for (std::size_t i = 0; i < cell->poses.size(); ++i) {
-      storage::CaptureRecord c;
-      c.session_id = session_id_;
-      c.pose_id = static_cast<int>(i);
-      c.joints_deg = cell->poses[i].joints_deg;
-      c.source = storage::CaptureSource::kMeasured;
-      for (int k = 0; k < 3; ++k) c.apex_mm[k] = cell->poses[i].measured_apex_mm[k];
-      ASSERT_TRUE(store_->CreateCapture(c).ok());
-    }
+    ASSERT_NO_FATAL_FAILURE(
+        testutil::StoreSimulatedMeasuredCaptures(*store_, session_id_, 12, /*seed=*/5));
   }
 
   calib::v1::VerifyRequest Request() const {
