@@ -10,6 +10,7 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)
 add_library(calib_storage
   src/store.cc
   src/scan_codec.cc
+  src/scan_files.cc
   src/sql_connection.cc
   src/sqlite_util.cc
   src/wal_checkpointer.cc

@@ -12,6 +12,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "calib/base/file.h"
 #include "calib/storage/store.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -56,9 +57,13 @@ TEST(SqliteStore, FreshDatabaseIsMigratedToLatestInWalMode) {
 // The WAL is checkpointed on the store's own thread: the database file grows while the
 // store is open and a commit never crossed the fallback autocheckpoint (1 GiB), which
 // only the background checkpointer can explain (SQLite alone would checkpoint at close).
+// Schema 5 keeps the scans in the database (later ones write them beside it), which
+// makes commits big enough to see.
 TEST(SqliteStore, WalIsCheckpointedInTheBackground) {
   TempDir dir;
-  auto store = OpenOrDie(dir.File("calib.db"));
+  OpenOptions v5;
+  v5.target_schema_version = 5;
+  auto store = OpenOrDie(dir.File("calib.db"), v5);
   ASSERT_NE(store, nullptr);
   const std::string session = store->CreateSession(NewSession())->session_id;
   const std::string scan = SyntheticScan(400'000, 7);  // 4.8 MB
@@ -317,7 +322,10 @@ TEST(SqliteStore, DuplicateCaptureLeavesTheStoredRowsUntouched) {
   const std::string capture_row =
       "SELECT quote(joints_deg) || quote(state) || quote(apex_x_mm) || quote(feature_data) || "
       "quote(point_count) || quote(create_time_ms) FROM captures";
-  const std::string scan_row = "SELECT codec || raw_size || hex(data) FROM scans";
+  const std::string scan_row =
+      "SELECT codec || raw_size || hex(data) || ifnull(file_name, '') FROM scans";
+  const std::string file = dir.File("calib.db-scans/") + RawQueryText(path, "SELECT file_name FROM scans");
+  const std::string file_before = *base::ReadFileToString(file, "scan file");
   const std::string capture_before = RawQueryText(path, capture_row);
   const std::string scan_before = RawQueryText(path, scan_row);
   CaptureRecord again = NewCapture(sid, 2);
@@ -329,6 +337,7 @@ TEST(SqliteStore, DuplicateCaptureLeavesTheStoredRowsUntouched) {
   EXPECT_EQ(CountRows(path, "scans"), 1);
   EXPECT_EQ(RawQueryText(path, capture_row), capture_before);
   EXPECT_EQ(RawQueryText(path, scan_row), scan_before);
+  EXPECT_EQ(*base::ReadFileToString(file, "scan file"), file_before);
 }
 
 }  // namespace

@@ -78,6 +78,13 @@ absl::StatusOr<CaptureRecord> SqlStore::CreateCapture(const CaptureRecord& captu
   }
   CaptureRecord out = capture;
   out.create_time_ms = NowMs();
+  // The scan's file is written and synced before the lock (scan_files.h): the row that
+  // names it commits below, or the file goes again.
+  std::string file;
+  if (scan_files_ != nullptr && !scan.empty()) {
+    ASSIGN_OR_RETURN(file, scan_files_->Write(scan.data));
+  }
+  std::vector<std::string> replaced_files;
   std::lock_guard<std::mutex> lock(mu_);
   const absl::Status written = db_->Write([&]() -> absl::Status {
     RETURN_IF_ERROR(RequireSession(capture.session_id));
@@ -92,6 +99,8 @@ absl::StatusOr<CaptureRecord> SqlStore::CreateCapture(const CaptureRecord& captu
                             capture.session_id, capture.pose_id));
       }
       // A rejected capture is replaced; its scan goes with it (ON DELETE CASCADE).
+      ASSIGN_OR_RETURN(replaced_files,
+                       ScanFilesOf(kWherePose, capture.session_id, capture.pose_id));
       RETURN_IF_ERROR(ChangeCapture(*db_, absl::StrCat("DELETE FROM captures", kWherePose),
                                     capture.session_id, capture.pose_id, 1));
     }
@@ -99,14 +108,42 @@ absl::StatusOr<CaptureRecord> SqlStore::CreateCapture(const CaptureRecord& captu
     BindRow(s, kCaptureTable, out);
     RETURN_IF_ERROR(s.Run());
     if (scan.empty()) return absl::OkStatus();
+    if (!file.empty()) {
+      ASSIGN_OR_RETURN(Stmt sc, db_->Prepare("INSERT INTO scans(session_id, pose_id, codec, "
+                                             "raw_size, data, file_name) VALUES(?, ?, ?, ?, ?, ?)"));
+      sc.Bind(1, out.session_id).Bind(2, out.pose_id).Bind(3, scan.codec);
+      sc.Bind(4, scan.raw_size).BindBlob(5, std::string()).Bind(6, file);
+      return sc.Run();
+    }
     ASSIGN_OR_RETURN(Stmt sc, db_->Prepare("INSERT INTO scans(session_id, pose_id, codec, "
                                            "raw_size, data) VALUES(?, ?, ?, ?, ?)"));
     sc.Bind(1, out.session_id).Bind(2, out.pose_id).Bind(3, scan.codec);
     sc.Bind(4, scan.raw_size).BindBlobNoCopy(5, scan.data);
     return sc.Run();
   });
-  RETURN_IF_ERROR(written);
+  if (!written.ok()) {
+    if (!file.empty()) scan_files_->Remove({file});
+    return written;
+  }
+  if (scan_files_ != nullptr) scan_files_->Remove(replaced_files);
   return out;
+}
+
+absl::StatusOr<std::vector<std::string>> SqlStore::ScanFilesOf(const std::string& where,
+                                                               const std::string& session_id,
+                                                               int pose_id) {
+  std::vector<std::string> files;
+  if (scan_files_ == nullptr) return files;
+  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat("SELECT file_name FROM scans", where,
+                                                     " AND file_name IS NOT NULL")));
+  s.Bind(1, session_id);
+  if (pose_id >= 0) s.Bind(2, pose_id);
+  while (true) {
+    ASSIGN_OR_RETURN(const bool row, s.Step());
+    if (!row) break;
+    files.push_back(s.Text(0));
+  }
+  return files;
 }
 
 absl::StatusOr<CaptureRecord> SqlStore::GetCapture(const std::string& session_id, int pose_id) {
@@ -140,10 +177,14 @@ absl::StatusOr<std::vector<CaptureRecord>> SqlStore::ListAcceptedCaptures(
 
 absl::StatusOr<std::string> SqlStore::GetCaptureScan(const std::string& session_id, int pose_id) {
   EncodedScan scan;
+  std::string file;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    ASSIGN_OR_RETURN(
-        Stmt s, db_->Prepare(absl::StrCat("SELECT codec, raw_size, data FROM scans", kWherePose)));
+    ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(
+                                 options_.target_schema_version >= kScanFilesSchemaVersion
+                                     ? "SELECT codec, raw_size, data, file_name FROM scans"
+                                     : "SELECT codec, raw_size, data, NULL FROM scans",
+                                 kWherePose)));
     s.Bind(1, session_id).Bind(2, pose_id);
     ASSIGN_OR_RETURN(const bool found, s.Step());
     if (!found) {
@@ -155,17 +196,31 @@ absl::StatusOr<std::string> SqlStore::GetCaptureScan(const std::string& session_
     scan.codec = s.Text(0);
     scan.raw_size = s.Int(1);
     scan.data = s.Blob(2);
+    file = s.Text(3);
   }
-  // Decode outside the lock.
+  // Read and decode outside the lock.
+  if (!file.empty()) {
+    if (scan_files_ == nullptr) {
+      return absl::DataLossError(absl::StrFormat(
+          "the scan of session '%s' pose_id %d is in the file '%s', and this store has no "
+          "scan folder (a SQLite database copied to another engine, or opened as :memory:?)",
+          session_id, pose_id, file));
+    }
+    ASSIGN_OR_RETURN(scan.data, scan_files_->Read(file));
+  }
   return DecodeScan(scan);
 }
 
 absl::Status SqlStore::DeleteCapture(const std::string& session_id, int pose_id) {
+  std::vector<std::string> files;
   std::lock_guard<std::mutex> lock(mu_);
-  return db_->Write([&]() -> absl::Status {
+  RETURN_IF_ERROR(db_->Write([&]() -> absl::Status {
+    ASSIGN_OR_RETURN(files, ScanFilesOf(kWherePose, session_id, pose_id));
     return ChangeCapture(*db_, absl::StrCat("DELETE FROM captures", kWherePose), session_id,
                          pose_id, 1);
-  });
+  }));
+  if (scan_files_ != nullptr) scan_files_->Remove(files);
+  return absl::OkStatus();
 }
 
 absl::StatusOr<CaptureRecord> SqlStore::UpdateCaptureFeature(const CaptureRecord& update) {

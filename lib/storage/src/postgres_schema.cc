@@ -95,6 +95,11 @@ ALTER TABLE jobs ADD COLUMN lease_expires_ms BIGINT NOT NULL DEFAULT 0;
     R"sql(
 ALTER TABLE scans ALTER COLUMN data SET STORAGE EXTERNAL;
 )sql",
+    // 4: the column of SQLite's schema 6 (scans as files beside a SQLite database); always
+    // NULL here: PostgreSQL keeps every scan in the table, where every replica reads it.
+    R"sql(
+ALTER TABLE scans ADD COLUMN file_name TEXT;
+)sql",
 };
 static_assert(std::size(kPostgresMigrations) == kLatestPostgresSchemaVersion,
               "one migration per schema version");

@@ -106,6 +106,11 @@ ALTER TABLE sessions ADD COLUMN owner TEXT NOT NULL DEFAULT '';
 ALTER TABLE jobs ADD COLUMN lease_owner TEXT NOT NULL DEFAULT '';
 ALTER TABLE jobs ADD COLUMN lease_expires_ms INTEGER NOT NULL DEFAULT 0;
 )sql",
+    // 6: a scan may be a file beside the database (scan_files.h) that this column names
+    // (its data then empty); NULL: the scan is the data, as before.
+    R"sql(
+ALTER TABLE scans ADD COLUMN file_name TEXT;
+)sql",
 };
 static_assert(std::size(kSqliteMigrations) == kLatestSchemaVersion,
               "one migration per schema version");

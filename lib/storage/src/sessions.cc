@@ -85,8 +85,9 @@ absl::StatusOr<Page<SessionRecord>> SqlStore::ListSessions(int page_size,
 }
 
 absl::Status SqlStore::DeleteSession(const std::string& session_id) {
+  std::vector<std::string> files;
   std::lock_guard<std::mutex> lock(mu_);
-  return db_->Write([&]() -> absl::Status {
+  RETURN_IF_ERROR(db_->Write([&]() -> absl::Status {
     RETURN_IF_ERROR(RequireSession(session_id));
     ASSIGN_OR_RETURN(Stmt a, db_->Prepare("SELECT job_id FROM jobs WHERE session_id = ? AND "
                                           "state IN (1, 2) LIMIT 1"));
@@ -97,10 +98,13 @@ absl::Status SqlStore::DeleteSession(const std::string& session_id) {
           absl::StrCat("session '", session_id, "' has an active job '", a.Text(0),
                        "': cancel it (CancelJob) and wait until it is done, then delete"));
     }
+    ASSIGN_OR_RETURN(files, ScanFilesOf(" WHERE session_id = ?", session_id));
     ASSIGN_OR_RETURN(Stmt d, db_->Prepare("DELETE FROM sessions WHERE session_id = ?"));
     d.Bind(1, session_id);
     return d.Run();
-  });
+  }));
+  if (scan_files_ != nullptr) scan_files_->Remove(files);
+  return absl::OkStatus();
 }
 
 }  // namespace calib::storage

@@ -5,7 +5,8 @@
 //
 // One connection, serialized by mu_; every write runs in Connection::Write (BEGIN ...
 // COMMIT, ROLLBACK on any failure). The methods are defined one entity per file:
-// sql_store.cc (schema version, testing hook), robots.cc, sessions.cc, captures.cc,
+// sql_store.cc (schema version, testing hook), robots.cc, sessions.cc, captures.cc (with
+// scan_files.h for SQLite's scans),
 // jobs.cc (jobs and results), job_leases.cc (ClaimJob, RenewJobLease).
 #ifndef CALIB_STORAGE_SRC_SQL_STORE_H_
 #define CALIB_STORAGE_SRC_SQL_STORE_H_
@@ -24,6 +25,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "calib/storage/store.h"
+#include "scan_files.h"
 #include "sql_connection.h"
 
 namespace calib::storage {
@@ -32,8 +34,12 @@ class SqlStore final : public Store {
  public:
   // `options.target_schema_version` is the SQLite schema whose columns the database has
   // (PostgreSQL's schema has all of kLatestSchemaVersion's).
-  SqlStore(std::unique_ptr<Connection> db, const OpenOptions& options)
-      : db_(std::move(db)), options_(options) {}
+  // `scan_files` (SQLite on a file, schema version 6 or later): new scans go to files
+  // there (scan_files.h); null keeps them in the scans table (PostgreSQL, ":memory:",
+  // older schemas). Scans stored either way are read either way.
+  SqlStore(std::unique_ptr<Connection> db, const OpenOptions& options,
+           std::unique_ptr<ScanFiles> scan_files = nullptr)
+      : db_(std::move(db)), options_(options), scan_files_(std::move(scan_files)) {}
 
   using Store::CreateCapture;
   using Store::CreateSession;
@@ -98,6 +104,13 @@ class SqlStore final : public Store {
   absl::StatusOr<JobRecord> LoadJob(const std::string& job_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<CaptureRecord> LoadCapture(const std::string& session_id, int pose_id)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // The scan files of the scans rows `where` (an SQL condition on scans with `?` for
+  // `session_id`, then `pose_id` when >= 0) selects: removed after the write deleting
+  // those rows commits.
+  absl::StatusOr<std::vector<std::string>> ScanFilesOf(const std::string& where,
+                                                       const std::string& session_id,
+                                                       int pose_id = -1)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // The one shape of every job transition: in one write, loads the job (NotFound),
   // lets `change` check its state and update it, then returns the job as stored.
   // FinishJob and FinishClaimedJob: `owner` empty ends the job whoever holds it.
@@ -115,6 +128,7 @@ class SqlStore final : public Store {
   std::mutex mu_;
   std::unique_ptr<Connection> db_ ABSL_GUARDED_BY(mu_);
   const OpenOptions options_;
+  const std::unique_ptr<ScanFiles> scan_files_;
 };
 
 }  // namespace calib::storage

@@ -3,15 +3,21 @@
 
 #include <memory>
 #include <string>
+#include <unordered_set>
 
 #include "absl/status/statusor.h"
 #include "calib/base/status_macros.h"
 #include "calib/storage/store.h"
+#include "scan_files.h"
 #include "schema.h"
 #include "sql_store.h"
 #include "sqlite_util.h"
 
 namespace calib::storage {
+
+std::string ScanFolderOf(const std::string& database_path) {
+  return database_path + "-scans";
+}
 
 absl::StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
                                                        const OpenOptions& options) {
@@ -20,7 +26,20 @@ absl::StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
                    SqliteConnection::Open(path, options.busy_timeout_ms));
   RETURN_IF_ERROR(MigrateSchema(*db, SqliteMigrations(), options.target_schema_version, path));
   RETURN_IF_ERROR(db->StartBackgroundCheckpoints(path));
-  return std::make_unique<SqlStore>(std::move(db), options);
+  std::unique_ptr<ScanFiles> scan_files;
+  if (path != ":memory:" && options.target_schema_version >= kScanFilesSchemaVersion) {
+    ASSIGN_OR_RETURN(scan_files, ScanFiles::Open(ScanFolderOf(path)));
+    // Files no row names: the process stopped between a scan's file and its row.
+    ASSIGN_OR_RETURN(Stmt s, db->Prepare("SELECT file_name FROM scans WHERE file_name IS NOT NULL"));
+    std::unordered_set<std::string> referenced;
+    while (true) {
+      ASSIGN_OR_RETURN(const bool row, s.Step());
+      if (!row) break;
+      referenced.insert(s.Text(0));
+    }
+    RETURN_IF_ERROR(scan_files->Sweep(referenced).status());
+  }
+  return std::make_unique<SqlStore>(std::move(db), options, std::move(scan_files));
 }
 
 absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path,

@@ -19,8 +19,16 @@ namespace calib::storage {
 // options.target_schema_version. ":memory:" is a private in-memory database. Errors:
 // InvalidArgument (options), Internal (cannot open / not a database / migration failed,
 // with SQLite's message), FailedPrecondition (schema newer than kLatestSchemaVersion).
+//
+// Raw scans (schema version >= kScanFilesSchemaVersion, not ":memory:") are files in the
+// folder ScanFolderOf(path), created beside the database: a backup or a move takes both.
+// Open removes the files of that folder that no capture names.
 absl::StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
                                                        const OpenOptions& options = {});
+
+// The folder of the raw scans of the SQLite database at `database_path`: "<path>-scans"
+// (beside calib.db's -wal and -shm files).
+std::string ScanFolderOf(const std::string& database_path);
 
 }  // namespace calib::storage
 
