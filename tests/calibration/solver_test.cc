@@ -42,7 +42,8 @@ IdentifiabilityReport AnalyseOneLink(double sin_t, double threshold) {
   for (int c = 0; c < 8; ++c) j.col(c) *= scale[c];
   const std::vector<bool> none(8, false);
   IdentifiabilityReport report;
-  internal::SelectColumns(j, n, none, none, threshold, "distances", &report);
+  internal::SelectColumns(j, n, kinematics::NumParameters(n), none, none, threshold, "distances",
+                          &report);
   return report;
 }
 

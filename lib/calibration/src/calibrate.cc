@@ -2,6 +2,7 @@
 #include "calib/calibration/calibrate.h"
 
 #include <algorithm>
+#include <set>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -24,31 +25,30 @@ struct FitAll {
   bool cancelled = false;
 };
 
-// Per-parameter rows: nominal, value, std error (interface units), identifiability.
-std::vector<ParameterReport> ParameterRows(const kinematics::RobotModel& nominal,
-                                           const kinematics::RobotModel& fitted,
+// Per-parameter rows: nominal, value, std error (interface units), identifiability; the
+// model's parameters, then the extra markers' offsets.
+std::vector<ParameterReport> ParameterRows(const State& nominal, const State& fitted,
                                            const std::vector<int>& free, const Eigen::VectorXd& se,
                                            const IdentifiabilityReport& ident,
                                            const std::vector<bool>& pinned,
                                            const std::vector<bool>& freed) {
-  const int n = nominal.num_joints();
-  const int np = kinematics::NumParameters(n);
+  const int n = nominal.robot.num_joints();
+  const int np = kinematics::NumParameters(n) + 3 * static_cast<int>(nominal.marker_offsets.size());
   std::vector<double> se_by_col(static_cast<size_t>(np), 0.0);
   for (size_t i = 0; i < free.size(); ++i) {
     if (free[i] < np) {
       se_by_col[static_cast<size_t>(free[i])] =
-          se[static_cast<Eigen::Index>(i)] *
-          (kinematics::ParameterIsAngle(free[i], n) ? kRadToDeg : 1.0);
+          se[static_cast<Eigen::Index>(i)] * (ModelColumnIsAngle(free[i], n) ? kRadToDeg : 1.0);
     }
   }
   std::vector<ParameterReport> rows;
   for (int c = 0; c < np; ++c) {
     const size_t uc = static_cast<size_t>(c);
     ParameterReport pr;
-    pr.name = kinematics::ParameterName(c, n);
-    pr.unit = kinematics::ParameterUnit(c, n);
-    pr.nominal = kinematics::GetParameter(nominal, c);
-    pr.value = kinematics::GetParameter(fitted, c);
+    pr.name = ModelColumnName(c, n);
+    pr.unit = ModelColumnUnit(c, n);
+    pr.nominal = ModelColumnValue(nominal, c);
+    pr.value = ModelColumnValue(fitted, c);
     pr.delta = pr.value - pr.nominal;
     pr.identified = ident.parameters[uc].identifiable;
     pr.pinned = pinned[uc];
@@ -60,16 +60,15 @@ std::vector<ParameterReport> ParameterRows(const kinematics::RobotModel& nominal
   return rows;
 }
 
-// The rows and columns of `correlation` (over `free`) that are kinematic parameters.
-ParameterCorrelation IdentifiedCorrelation(const std::vector<int>& free, int n,
+// The rows and columns of `correlation` (over `free`) that are model columns (np of them).
+ParameterCorrelation IdentifiedCorrelation(const std::vector<int>& free, int n, int np,
                                            const Eigen::MatrixXd& correlation) {
-  const int np = kinematics::NumParameters(n);
   std::vector<Eigen::Index> rows;
   ParameterCorrelation out;
   for (size_t i = 0; i < free.size(); ++i) {
     if (free[i] >= np) continue;
     rows.push_back(static_cast<Eigen::Index>(i));
-    out.names.push_back(kinematics::ParameterName(free[i], n));
+    out.names.push_back(ModelColumnName(free[i], n));
   }
   const Eigen::Index k = static_cast<Eigen::Index>(rows.size());
   out.rho.resize(k, k);
@@ -79,12 +78,29 @@ ParameterCorrelation IdentifiedCorrelation(const std::vector<int>& free, int n,
   return out;
 }
 
+// The pose ids of `indices` (observations), each once, in order (a pose with several
+// markers has several observations).
+std::vector<std::int32_t> PoseIds(const std::vector<Observation>& obs,
+                                  const std::vector<int>& indices) {
+  std::vector<std::int32_t> ids;
+  std::set<std::int32_t> seen;
+  for (int i : indices) {
+    const std::int32_t id = obs[static_cast<size_t>(i)].pose_id;
+    if (seen.insert(id).second) ids.push_back(id);
+  }
+  return ids;
+}
+
 void FillDiagnostics(const std::vector<Observation>& obs, const Split& split,
                      const Problem& problem, const IdentifiabilityReport& ident, int np,
                      int num_model_free, double sigma, const State& fitted, Diagnostics* d) {
-  d->num_poses = static_cast<int>(obs.size());
-  d->num_train_poses = static_cast<int>(split.train.size());
-  d->num_test_poses = static_cast<int>(split.test.size());
+  d->train_pose_ids = PoseIds(obs, split.train);
+  d->test_pose_ids = PoseIds(obs, split.test);
+  std::vector<int> all(obs.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  d->num_poses = static_cast<int>(PoseIds(obs, all).size());
+  d->num_train_poses = static_cast<int>(d->train_pose_ids.size());
+  d->num_test_poses = static_cast<int>(d->test_pose_ids.size());
   d->num_residuals = problem.num_residuals();
   d->num_parameters = np;
   d->num_identified = num_model_free;
@@ -93,8 +109,6 @@ void FillDiagnostics(const std::vector<Observation>& obs, const Split& split,
   d->observability_index = ident.observability_index;
   d->noise_sigma_mm = sigma;
   d->reference_pose_id = obs[static_cast<size_t>(split.reference)].pose_id;
-  for (int i : split.train) d->train_pose_ids.push_back(obs[static_cast<size_t>(i)].pose_id);
-  for (int i : split.test) d->test_pose_ids.push_back(obs[static_cast<size_t>(i)].pose_id);
   if (problem.model != MeasurementModel::kDistance) {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     t.linear() = fitted.rotation;
@@ -109,7 +123,6 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
                                const CalibrationOptions& options, const Split& split,
                                const ProgressCallback& progress) {
   const int n = nominal.num_joints();
-  const int np = kinematics::NumParameters(n);
   if (split.train.size() < 4) {
     return absl::FailedPreconditionError(absl::StrFormat(
         "%d training poses; at least 4 are needed (more than the identifiable parameters: "
@@ -119,10 +132,13 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
   std::vector<bool> pinned, freed;
   RETURN_IF_ERROR(ParseParameterLists(options, n, &pinned, &freed));
   RETURN_IF_ERROR(CheckResidualLimit(static_cast<long long>(split.train.size()), options));
-  const Problem problem = MakeProblem(obs, split.train, options.pairs, options.model,
-                                      options.orientation_weight_mm_per_deg);
-  State state;
-  state.robot = nominal;
+  const Problem problem =
+      MakeProblem(obs, split.train, options.pairs, options.model,
+                  options.orientation_weight_mm_per_deg,
+                  static_cast<int>(options.marker_offsets_mm.size()));
+  const int np = problem.num_model_columns(n);
+  const State nominal_state = InitialState(nominal, options);
+  State state = nominal_state;
   if (options.model != MeasurementModel::kDistance) InitialTransform(problem, &state);
   IdentifiabilityReport ident;
   const std::vector<int> free =
@@ -164,12 +180,17 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
   double sigma = 0;
   const ParameterCovariance cov = Covariance(problem, fit.state, free, &sigma);
   res.parameters =
-      ParameterRows(nominal, fit.state.robot, free, cov.std_errors, ident, pinned, freed);
-  res.parameter_correlation = IdentifiedCorrelation(free, n, cov.correlation);
-  res.stats.train_before = DistanceStats(nominal, obs, split.reference, split.train);
-  res.stats.train_after = DistanceStats(fit.state.robot, obs, split.reference, split.train);
-  res.stats.test_before = DistanceStats(nominal, obs, split.reference, split.test);
-  res.stats.test_after = DistanceStats(fit.state.robot, obs, split.reference, split.test);
+      ParameterRows(nominal_state, fit.state, free, cov.std_errors, ident, pinned, freed);
+  res.parameter_correlation = IdentifiedCorrelation(free, n, np, cov.correlation);
+  const std::vector<Eigen::Vector3d>& nominal_markers = nominal_state.marker_offsets;
+  const std::vector<Eigen::Vector3d>& fitted_markers = fit.state.marker_offsets;
+  res.stats.train_before =
+      DistanceStats(nominal, nominal_markers, obs, split.reference, split.train);
+  res.stats.train_after =
+      DistanceStats(fit.state.robot, fitted_markers, obs, split.reference, split.train);
+  res.stats.test_before = DistanceStats(nominal, nominal_markers, obs, split.reference, split.test);
+  res.stats.test_after =
+      DistanceStats(fit.state.robot, fitted_markers, obs, split.reference, split.test);
   FillDiagnostics(obs, split, problem, ident, np, num_model_free, sigma, fit.state,
                   &res.diagnostics);
   return all;
@@ -180,7 +201,7 @@ absl::StatusOr<KFoldStats> KFold(const kinematics::RobotModel& nominal,
                                  const CalibrationOptions& options, int reference,
                                  const ProgressCallback& progress) {
   ASSIGN_OR_RETURN(const std::vector<Split> splits,
-                   KFoldSplits(static_cast<int>(observations.size()), reference, options.k_folds,
+                   KFoldSplits(observations, reference, options.k_folds,
                                options.split.seed));
   KFoldStats kf;
   kf.k = options.k_folds;
@@ -254,7 +275,7 @@ absl::StatusOr<ErrorStats> EvaluateDistanceErrors(const kinematics::RobotModel& 
   }
   std::vector<int> all(observations.size());
   for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  return internal::DistanceStats(model, observations, ref, all);
+  return internal::DistanceStats(model, {}, observations, ref, all);
 }
 
 }  // namespace calib::calibration

@@ -18,12 +18,13 @@ Eigen::MatrixXd Columns(const Eigen::MatrixXd& j, const std::vector<int>& free) 
   return out;
 }
 
-double StepNormInterface(const std::vector<int>& free, const Eigen::VectorXd& step, int n) {
-  const int np = kinematics::NumParameters(n);
+double StepNormInterface(const std::vector<int>& free, const Eigen::VectorXd& step, int n,
+                         int num_model_columns) {
+  const int np = num_model_columns;
   double s2 = 0;
   for (size_t i = 0; i < free.size(); ++i) {
     const int c = free[i];
-    const bool angle = c < np ? kinematics::ParameterIsAngle(c, n) : (c < np + 3);
+    const bool angle = c < np ? ModelColumnIsAngle(c, n) : (c < np + 3);
     const double v = step[static_cast<Eigen::Index>(i)] * (angle ? kRadToDeg : 1.0);
     s2 += v * v;
   }
@@ -35,14 +36,14 @@ namespace {
 // Norm of the free parameter values in internal units (for the relative step test).
 double ValueNorm(const State& st, const std::vector<int>& free) {
   const int n = st.robot.num_joints();
-  const int np = kinematics::NumParameters(n);
+  const int np = kinematics::NumParameters(n) + 3 * static_cast<int>(st.marker_offsets.size());
   double s2 = 0;
   for (int c : free) {
     double v = 0;
     if (c < np) {
-      v = kinematics::GetParameter(st.robot, c);
-      if (kinematics::ParameterIsAngle(c, n)) v /= kRadToDeg;
-    } else if (c >= np + 3) {
+      v = ModelColumnValue(st, c);
+      if (ModelColumnIsAngle(c, n)) v /= kRadToDeg;
+    } else if (c >= np + 3 && c < np + kTransformParams) {
       v = st.translation[c - np - 3];
     }
     s2 += v * v;
@@ -59,7 +60,7 @@ bool StepIsTiny(const State& state, const std::vector<int>& free, const Eigen::V
 
 double TestRms(const State& st, const std::vector<Observation>& obs, const Split& split) {
   if (split.test.empty()) return 0.0;
-  return DistanceStats(st.robot, obs, split.reference, split.test).rms_mm;
+  return DistanceStats(st.robot, st.marker_offsets, obs, split.reference, split.test).rms_mm;
 }
 
 bool Report(const ProgressCallback& progress, FitOutput* out, const IterationRecord& rec) {

@@ -52,7 +52,9 @@ double Rms(const Eigen::VectorXd& r);
 Eigen::MatrixXd Columns(const Eigen::MatrixXd& j, const std::vector<int>& free);
 
 // Norm of a step with lengths in mm and angles in degrees (as IterationRecord::step_norm).
-double StepNormInterface(const std::vector<int>& free, const Eigen::VectorXd& step, int n);
+// `num_model_columns`: Problem::num_model_columns (the transform's columns come after).
+double StepNormInterface(const std::vector<int>& free, const Eigen::VectorXd& step, int n,
+                         int num_model_columns);
 
 // True when the step is below options.parameter_tolerance relative to the free values.
 bool StepIsTiny(const State& state, const std::vector<int>& free, const Eigen::VectorXd& step,

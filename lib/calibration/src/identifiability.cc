@@ -19,13 +19,14 @@ namespace internal {
 
 namespace {
 
-std::string ColumnName(int c, int num_links) {
-  const int np = kinematics::NumParameters(num_links);
-  return c < np ? kinematics::ParameterName(c, num_links) : kTransformNames[c - np];
+// Model columns (np of them: the model's parameters, then the markers') and the transform's.
+std::string ColumnName(int c, int num_links, int np) {
+  return c < np ? ModelColumnName(c, num_links) : kTransformNames[c - np];
 }
 
 // Preference among exactly dependent columns (higher wins; then the later index).
 int TieRank(int c, int num_links) {
+  if (c >= kinematics::NumParameters(num_links)) return 0;  // a marker's offset
   switch (kinematics::KindOfParameter(c, num_links)) {
     case kinematics::ParameterKind::kTheta:
       return 50;
@@ -86,7 +87,7 @@ struct GreedyQr {
 // "dependent on d4 (0.5), d2 (-1): ..." for the unchosen column c.
 std::string DependenceReason(const GreedyQr& qr,
                              const Eigen::ColPivHouseholderQR<Eigen::MatrixXd>& rqr, int c, int n,
-                             double threshold) {
+                             int np, double threshold) {
   const int nk = static_cast<int>(qr.chosen.size());
   // Its scaled column ~ (chosen scaled columns) coef: q rmat coef = q q^T col.
   const Eigen::VectorXd coef = rqr.solve(qr.q.leftCols(qr.nq).transpose() * qr.j.col(c));
@@ -100,7 +101,7 @@ std::string DependenceReason(const GreedyQr& qr,
   for (size_t i = 0; i < order.size() && i < 4; ++i) {
     if (std::abs(coef[order[i]]) < 0.05 * top) break;
     absl::StrAppend(&names, names.empty() ? "" : ", ",
-                    ColumnName(qr.chosen[static_cast<size_t>(order[i])], n),
+                    ColumnName(qr.chosen[static_cast<size_t>(order[i])], n, np),
                     absl::StrFormat(" (%.2g)", coef[order[i]]));
   }
   return absl::StrFormat("dependent on %s: the rest of its scaled column is %.1e < threshold %.1e",
@@ -127,8 +128,8 @@ void Conditioning(const GreedyQr& qr, int np, int m, IdentifiabilityReport* repo
 }
 
 void FillReport(const GreedyQr& qr, const std::vector<bool>& zero, const std::vector<bool>& pinned,
-                int n, double threshold, const char* what, IdentifiabilityReport* report) {
-  const int np = kinematics::NumParameters(n);
+                int n, int np, double threshold, const char* what,
+                IdentifiabilityReport* report) {
   const int nk = static_cast<int>(qr.chosen.size());
   report->parameters.assign(static_cast<size_t>(np), {});
   report->identifiable_indices.clear();
@@ -138,7 +139,7 @@ void FillReport(const GreedyQr& qr, const std::vector<bool>& zero, const std::ve
   for (int c = 0; c < np; ++c) {
     const size_t uc = static_cast<size_t>(c);
     ParameterIdentifiability& pi = report->parameters[uc];
-    pi.name = kinematics::ParameterName(c, n);
+    pi.name = ModelColumnName(c, n);
     pi.relative_diagonal = qr.used[uc] ? qr.diag[uc] : qr.w.col(c).norm();
     if (qr.used[uc]) {
       pi.identifiable = true;
@@ -151,7 +152,7 @@ void FillReport(const GreedyQr& qr, const std::vector<bool>& zero, const std::ve
     } else if (nk == 0 || qr.nq == 0) {
       pi.reason = "not identifiable: no parameter was chosen";
     } else {
-      pi.reason = DependenceReason(qr, rqr, c, n, threshold);
+      pi.reason = DependenceReason(qr, rqr, c, n, np, threshold);
     }
   }
   report->rank = static_cast<int>(report->identifiable_indices.size());
@@ -160,10 +161,9 @@ void FillReport(const GreedyQr& qr, const std::vector<bool>& zero, const std::ve
 
 }  // namespace
 
-std::vector<int> SelectColumns(Eigen::MatrixXd j, int n, const std::vector<bool>& pinned,
+std::vector<int> SelectColumns(Eigen::MatrixXd j, int n, int np, const std::vector<bool>& pinned,
                                const std::vector<bool>& freed, double threshold, const char* what,
                                IdentifiabilityReport* report) {
-  const int np = kinematics::NumParameters(n);
   const int nc = static_cast<int>(j.cols());
   // Column scaling: j becomes the scaled Jacobian (unit columns; zero columns stay zero).
   const Eigen::VectorXd norms = j.colwise().norm().transpose();
@@ -216,7 +216,7 @@ std::vector<int> SelectColumns(Eigen::MatrixXd j, int n, const std::vector<bool>
     if (qr.used[static_cast<size_t>(c)]) free.push_back(c);
   }
   for (int c = np; c < nc; ++c) free.push_back(c);
-  if (report != nullptr) FillReport(qr, zero, pinned, n, threshold, what, report);
+  if (report != nullptr) FillReport(qr, zero, pinned, n, np, threshold, what, report);
   return free;
 }
 
@@ -229,8 +229,9 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
   const char* what = problem.model == MeasurementModel::kDistance   ? "distances"
                      : problem.model == MeasurementModel::kPosition ? "positions"
                                                                     : "poses";
-  return SelectColumns(std::move(j), state.robot.num_joints(), pinned, freed, threshold, what,
-                       report);
+  const int n = state.robot.num_joints();
+  return SelectColumns(std::move(j), n, problem.num_model_columns(n), pinned, freed, threshold,
+                       what, report);
 }
 
 }  // namespace internal
@@ -246,9 +247,9 @@ absl::StatusOr<IdentifiabilityReport> AnalyzeIdentifiability(
   std::vector<int> poses(observations.size());
   for (size_t i = 0; i < poses.size(); ++i) poses[i] = static_cast<int>(i);
   const internal::Problem problem = internal::MakeProblem(
-      observations, poses, options.pairs, options.model, options.orientation_weight_mm_per_deg);
-  internal::State state;
-  state.robot = nominal;
+      observations, poses, options.pairs, options.model, options.orientation_weight_mm_per_deg,
+      static_cast<int>(options.marker_offsets_mm.size()));
+  internal::State state = internal::InitialState(nominal, options);
   if (options.model != MeasurementModel::kDistance) internal::InitialTransform(problem, &state);
   IdentifiabilityReport report;
   internal::SelectParameters(problem, state, pinned, freed, options.identifiability_threshold,

@@ -132,7 +132,7 @@ FitOutput FitLm(const Problem& problem, State state, const std::vector<int>& fre
       nu = 2.0;
       rec.rms_mm = Rms(lin.r);
       rec.test_rms_mm = TestRms(state, obs, split);
-      rec.step_norm = StepNormInterface(free, step, n);
+      rec.step_norm = StepNormInterface(free, step, n, problem.num_model_columns(n));
       rec.lambda = lambda;
       rec.accepted = true;
       if (!Report(progress, &out, rec)) return out;

@@ -61,6 +61,39 @@ absl::Status CalibrationOptions::Validate() const {
           absl::StrCat("parameter '", f, "' is both pinned and freed; remove it from one list"));
     }
   }
+  if (marker_offsets_mm.size() > kMaxExtraMarkers) {
+    return bad(absl::StrFormat("marker_offsets_mm has %d markers, at most %d are supported",
+                               marker_offsets_mm.size(), kMaxExtraMarkers));
+  }
+  if (!marker_offsets_mm.empty() && method == Method::kPaper) {
+    return bad("marker_offsets_mm (several markers per pose) needs method lm; the paper's "
+               "method fits distances to one reference point only");
+  }
+  if (!marker_offsets_mm.empty() && model == MeasurementModel::kPose) {
+    return bad("marker_offsets_mm (several markers per pose) works with the distance and "
+               "position models, not the pose model");
+  }
+  for (size_t m = 0; m < marker_offsets_mm.size(); ++m) {
+    for (double v : marker_offsets_mm[m]) {
+      if (!std::isfinite(v) || std::abs(v) > 10000) {
+        return bad(absl::StrFormat(
+            "marker_offsets_mm[%d] (marker %d) must be finite and within 10 m, got %g", m,
+            m + 1, v));
+      }
+    }
+    for (size_t k = 0; k < m; ++k) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) {
+        d2 += (marker_offsets_mm[m][a] - marker_offsets_mm[k][a]) *
+              (marker_offsets_mm[m][a] - marker_offsets_mm[k][a]);
+      }
+      if (d2 < 1.0) {
+        return bad(absl::StrFormat("markers %d and %d have offsets less than 1 mm apart: give "
+                                   "each marker its own nominal offset",
+                                   k + 1, m + 1));
+      }
+    }
+  }
   const std::set<std::int32_t> train(split.train_pose_ids.begin(), split.train_pose_ids.end());
   for (std::int32_t t : split.test_pose_ids) {
     if (train.count(t)) {

@@ -77,7 +77,7 @@ FitOutput FitPaper(const Problem& problem, State state, const std::vector<int>& 
     rec.iteration = it;
     rec.rms_mm = residual_rms(state);
     rec.test_rms_mm = TestRms(state, obs, split);
-    rec.step_norm = StepNormInterface(free, step, n);
+    rec.step_norm = StepNormInterface(free, step, n, problem.num_model_columns(n));
     if (!Report(progress, &out, rec)) return out;
     if (!std::isfinite(rec.rms_mm)) {
       out.reason = "the iteration diverged (non-finite residuals)";

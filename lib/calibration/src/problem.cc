@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 
+#include "absl/strings/str_cat.h"
 #include "calib/base/rotation.h"
 #include "calib/base/units.h"
 #include "calib/kinematics/forward_kinematics.h"
@@ -52,8 +53,10 @@ Eigen::Matrix3d NearestRelabelling(const Eigen::Matrix3d& measured, const Eigen:
 }  // namespace
 
 Problem MakeProblem(const std::vector<Observation>& observations, std::vector<int> poses,
-                    PairMode pairs, MeasurementModel model, double orientation_weight_mm_per_deg) {
+                    PairMode pairs, MeasurementModel model, double orientation_weight_mm_per_deg,
+                    int num_extra_markers) {
   Problem p;
+  p.num_extra_markers = num_extra_markers;
   p.orientation_weight_mm_per_rad = orientation_weight_mm_per_deg * kRadToDeg;
   p.observations = &observations;
   p.poses = std::move(poses);
@@ -71,6 +74,62 @@ Problem MakeProblem(const std::vector<Observation>& observations, std::vector<in
 }
 
 namespace {
+constexpr const char* kAxes[3] = {"x", "y", "z"};
+}  // namespace
+
+std::string ModelColumnName(int c, int num_links) {
+  const int np = kinematics::NumParameters(num_links);
+  if (c < np) return kinematics::ParameterName(c, num_links);
+  return absl::StrCat("marker", (c - np) / 3 + 1, "_", kAxes[(c - np) % 3]);
+}
+
+const char* ModelColumnUnit(int c, int num_links) {
+  return c < kinematics::NumParameters(num_links) ? kinematics::ParameterUnit(c, num_links) : "mm";
+}
+
+bool ModelColumnIsAngle(int c, int num_links) {
+  return c < kinematics::NumParameters(num_links) && kinematics::ParameterIsAngle(c, num_links);
+}
+
+absl::StatusOr<int> ModelColumnIndex(const std::string& name, int num_links,
+                                     int num_extra_markers) {
+  const int np = kinematics::NumParameters(num_links);
+  for (int c = np; c < np + 3 * num_extra_markers; ++c) {
+    if (ModelColumnName(c, num_links) == name) return c;
+  }
+  absl::StatusOr<int> index = kinematics::ParameterIndex(name, num_links);
+  if (index.ok() || num_extra_markers == 0) return index;
+  return absl::InvalidArgumentError(absl::StrCat(
+      index.status().message(), ", or marker1_x ... marker", num_extra_markers,
+      "_z for the markers' offsets"));
+}
+
+State InitialState(const kinematics::RobotModel& nominal, const CalibrationOptions& options) {
+  State state;
+  state.robot = nominal;
+  for (const auto& t : options.marker_offsets_mm) state.marker_offsets.emplace_back(t[0], t[1], t[2]);
+  return state;
+}
+
+double ModelColumnValue(const State& state, int c) {
+  const int n = state.robot.num_joints();
+  const int np = kinematics::NumParameters(n);
+  if (c < np) return kinematics::GetParameter(state.robot, c);
+  return state.marker_offsets[static_cast<size_t>((c - np) / 3)][(c - np) % 3];
+}
+
+Eigen::Vector3d MarkerPosition(const kinematics::RobotModel& robot,
+                               const std::vector<Eigen::Vector3d>& marker_offsets,
+                               const Observation& o) {
+  const Eigen::Isometry3d tool = kinematics::ToolPoseUnchecked(robot, o.joints_deg.data());
+  if (o.marker == 0) return tool.translation();
+  // The tool pose is the flange's rotation at the tool point: the flange origin is
+  // tool.translation() - R tool_mm.
+  return tool.translation() +
+         tool.linear() * (marker_offsets[static_cast<size_t>(o.marker - 1)] - robot.tool_mm);
+}
+
+namespace {
 
 // The pose model: per pose 3 position rows (as the position model) and 3 orientation rows
 // w * log(R_model R_measured^T), R_model = R * R_flange(q) * R_jig.
@@ -78,7 +137,7 @@ void EvaluatePose(const Problem& problem, const State& state, Eigen::VectorXd* r
                   Eigen::MatrixXd* jacobian) {
   const auto& obs = *problem.observations;
   const int n = state.robot.num_joints();
-  const int np = kinematics::NumParameters(n);
+  const int np = problem.num_model_columns(n);  // no extra markers: refused by validation
   const int k = static_cast<int>(problem.poses.size());
   const double w = problem.orientation_weight_mm_per_rad;
   residuals->resize(problem.num_residuals());
@@ -125,18 +184,34 @@ void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* resid
   const auto& obs = *problem.observations;
   const int n = state.robot.num_joints();
   const int np = kinematics::NumParameters(n);
+  const int nm = problem.num_model_columns(n);
   const int k = static_cast<int>(problem.poses.size());
+  // Marker m >= 1 is the tool point of the same arm with tool_mm = its offset: its
+  // Jacobian is that arm's, with the tool columns moved to the marker's own columns.
+  std::vector<kinematics::RobotModel> marker_robots(state.marker_offsets.size(), state.robot);
+  for (size_t m = 0; m < marker_robots.size(); ++m) {
+    marker_robots[m].tool_mm = state.marker_offsets[m];
+  }
   std::vector<Eigen::Vector3d> pos(static_cast<size_t>(k));
-  std::vector<kinematics::PositionJacobian> jac(jacobian ? static_cast<size_t>(k) : 0);
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> jac(jacobian ? static_cast<size_t>(k) : 0);
   for (int i = 0; i < k; ++i) {
     const Observation& o = obs[static_cast<size_t>(problem.poses[static_cast<size_t>(i)])];
-    if (jacobian != nullptr) {
-      kinematics::ToolPositionAndJacobianUnchecked(state.robot, o.joints_deg.data(),
-                                                   &pos[static_cast<size_t>(i)],
-                                                   &jac[static_cast<size_t>(i)]);
-    } else {
+    const kinematics::RobotModel& robot =
+        o.marker == 0 ? state.robot : marker_robots[static_cast<size_t>(o.marker - 1)];
+    if (jacobian == nullptr) {
       pos[static_cast<size_t>(i)] =
-          kinematics::ToolPoseUnchecked(state.robot, o.joints_deg.data()).translation();
+          kinematics::ToolPoseUnchecked(robot, o.joints_deg.data()).translation();
+      continue;
+    }
+    kinematics::PositionJacobian jp;
+    kinematics::ToolPositionAndJacobianUnchecked(robot, o.joints_deg.data(),
+                                                 &pos[static_cast<size_t>(i)], &jp);
+    Eigen::Matrix<double, 3, Eigen::Dynamic>& ji = jac[static_cast<size_t>(i)];
+    ji.setZero(3, nm);
+    ji.leftCols(np) = jp;
+    if (o.marker > 0) {
+      ji.middleCols<3>(np + 3 * (o.marker - 1)) = jp.rightCols<3>();
+      ji.middleCols<3>(np - 3).setZero();
     }
   }
   const int m = problem.num_residuals();
@@ -154,7 +229,7 @@ void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* resid
       (*residuals)[r] = l - (pb - pa).norm();
       if (jacobian != nullptr && l > 1e-12) {
         const Eigen::RowVector3d u = (d / l).transpose();
-        jacobian->row(r).head(np) = u * (jac[static_cast<size_t>(b)] - jac[static_cast<size_t>(a)]);
+        jacobian->row(r).head(nm) = u * (jac[static_cast<size_t>(b)] - jac[static_cast<size_t>(a)]);
       }
     }
   } else {
@@ -163,9 +238,9 @@ void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* resid
       const Eigen::Vector3d rp = state.rotation * pos[static_cast<size_t>(i)];
       residuals->segment<3>(3 * i) = rp + state.translation - o.apex_mm;
       if (jacobian != nullptr) {
-        jacobian->block(3 * i, 0, 3, np) = state.rotation * jac[static_cast<size_t>(i)];
-        jacobian->block<3, 3>(3 * i, np) = -Skew(rp);
-        jacobian->block<3, 3>(3 * i, np + 3) = Eigen::Matrix3d::Identity();
+        jacobian->block(3 * i, 0, 3, nm) = state.rotation * jac[static_cast<size_t>(i)];
+        jacobian->block<3, 3>(3 * i, nm) = -Skew(rp);
+        jacobian->block<3, 3>(3 * i, nm + 3) = Eigen::Matrix3d::Identity();
       }
     }
   }
@@ -209,15 +284,18 @@ double MeasurementJacobianSquaredNorm(const Problem& problem) {
 
 void ApplyStep(const std::vector<int>& free, const Eigen::VectorXd& step, State* state) {
   const int n = state->robot.num_joints();
-  const int np = kinematics::NumParameters(n);
+  const int nr = kinematics::NumParameters(n);
+  const int np = nr + 3 * static_cast<int>(state->marker_offsets.size());
   Eigen::Vector3d dw = Eigen::Vector3d::Zero();
   Eigen::Vector3d eta = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < free.size(); ++i) {
     const int c = free[i];
     const double s = step[static_cast<Eigen::Index>(i)];
-    if (c < np) {
+    if (c < nr) {
       const double v = kinematics::ParameterIsAngle(c, n) ? s * kRadToDeg : s;
       kinematics::SetParameter(state->robot, c, kinematics::GetParameter(state->robot, c) + v);
+    } else if (c < np) {
+      state->marker_offsets[static_cast<size_t>((c - nr) / 3)][(c - nr) % 3] += s;
     } else if (c < np + 3) {
       dw[c - np] = s;
     } else if (c < np + kTransformParams) {
@@ -242,7 +320,7 @@ void InitialTransform(const Problem& problem, State* state) {
   Eigen::Matrix3Xd src(3, k), dst(3, k);
   for (int i = 0; i < k; ++i) {
     const Observation& o = obs[static_cast<size_t>(problem.poses[static_cast<size_t>(i)])];
-    src.col(i) = kinematics::ToolPoseUnchecked(state->robot, o.joints_deg.data()).translation();
+    src.col(i) = MarkerPosition(state->robot, state->marker_offsets, o);
     dst.col(i) = o.apex_mm;
   }
   const Eigen::Matrix4d t = Eigen::umeyama(src, dst, false);
@@ -265,17 +343,16 @@ void InitialTransform(const Problem& problem, State* state) {
 }
 
 ErrorStats DistanceStats(const kinematics::RobotModel& robot,
+                         const std::vector<Eigen::Vector3d>& marker_offsets,
                          const std::vector<Observation>& observations, int reference,
                          const std::vector<int>& poses) {
   const Observation& ref = observations[static_cast<size_t>(reference)];
-  const Eigen::Vector3d p_ref =
-      kinematics::ToolPoseUnchecked(robot, ref.joints_deg.data()).translation();
+  const Eigen::Vector3d p_ref = MarkerPosition(robot, marker_offsets, ref);
   ErrorAccumulator errors;
   for (int idx : poses) {
     if (idx == reference) continue;
     const Observation& o = observations[static_cast<size_t>(idx)];
-    const Eigen::Vector3d p =
-        kinematics::ToolPoseUnchecked(robot, o.joints_deg.data()).translation();
+    const Eigen::Vector3d p = MarkerPosition(robot, marker_offsets, o);
     errors.Add((p - p_ref).norm() - (o.apex_mm - ref.apex_mm).norm());
   }
   return errors.Stats();

@@ -4,9 +4,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "calib/calibration/calibrate.h"
 #include "calib/calibration/options.h"
 #include "calib/calibration/result.h"
@@ -19,8 +21,14 @@ constexpr int kJigRotationParams = 3;  // pose model: the jig's rotation on the 
 // Names of the columns after the model's: the transform's, then (pose model) the jig's.
 extern const char* const kTransformNames[kTransformParams + kJigRotationParams];
 
+// Column layout: the 5n+3 model parameters (robot_model.h order), then 3 per extra marker
+// (markers 1, 2, ...: their offsets in the flange frame, mm; marker 0 is the model's tool
+// point), then (position and pose models) the 6 transform columns, then (pose model) the
+// jig's 3. The first two groups are "model columns": subject to identifiability, pinnable,
+// reported as parameters.
 struct Problem {
   const std::vector<Observation>* observations = nullptr;
+  int num_extra_markers = 0;
   std::vector<int> poses;  // indices into observations; poses[0] = reference
   PairMode pairs = PairMode::kReferencePose;
   MeasurementModel model = MeasurementModel::kDistance;
@@ -35,10 +43,14 @@ struct Problem {
     return model == MeasurementModel::kDistance ? static_cast<int>(pair_list.size())
                                                 : rows_per_pose() * static_cast<int>(poses.size());
   }
-  // Columns: the 5n+3 model parameters, then (position and pose models) 6 transform
-  // parameters, then (pose model) the jig's 3 rotation parameters.
+  // The model columns: 5n+3 + 3 per extra marker.
+  int num_model_columns(int num_links) const {
+    return kinematics::NumParameters(num_links) + 3 * num_extra_markers;
+  }
+  // Columns: the model columns, then (position and pose models) 6 transform parameters,
+  // then (pose model) the jig's 3 rotation parameters.
   int num_columns(int num_links) const {
-    const int np = kinematics::NumParameters(num_links);
+    const int np = num_model_columns(num_links);
     switch (model) {
       case MeasurementModel::kDistance:
         return np;
@@ -53,7 +65,17 @@ struct Problem {
 
 Problem MakeProblem(const std::vector<Observation>& observations, std::vector<int> poses,
                     PairMode pairs, MeasurementModel model,
-                    double orientation_weight_mm_per_deg = 1.0);
+                    double orientation_weight_mm_per_deg = 1.0, int num_extra_markers = 0);
+
+// Name, unit and kind of model column `c` (< num_model_columns): robot_model.h's for the
+// model parameters, "marker<m>_x|y|z" (mm) for marker m's offset.
+std::string ModelColumnName(int c, int num_links);
+const char* ModelColumnUnit(int c, int num_links);
+bool ModelColumnIsAngle(int c, int num_links);
+// The index of a model column name for `num_extra_markers` markers beyond the first;
+// InvalidArgument listing the names when unknown.
+absl::StatusOr<int> ModelColumnIndex(const std::string& name, int num_links,
+                                     int num_extra_markers);
 
 struct State {
   kinematics::RobotModel robot;
@@ -62,7 +84,21 @@ struct State {
   // Pose model: the jig's frame in the flange frame (R_jig); orientation = rotation *
   // R_flange(q) * jig_rotation.
   Eigen::Matrix3d jig_rotation = Eigen::Matrix3d::Identity();
+  // Markers 1, 2, ...: their offsets in the flange frame (mm); marker 0 is robot.tool_mm.
+  std::vector<Eigen::Vector3d> marker_offsets;
 };
+
+// The nominal state: `nominal` and the nominal offsets of the extra markers.
+State InitialState(const kinematics::RobotModel& nominal, const CalibrationOptions& options);
+
+// The value of model column `c` (interface units: mm, deg).
+double ModelColumnValue(const State& state, int c);
+
+// The model's position (base frame) of observation `o`'s marker: the tool point, or marker
+// m's offset (m >= 1) on the flange.
+Eigen::Vector3d MarkerPosition(const kinematics::RobotModel& robot,
+                               const std::vector<Eigen::Vector3d>& marker_offsets,
+                               const Observation& o);
 
 // Residuals (model - measured) and, if `jacobian` is non-null, their derivatives w.r.t. every
 // column (angles per radian; transform columns are a left-multiplied rotation increment,
@@ -85,8 +121,10 @@ void ApplyStep(const std::vector<int>& free, const Eigen::VectorXd& step, State*
 // the measured ones (the chordal mean, projected onto a rotation).
 void InitialTransform(const Problem& problem, State* state);
 
-// Reference-distance errors of `robot` over poses[1..] w.r.t. poses[0].
+// Reference-distance errors of `robot` (with the extra markers' offsets) over `poses`
+// (observation indices) w.r.t. observation `reference`.
 ErrorStats DistanceStats(const kinematics::RobotModel& robot,
+                         const std::vector<Eigen::Vector3d>& marker_offsets,
                          const std::vector<Observation>& observations, int reference,
                          const std::vector<int>& poses);
 

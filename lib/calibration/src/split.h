@@ -10,7 +10,8 @@
 
 namespace calib::calibration::internal {
 
-// Indices into the observations.
+// Indices into the observations. All observations of a pose (its markers) are on the
+// same side: a split is of poses.
 struct Split {
   int reference = 0;
   std::vector<int> train;  // includes the reference, first
@@ -22,11 +23,11 @@ struct Split {
 absl::StatusOr<Split> MakeSplit(const std::vector<Observation>& observations,
                                 const SplitOptions& options);
 
-// `k` folds of the non-reference poses (all observations but `reference`, shuffled with a
-// generator seeded from `seed`): fold f tests every k-th of them, the others train. InvalidArgument
-// when k exceeds the number of non-reference poses.
-absl::StatusOr<std::vector<Split>> KFoldSplits(int num_observations, int reference, int k,
-                                               std::uint64_t seed);
+// `k` folds of the non-reference poses (all poses but that of observation `reference`,
+// shuffled with a generator seeded from `seed`): fold f tests every k-th of them, the others
+// train. InvalidArgument when k exceeds the number of non-reference poses.
+absl::StatusOr<std::vector<Split>> KFoldSplits(const std::vector<Observation>& observations,
+                                               int reference, int k, std::uint64_t seed);
 
 }  // namespace calib::calibration::internal
 

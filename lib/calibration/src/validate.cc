@@ -2,13 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "calib/base/status_macros.h"
 #include "calib/kinematics/forward_kinematics.h"
+#include "problem.h"
 
 namespace calib::calibration::internal {
 namespace {
@@ -42,6 +45,7 @@ absl::Status CheckObservation(const kinematics::RobotModel& nominal, const Obser
 absl::Status CheckSeparation(const std::vector<Observation>& observations, double min_deg) {
   for (size_t a = 0; a < observations.size(); ++a) {
     for (size_t b = a + 1; b < observations.size(); ++b) {
+      if (observations[a].pose_id == observations[b].pose_id) continue;  // markers of a pose
       double dmax = 0;
       for (size_t j = 0; j < observations[a].joints_deg.size(); ++j) {
         dmax =
@@ -76,12 +80,56 @@ absl::Status CheckOrientation(const Observation& o) {
   return absl::OkStatus();
 }
 
+// The markers: each in [0, number of offsets]; one observation per (pose, marker); the
+// observations of a pose share its joints; offsets at least 1 mm from the tool point.
+absl::Status CheckMarkers(const kinematics::RobotModel& nominal,
+                          const std::vector<Observation>& observations,
+                          const CalibrationOptions& options) {
+  const int extra = static_cast<int>(options.marker_offsets_mm.size());
+  for (int m = 0; m < extra; ++m) {
+    const auto& t = options.marker_offsets_mm[static_cast<size_t>(m)];
+    if ((Eigen::Vector3d(t[0], t[1], t[2]) - nominal.tool_mm).norm() < 1.0) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "marker %d's offset is less than 1 mm from the model's tool point (marker 0): give "
+          "each marker its own nominal offset",
+          m + 1));
+    }
+  }
+  std::map<std::int32_t, const Observation*> first;
+  std::set<std::pair<std::int32_t, std::int32_t>> seen;
+  for (const Observation& o : observations) {
+    if (o.marker < 0 || o.marker > extra) {
+      return absl::InvalidArgumentError(
+          extra == 0 ? absl::StrFormat("pose %d: marker %d, but no marker offsets were given "
+                                       "(marker_offsets_mm): only marker 0, the tool point",
+                                       o.pose_id, o.marker)
+                     : absl::StrFormat("pose %d: marker %d is not in [0, %d] (marker 0 is the "
+                                       "tool point, 1..%d those of marker_offsets_mm)",
+                                       o.pose_id, o.marker, extra, extra));
+    }
+    if (!seen.emplace(o.pose_id, o.marker).second) {
+      return absl::InvalidArgumentError(
+          extra == 0 ? absl::StrFormat("duplicate pose_id %d", o.pose_id)
+                     : absl::StrFormat("duplicate pose_id %d marker %d", o.pose_id, o.marker));
+    }
+    auto [it, added] = first.emplace(o.pose_id, &o);
+    if (!added && it->second->joints_deg != o.joints_deg) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "pose %d: markers %d and %d have different joints; the markers of one pose are "
+          "measured at one set of joints",
+          o.pose_id, it->second->marker, o.marker));
+    }
+  }
+  return absl::OkStatus();
+}
+
 // Parameter names -> flags. `field` names the option in errors.
-absl::Status Flags(const std::vector<std::string>& names, int num_links, const char* field,
-                   std::vector<bool>* flags) {
-  flags->assign(static_cast<size_t>(kinematics::NumParameters(num_links)), false);
+absl::Status Flags(const std::vector<std::string>& names, int num_links, int num_extra_markers,
+                   const char* field, std::vector<bool>* flags) {
+  flags->assign(
+      static_cast<size_t>(kinematics::NumParameters(num_links) + 3 * num_extra_markers), false);
   for (const auto& name : names) {
-    absl::StatusOr<int> idx = kinematics::ParameterIndex(name, num_links);
+    absl::StatusOr<int> idx = ModelColumnIndex(name, num_links, num_extra_markers);
     if (!idx.ok()) {
       return absl::InvalidArgumentError(absl::StrCat(field, ": ", idx.status().message()));
     }
@@ -99,18 +147,15 @@ absl::Status ValidateInput(const kinematics::RobotModel& nominal,
   if (absl::Status s = nominal.Validate(); !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("nominal model: ", s.message()));
   }
-  std::set<std::int32_t> ids;
   for (const Observation& o : observations) {
     if (o.pose_id < 0) {
       return absl::InvalidArgumentError(
           absl::StrFormat("pose_id %d is negative: pose ids are >= 0", o.pose_id));
     }
-    if (!ids.insert(o.pose_id).second) {
-      return absl::InvalidArgumentError(absl::StrFormat("duplicate pose_id %d", o.pose_id));
-    }
     RETURN_IF_ERROR(CheckObservation(nominal, o, options));
     if (options.model == MeasurementModel::kPose) RETURN_IF_ERROR(CheckOrientation(o));
   }
+  RETURN_IF_ERROR(CheckMarkers(nominal, observations, options));
   if (options.min_pose_separation_deg > 0) {
     RETURN_IF_ERROR(CheckSeparation(observations, options.min_pose_separation_deg));
   }
@@ -119,8 +164,10 @@ absl::Status ValidateInput(const kinematics::RobotModel& nominal,
 
 absl::Status ParseParameterLists(const CalibrationOptions& options, int num_links,
                                  std::vector<bool>* pinned, std::vector<bool>* freed) {
-  RETURN_IF_ERROR(Flags(options.pinned_parameters, num_links, "pinned_parameters", pinned));
-  return Flags(options.freed_parameters, num_links, "freed_parameters", freed);
+  const int extra = static_cast<int>(options.marker_offsets_mm.size());
+  RETURN_IF_ERROR(
+      Flags(options.pinned_parameters, num_links, extra, "pinned_parameters", pinned));
+  return Flags(options.freed_parameters, num_links, extra, "freed_parameters", freed);
 }
 
 absl::Status CheckResidualLimit(long long k, const CalibrationOptions& options) {

@@ -48,12 +48,18 @@ namespace calib::calibration {
 
 // One robot pose: the controller's joint values and the measured apex (scanner frame).
 struct Observation {
-  std::int32_t pose_id = 0;  // the API's pose id: >= 0, distinct
+  // The API's pose id: >= 0. Distinct, unless several markers were measured at the pose:
+  // then one observation per marker, with the same pose id and the same joints.
+  std::int32_t pose_id = 0;
   std::vector<double> joints_deg;
+  // The measured point (scanner frame): the model's tool point, or `marker`'s.
   Eigen::Vector3d apex_mm = Eigen::Vector3d::Zero();
   // The jig's orientation in the scanner frame (from the feature step), if known. Not used
   // by the distance and position models.
   std::optional<Eigen::Matrix3d> orientation;
+  // Which point apex_mm is: 0 the model's tool point (the jig's apex), m >= 1 marker m,
+  // whose nominal offset on the flange is CalibrationOptions::marker_offsets_mm[m - 1].
+  std::int32_t marker = 0;
 };
 
 // Called after every iteration (iteration 0 = nominal) of the main fit (record.fold 0) and

@@ -7,6 +7,7 @@
 #ifndef CALIB_CALIBRATION_OPTIONS_H_
 #define CALIB_CALIBRATION_OPTIONS_H_
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -90,6 +91,18 @@ struct CalibrationOptions {
   // k-fold cross-validation of the non-reference poses in addition to the main fit
   // (0 or 1: off; otherwise 2 <= k_folds <= number of non-reference poses).
   int k_folds = 0;
+
+  // Several markers per pose (a laser tracker with several reflectors, motion-capture
+  // markers): the nominal offsets, in the flange frame (mm), of markers 1, 2, ...
+  // (Observation::marker); marker 0 is the model's tool point (tool_x/y/z). Each extra
+  // marker's offset is 3 more parameters, "marker<m>_x|y|z", identified (or fixed) like the
+  // model's, reported after them, and pinnable. The distance model then also fits the
+  // distances between the markers of one pose, which give the offsets' differences; the
+  // position model identifies the measurement frame as before. Not with the paper's
+  // method or the pose model. Offsets must differ from each other and from the tool point
+  // by at least 1 mm (a distance's derivative is undefined where two points meet).
+  std::vector<std::array<double, 3>> marker_offsets_mm;
+  static constexpr size_t kMaxExtraMarkers = 16;
 
   // Explicit control. pinned: kept at nominal whatever the analysis says. freed: estimated
   // even if the analysis would fix it (at the user's risk; the std error shows it).
