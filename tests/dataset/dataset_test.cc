@@ -31,6 +31,74 @@ TEST_F(DatasetTest, HandWrittenFiles) {
   EXPECT_EQ(*ds->poses[1].apex_mm, Eigen::Vector3d(1, 2, 3));
 }
 
+// A marker column: one row per marker of a pose (marker 0 is the apex); the writer writes
+// the same rows back; ReadCaptureSources sends the markers with the apex.
+TEST_F(DatasetTest, PointsWithAMarkerColumn) {
+  Write("poses.csv", "pose,scan,q1,q2\np001,,10,20\np002,,30,40\n");
+  Write("points.csv",
+        "pose,x_mm,y_mm,z_mm,marker\np001,1,2,3,0\np001,4,5,6,2\np001,7,8,9,1\np002,1,1,1,0\n");
+  auto ds = ReadDataset(dir_.string());
+  ASSERT_TRUE(ds.ok()) << ds.status();
+  ASSERT_EQ(ds->poses.size(), 2u);
+  EXPECT_EQ(*ds->poses[0].apex_mm, Eigen::Vector3d(1, 2, 3));
+  ASSERT_EQ(ds->poses[0].markers.size(), 2u);
+  EXPECT_EQ(ds->poses[0].markers[0].marker, 2);
+  EXPECT_EQ(ds->poses[0].markers[0].position_mm, Eigen::Vector3d(4, 5, 6));
+  EXPECT_EQ(ds->poses[0].markers[1].marker, 1);
+  EXPECT_TRUE(ds->poses[1].markers.empty());
+  const fs::path out = dir_ / "copy";
+  ASSERT_TRUE(WriteDataset(out.string(), *ds).ok());
+  EXPECT_EQ(Read("copy/points.csv"),
+            "pose,x_mm,y_mm,z_mm,marker,q1_deg,q2_deg\np001,1,2,3,0,10,20\np001,4,5,6,2,10,20\n"
+            "p001,7,8,9,1,10,20\np002,1,1,1,0,30,40\n");
+  auto sources = ReadCaptureSources(dir_.string());
+  ASSERT_TRUE(sources.ok()) << sources.status();
+  ASSERT_EQ((*sources)[0].markers.size(), 2u);
+  EXPECT_EQ((*sources)[0].markers[1].position_mm, Eigen::Vector3d(7, 8, 9));
+
+  // Points alone, with joints on every row: the markers' rows must agree on them.
+  fs::remove(dir_ / "poses.csv");
+  Write("points.csv", "pose,x_mm,y_mm,z_mm,marker,q1\n5,1,2,3,0,10\n5,4,5,6,1,10\n");
+  ds = ReadDataset(dir_.string());
+  ASSERT_TRUE(ds.ok()) << ds.status();
+  ASSERT_EQ(ds->poses.size(), 1u);
+  EXPECT_EQ(ds->poses[0].markers.size(), 1u);
+
+  auto error = [&](const std::string& points) {
+    Write("points.csv", points);
+    return std::string(ReadStatus().message());
+  };
+  EXPECT_NE(error("pose,x_mm,y_mm,z_mm,marker,q1\n5,1,2,3,0,10\n5,4,5,6,1,11\n")
+                .find("points.csv line 3: pose '5' q1_deg = 11 differs from points.csv line 2"),
+            std::string::npos);
+  EXPECT_NE(error("pose,x_mm,y_mm,z_mm,marker,q1\n5,1,2,3,0,10\n5,4,5,6,0,10\n")
+                .find("line 3: pose '5' marker 0 is also on line 2"),
+            std::string::npos);
+  EXPECT_NE(error("pose,x_mm,y_mm,z_mm,marker,q1\n5,1,2,3,-1,10\n")
+                .find("marker '-1' is not an integer >= 0"),
+            std::string::npos);
+  EXPECT_NE(error("pose,x_mm,y_mm,z_mm,marker,q1\n5,1,2,3,1,10\n")
+                .find("pose '5' has markers but no marker 0 row"),
+            std::string::npos);
+  // Without the column, a second row of a pose is a duplicate, as before.
+  EXPECT_NE(error("pose,x_mm,y_mm,z_mm,q1\n5,1,2,3,10\n5,4,5,6,10\n").find("duplicate pose '5'"),
+            std::string::npos);
+}
+
+// A scan upload carries no markers: a pose with both is an error unless the points are sent.
+TEST_F(DatasetTest, CaptureSourcesRefuseAScanWithMarkers) {
+  Write("scans/a.xyz", "0 0 0\n");
+  Write("poses.csv", "pose,scan,q1\np001,scans/a.xyz,10\n");
+  Write("points.csv", "pose,x_mm,y_mm,z_mm,marker\np001,1,2,3,0\np001,4,5,6,1\n");
+  auto sources = ReadCaptureSources(dir_.string());
+  EXPECT_EQ(sources.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(sources.status().message().find("--use-points"), std::string::npos);
+  sources = ReadCaptureSources(dir_.string(), /*prefer_points=*/true);
+  ASSERT_TRUE(sources.ok()) << sources.status();
+  EXPECT_TRUE((*sources)[0].scan_path.empty());
+  EXPECT_EQ((*sources)[0].markers.size(), 1u);
+}
+
 TEST_F(DatasetTest, PoseIdIsTheNumberInTheId) {
   EXPECT_EQ(*ParsePoseId("p007"), 7);
   EXPECT_EQ(*ParsePoseId("12"), 12);
@@ -145,8 +213,8 @@ TEST_F(DatasetTest, PosesCsvAloneIsADatasetWithEmptyScans) {
 
 TEST_F(DatasetTest, WriterRoundTripsDoublesExactlyAndRejectsBadPoses) {
   Dataset ds;
-  ds.poses.push_back({3, "", {0.1, 1.0 / 3.0}, Eigen::Vector3d(1e-300, -2.5, 700.0 / 7.0)});
-  ds.poses.push_back({4, "", {-179.99999999999997, 2e-17}, std::nullopt});
+  ds.poses.push_back({3, "", {0.1, 1.0 / 3.0}, Eigen::Vector3d(1e-300, -2.5, 700.0 / 7.0), {}});
+  ds.poses.push_back({4, "", {-179.99999999999997, 2e-17}, std::nullopt, {}});
   ASSERT_TRUE(WriteDataset(dir_.string(), ds).ok());
   auto back = ReadDataset(dir_.string());
   ASSERT_TRUE(back.ok()) << back.status();

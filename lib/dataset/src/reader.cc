@@ -3,6 +3,9 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
+#include <set>
+#include <utility>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -103,27 +106,55 @@ absl::StatusOr<int> ReadPoses(const fs::path& root, Dataset* ds, Index* index) {
   return num_joints;
 }
 
-// points.csv: adds the apex to the poses of poses.csv, or new poses (with joints).
+// The marker of row r (column c): an integer >= 0.
+absl::StatusOr<std::int32_t> RowMarker(const Table& t, std::size_t r, std::size_t c) {
+  std::int32_t m = 0;
+  if (!absl::SimpleAtoi(t.rows[r][c], &m) || m < 0) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s line %d: marker '%s' is not an integer >= 0 (0 is the tool point)", t.path.string(),
+        t.lines[r], base::QuoteForMessage(t.rows[r][c])));
+  }
+  return m;
+}
+
+// points.csv: adds the apex (and markers) to the poses of poses.csv, or new poses (with
+// joints).
 absl::Status ReadPoints(const fs::path& root, int poses_joints, Dataset* ds, Index* index) {
   ASSIGN_OR_RETURN(const Table t, internal::ReadCsv(root / "points.csv"));
   if (t.header.size() < 4 || t.header[0] != "pose" || t.header[1] != "x_mm" ||
       t.header[2] != "y_mm" || t.header[3] != "z_mm") {
-    return absl::InvalidArgumentError(
-        absl::StrCat(t.path.string(), ": the header must be pose,x_mm,y_mm,z_mm[,q1_deg,...]"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        t.path.string(), ": the header must be pose,x_mm,y_mm,z_mm[,marker][,q1_deg,...]"));
   }
-  ASSIGN_OR_RETURN(const int n, internal::JointColumns(t, 4));
+  const bool has_marker = t.header.size() > 4 && t.header[4] == "marker";
+  const std::size_t first_joint = has_marker ? 5 : 4;
+  ASSIGN_OR_RETURN(const int n, internal::JointColumns(t, first_joint));
   if (n > 0 && poses_joints >= 0 && n != poses_joints) {
     return absl::InvalidArgumentError(absl::StrFormat("%s has %d joint columns, poses.csv has %d",
                                                       t.path.string(), n, poses_joints));
   }
-  std::map<std::int32_t, std::size_t> seen;
+  std::map<std::int32_t, std::size_t> seen;                          // without markers
+  std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> seen_marker;  // with
+  std::set<std::int32_t> with_markers;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     const std::string& text = t.rows[r][0];
     ASSIGN_OR_RETURN(const std::int32_t id, RowPoseId(t, r));
-    RETURN_IF_ERROR(CheckNewInFile(t, r, id, &seen));
+    std::int32_t marker = 0;
+    if (has_marker) {
+      ASSIGN_OR_RETURN(marker, RowMarker(t, r, 4));
+      const auto [at, added] = seen_marker.emplace(std::make_pair(id, marker), r);
+      if (!added) {
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "%s line %d: pose '%s' marker %d is also on line %d", t.path.string(), t.lines[r],
+            base::QuoteForMessage(text), marker, t.lines[at->second]));
+      }
+      if (marker > 0) with_markers.insert(id);
+    } else {
+      RETURN_IF_ERROR(CheckNewInFile(t, r, id, &seen));
+    }
     ASSIGN_OR_RETURN(const std::vector<double> xyz, internal::Numbers(t, r, 1, 3));
-    ASSIGN_OR_RETURN(const std::vector<double> q, internal::Numbers(t, r, 4, n));
-    const Eigen::Vector3d apex(xyz[0], xyz[1], xyz[2]);
+    ASSIGN_OR_RETURN(const std::vector<double> q, internal::Numbers(t, r, first_joint, n));
+    const Eigen::Vector3d point(xyz[0], xyz[1], xyz[2]);
     auto it = index->by_id.find(id);
     if (it == index->by_id.end()) {
       if (q.empty()) {
@@ -132,9 +163,9 @@ absl::Status ReadPoints(const fs::path& root, int poses_joints, Dataset* ds, Ind
                             "poses.csv row)",
                             t.path.string(), t.lines[r], base::QuoteForMessage(text)));
       }
-      index->by_id[id] = {ds->poses.size(), text, ""};
-      ds->poses.push_back({id, "", q, apex});
-      continue;
+      index->by_id[id] = {ds->poses.size(), text, absl::StrCat("points.csv line ", t.lines[r])};
+      ds->poses.push_back({id, "", q, std::nullopt, {}});
+      it = index->by_id.find(id);
     }
     if (it->second.text != text) {
       return absl::InvalidArgumentError(absl::StrFormat(
@@ -147,11 +178,25 @@ absl::Status ReadPoints(const fs::path& root, int poses_joints, Dataset* ds, Ind
     for (std::size_t k = 0; k < q.size(); ++k) {
       if (std::abs(q[k] - p.joints_deg[k]) > 1e-9 * std::max(1.0, std::abs(q[k]))) {
         return absl::InvalidArgumentError(absl::StrFormat(
-            "%s line %d: pose '%s' q%d_deg = %.17g differs from poses.csv (%.17g)", t.path.string(),
-            t.lines[r], base::QuoteForMessage(text), k + 1, q[k], p.joints_deg[k]));
+            "%s line %d: pose '%s' q%d_deg = %.17g differs from %s (%.17g)", t.path.string(),
+            t.lines[r], base::QuoteForMessage(text), k + 1, q[k], it->second.where,
+            p.joints_deg[k]));
       }
     }
-    p.apex_mm = apex;
+    if (marker == 0) {
+      p.apex_mm = point;
+    } else {
+      p.markers.push_back({marker, point});
+    }
+  }
+  for (std::int32_t id : with_markers) {
+    const Pose& p = ds->poses[index->by_id[id].pose];
+    if (!p.apex_mm) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s: pose '%s' has markers but no marker 0 row (marker 0 is the model's tool point; "
+          "number the markers from 0)",
+          t.path.string(), base::QuoteForMessage(index->by_id[id].text)));
+    }
   }
   return absl::OkStatus();
 }

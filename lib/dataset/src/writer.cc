@@ -31,6 +31,14 @@ absl::StatusOr<int> CheckWritable(const Dataset& dataset) {
       return absl::InvalidArgumentError(absl::StrFormat("pose %d has %d joints, the first pose %d",
                                                         p.pose_id, p.joints_deg.size(), n));
     }
+    std::set<std::int32_t> markers;
+    for (const MarkerPoint& m : p.markers) {
+      if (m.marker < 1 || !markers.insert(m.marker).second || !p.apex_mm) {
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "pose %d: marker %d is not >= 1, given twice, or without the pose's apex (marker 0)",
+            p.pose_id, m.marker));
+      }
+    }
     if (p.scan_file.find_first_of(",\n\r") != std::string::npos) {
       return absl::InvalidArgumentError(
           absl::StrFormat("the scan path of pose %d contains ',' or a newline", p.pose_id));
@@ -45,14 +53,22 @@ std::string Joints(const Pose& p) {
   return q;
 }
 
-// points.csv text of the poses with an apex (header only when none has one).
+// points.csv text of the poses with an apex (header only when none has one), with a marker
+// column when some pose has markers.
 std::string PointsText(const Dataset& dataset, int num_joints) {
-  std::string points = absl::StrCat("pose,x_mm,y_mm,z_mm", internal::JointHeader(num_joints), "\n");
+  bool markers = false;
+  for (const Pose& p : dataset.poses) markers = markers || !p.markers.empty();
+  std::string points = absl::StrCat("pose,x_mm,y_mm,z_mm", markers ? ",marker" : "",
+                                    internal::JointHeader(num_joints), "\n");
+  auto row = [&](const Pose& p, const Eigen::Vector3d& x, std::int32_t marker) {
+    absl::StrAppend(&points, PoseIdText(p.pose_id), ",", FormatNumber(x.x()), ",",
+                    FormatNumber(x.y()), ",", FormatNumber(x.z()),
+                    markers ? absl::StrCat(",", marker) : "", Joints(p), "\n");
+  };
   for (const Pose& p : dataset.poses) {
     if (!p.apex_mm) continue;
-    absl::StrAppend(&points, PoseIdText(p.pose_id), ",", FormatNumber(p.apex_mm->x()), ",",
-                    FormatNumber(p.apex_mm->y()), ",", FormatNumber(p.apex_mm->z()), Joints(p),
-                    "\n");
+    row(p, *p.apex_mm, 0);
+    for (const MarkerPoint& m : p.markers) row(p, m.position_mm, m.marker);
   }
   return points;
 }

@@ -37,14 +37,14 @@ absl::Status WriteCellDataset(const std::string& dir, const VirtualCell& cell, b
   dataset::Dataset measured;
   dataset::Dataset truth;
   for (const CellPose& cp : cell.poses) {
-    dataset::Pose p{cp.pose_id, "", cp.joints_deg, cp.measured_apex_mm};
+    dataset::Pose p{cp.pose_id, "", cp.joints_deg, cp.measured_apex_mm, {}};
     if (write_scans && cp.scan) {
       fs::create_directories(root / "scans", ec);
       p.scan_file = absl::StrCat("scans/", dataset::PoseIdText(cp.pose_id), ".ply");
       RETURN_IF_ERROR(cloud::WritePly((root / p.scan_file).string(), cp.scan->cloud));
     }
     measured.poses.push_back(std::move(p));
-    truth.poses.push_back({cp.pose_id, "", cp.true_joints_deg, cp.true_apex_mm});
+    truth.poses.push_back({cp.pose_id, "", cp.true_joints_deg, cp.true_apex_mm, {}});
   }
   RETURN_IF_ERROR(dataset::WriteDataset(dir, measured));
   RETURN_IF_ERROR(dataset::WritePointsCsv((root / "truth" / "truth.csv").string(), truth));

@@ -4,9 +4,13 @@
 //
 //   DIR/poses.csv    pose,scan,q1_deg,...,qN_deg     one row per pose; `scan` is a scan file
 //                    path relative to DIR (may be empty when points.csv gives the apex)
-//   DIR/points.csv   pose,x_mm,y_mm,z_mm[,q1_deg,...,qN_deg]   measured apex positions
-//                    (scanner frame) for users whose feature points come from elsewhere;
-//                    the joint columns are optional when poses.csv has the pose
+//   DIR/points.csv   pose,x_mm,y_mm,z_mm[,marker][,q1_deg,...,qN_deg]   measured apex
+//                    positions (scanner frame) for users whose feature points come from
+//                    elsewhere; the joint columns are optional when poses.csv has the pose.
+//                    With a `marker` column (an integer >= 0; 0 is the model's tool point,
+//                    the apex) a pose may have one row per marker: several markers measured
+//                    at one pose (a tracker with several reflectors), whose offsets the
+//                    calibration identifies (calibration/options.h, marker_offsets_mm).
 //   DIR/scans/       scan files written by the simulator (PLY)
 //   DIR/truth/       simulator ground truth (ignored by the reader)
 //
@@ -36,12 +40,19 @@
 
 namespace calib::dataset {
 
+// A measured point of a marker other than the tool point (points.csv rows with marker >= 1).
+struct MarkerPoint {
+  std::int32_t marker = 1;  // >= 1
+  Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  // scanner frame
+};
+
 // One pose of a dataset directory.
 struct Pose {
   std::int32_t pose_id = 0;                // >= 0 (see "Pose ids" above)
   std::string scan_file;                   // relative to the directory; empty: none
   std::vector<double> joints_deg;          // the controller's joint values [deg]
-  std::optional<Eigen::Vector3d> apex_mm;  // measured apex, scanner frame (points.csv)
+  std::optional<Eigen::Vector3d> apex_mm;  // measured apex (marker 0), scanner frame
+  std::vector<MarkerPoint> markers;        // markers >= 1 (points.csv), in file order
 };
 
 struct Dataset {
@@ -52,7 +63,9 @@ struct Dataset {
 // the file and line for a bad header, a wrong column count, a non-numeric or non-finite
 // value, an empty pose id, a pose id without a number (or above the int32 range), two
 // ids with the same number, a pose without joints, joints that differ between the two
-// files, or a scan path that escapes DIR or does not exist.
+// files, or a scan path that escapes DIR or does not exist; with a marker column also a
+// marker that is not an integer >= 0, a (pose, marker) given twice, or a pose whose markers
+// have no marker 0 row.
 absl::StatusOr<Dataset> ReadDataset(const std::string& dir);
 
 // Writes poses.csv (always) and points.csv (when some pose has an apex), creating DIR.
@@ -78,18 +91,21 @@ std::string PoseIdText(std::int32_t pose_id);
 // when it has no trailing number or the number exceeds 2147483647.
 absl::StatusOr<std::int32_t> ParsePoseId(std::string_view text);
 
-// What to send to the service for one pose: its scan file or its measured apex.
+// What to send to the service for one pose: its scan file or its measured apex (and the
+// pose's other markers).
 struct CaptureSource {
   std::int32_t pose_id = 0;
   std::vector<double> joints_deg;
   std::string scan_path;                   // DIR/scan_file; empty: send apex_mm
   std::optional<Eigen::Vector3d> apex_mm;  // set exactly when scan_path is empty
+  std::vector<MarkerPoint> markers;        // with apex_mm only
 };
 
 // Reads DIR (ReadDataset) and picks, for every pose in file order, the scan (which the
 // service estimates the apex from) or, when the pose has no scan or `prefer_points` and
-// it has a measured apex, the apex of points.csv. Errors: ReadDataset's, or
-// InvalidArgument for a pose with neither a scan nor an apex.
+// it has a measured apex, the apex of points.csv (with the pose's markers). Errors:
+// ReadDataset's, or InvalidArgument for a pose with neither a scan nor an apex, or with a
+// scan and markers without `prefer_points` (a scan upload carries no markers).
 absl::StatusOr<std::vector<CaptureSource>> ReadCaptureSources(const std::string& dir,
                                                               bool prefer_points = false);
 
