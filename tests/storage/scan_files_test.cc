@@ -200,7 +200,7 @@ TEST(ScanFilesMigration, OldScansInTheTableStillReadAndNewOnesAreFiles) {
   EXPECT_FALSE(fs::exists(path + "-scans"));
   auto store = OpenScanStoreOrDie(path);
   ASSERT_NE(store, nullptr);
-  EXPECT_EQ(*store->SchemaVersion(), 6);
+  EXPECT_EQ(*store->SchemaVersion(), kLatestSchemaVersion);
   EXPECT_EQ(*store->GetCaptureScan(session, 1), old_raw);
   const std::string new_raw = SyntheticScan(300, 12);
   ASSERT_TRUE(store->CreateCapture(ScanCapture(session, 2), new_raw).ok());

@@ -337,6 +337,36 @@ TEST_P(StoreContractTest, SessionOwnerRoundTrips) {
   EXPECT_GE(failures, 1);
 }
 
+// A measured capture's other markers are stored exactly, read back by Get and the lists,
+// and go with the capture when a failing statement rolls it back.
+TEST_P(StoreContractTest, CaptureMarkersRoundTripExactly) {
+  Store* store = store_.get();
+  const std::string sid = AddSession();
+  CaptureRecord c = NewCapture(sid, 4);
+  c.source = CaptureSource::kMeasured;
+  c.markers = {{2, {1.0 / 3.0, -1e-300, 700.125}}, {1, {-0.1, 2e17, 5}}};
+  for (int k = 0; k < 10; ++k) {
+    store->FailNextWriteForTesting(k);
+    if (store->CreateCapture(c).ok()) break;
+    EXPECT_EQ(store->GetCapture(sid, 4).status().code(), absl::StatusCode::kNotFound) << k;
+  }
+  const CaptureRecord plain = NewCapture(sid, 5);
+  ASSERT_TRUE(store->CreateCapture(plain).ok());
+  for (const CaptureRecord& got : {*store->GetCapture(sid, 4), store->ListAcceptedCaptures(sid)->at(0),
+                                   store->ListCaptures(sid, 10, "")->items.at(0)}) {
+    ASSERT_EQ(got.markers.size(), 2u);
+    EXPECT_EQ(got.markers[0].marker, 2);
+    EXPECT_EQ(got.markers[1].marker, 1);
+    for (int i = 0; i < 2; ++i) {
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(got.markers[static_cast<size_t>(i)].position_mm[a],
+                  c.markers[static_cast<size_t>(i)].position_mm[a]);  // bit for bit
+      }
+    }
+  }
+  EXPECT_TRUE(store->GetCapture(sid, 5)->markers.empty());
+}
+
 // Whatever statement of a write fails, the write leaves nothing; the first call that
 // gets through stores everything.
 TEST_P(StoreContractTest, WriteFailingAtAnyStatementLeavesNothing) {

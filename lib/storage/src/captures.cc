@@ -28,7 +28,7 @@ absl::Status NoCaptureError(const std::string& session_id, int pose_id) {
       absl::StrFormat("session '%s' has no capture at pose_id %d", session_id, pose_id));
 }
 
-absl::StatusOr<CaptureRecord> ReadCapture(const Stmt& s) { return ReadRow(s, kCaptureTable); }
+absl::StatusOr<CaptureRecord> ReadCapture(const Stmt& s) { return ReadCaptureRow(s); }
 
 // Runs `sql` (a statement on one capture, ending in kWherePose) on (session_id, pose_id)
 // after `bind` bound the parameters before them; NotFound when it changed no row.
@@ -46,7 +46,7 @@ absl::Status ChangeCapture(Connection& db, const std::string& sql, const std::st
 }  // namespace
 
 absl::StatusOr<CaptureRecord> SqlStore::LoadCapture(const std::string& session_id, int pose_id) {
-  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(CaptureSelect(), kWherePose)));
+  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(CaptureSelect(options_.target_schema_version), kWherePose)));
   s.Bind(1, session_id).Bind(2, pose_id);
   ASSIGN_OR_RETURN(const bool found, s.Step());
   if (!found) {
@@ -107,6 +107,18 @@ absl::StatusOr<CaptureRecord> SqlStore::CreateCapture(const CaptureRecord& captu
     ASSIGN_OR_RETURN(Stmt s, db_->Prepare(InsertSql(kCaptureTable)));
     BindRow(s, kCaptureTable, out);
     RETURN_IF_ERROR(s.Run());
+    if (!out.markers.empty()) {
+      if (options_.target_schema_version < kMarkersSchemaVersion) {
+        return absl::FailedPreconditionError(absl::StrFormat(
+            "this database (schema version %d) cannot store a capture's markers; schema %d "
+            "can (open it with the latest schema)",
+            options_.target_schema_version, kMarkersSchemaVersion));
+      }
+      ASSIGN_OR_RETURN(Stmt mk,
+                       db_->Prepare(absl::StrCat("UPDATE captures SET markers = ?", kWherePose)));
+      mk.Bind(1, MarkersText(out.markers)).Bind(2, out.session_id).Bind(3, out.pose_id);
+      RETURN_IF_ERROR(mk.Run());
+    }
     if (scan.empty()) return absl::OkStatus();
     if (!file.empty()) {
       ASSIGN_OR_RETURN(Stmt sc, db_->Prepare("INSERT INTO scans(session_id, pose_id, codec, "
@@ -158,7 +170,7 @@ absl::StatusOr<Page<CaptureRecord>> SqlStore::ListCaptures(const std::string& se
   std::lock_guard<std::mutex> lock(mu_);
   RETURN_IF_ERROR(RequireSession(session_id));
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(
-                               CaptureSelect(),
+                               CaptureSelect(options_.target_schema_version),
                                " WHERE session_id = ? AND pose_id > ? ORDER BY pose_id LIMIT ?")));
   s.Bind(1, session_id).Bind(2, after).Bind(3, page_size + 1);
   return ReadPage<CaptureRecord>(s, page_size, /*key_column=*/1, ReadCapture);
@@ -169,7 +181,7 @@ absl::StatusOr<std::vector<CaptureRecord>> SqlStore::ListAcceptedCaptures(
   std::lock_guard<std::mutex> lock(mu_);
   RETURN_IF_ERROR(RequireSession(session_id));
   ASSIGN_OR_RETURN(
-      Stmt s, db_->Prepare(absl::StrCat(CaptureSelect(),
+      Stmt s, db_->Prepare(absl::StrCat(CaptureSelect(options_.target_schema_version),
                                         " WHERE session_id = ? AND state = 1 ORDER BY pose_id")));
   s.Bind(1, session_id);
   return ReadAll<CaptureRecord>(s, ReadCapture);

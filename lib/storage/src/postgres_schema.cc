@@ -100,6 +100,10 @@ ALTER TABLE scans ALTER COLUMN data SET STORAGE EXTERNAL;
     R"sql(
 ALTER TABLE scans ADD COLUMN file_name TEXT;
 )sql",
+    // 5: SQLite's schema 7, the other markers of a measured capture.
+    R"sql(
+ALTER TABLE captures ADD COLUMN markers TEXT NOT NULL DEFAULT '';
+)sql",
 };
 static_assert(std::size(kPostgresMigrations) == kLatestPostgresSchemaVersion,
               "one migration per schema version");

@@ -150,8 +150,33 @@ absl::StatusOr<JobRecord> ReadJobRow(const Stmt& s) {
   return ReadRow(s, kJobTable, /*first_column=*/1);
 }
 
-std::string CaptureSelect() {
-  return absl::StrCat("SELECT ", ColumnList(kCaptureTable), " FROM captures");
+std::string CaptureSelect(int schema_version) {
+  return absl::StrCat("SELECT ", ColumnList(kCaptureTable), ", ",
+                      schema_version >= kMarkersSchemaVersion ? "markers" : "''",
+                      " FROM captures");
+}
+
+std::string MarkersText(const std::vector<MarkerPointRecord>& markers) {
+  return absl::StrJoin(markers, ";", [](std::string* out, const MarkerPointRecord& m) {
+    absl::StrAppend(out, m.marker, ":",
+                    absl::StrFormat("%.17g,%.17g,%.17g", m.position_mm[0], m.position_mm[1],
+                                    m.position_mm[2]));
+  });
+}
+
+absl::StatusOr<CaptureRecord> ReadCaptureRow(const Stmt& s) {
+  ASSIGN_OR_RETURN(CaptureRecord r, ReadRow(s, kCaptureTable));
+  const std::string text = s.Text(static_cast<int>(kCaptureTable.columns.size()));
+  if (text.empty()) return r;
+  for (absl::string_view item : absl::StrSplit(text, ';')) {
+    const std::vector<absl::string_view> parts = absl::StrSplit(item, absl::ByAnyChar(":,"));
+    MarkerPointRecord m;
+    bool ok = parts.size() == 4 && absl::SimpleAtoi(parts[0], &m.marker);
+    for (int a = 0; ok && a < 3; ++a) ok = absl::SimpleAtod(parts[static_cast<size_t>(a + 1)], &m.position_mm[a]);
+    if (!ok) return absl::DataLossError(absl::StrCat("storage: corrupt marker list '", text, "'"));
+    r.markers.push_back(m);
+  }
+  return r;
 }
 
 absl::StatusOr<int64_t> PageCursor(int page_size, const std::string& page_token, int64_t first) {

@@ -177,7 +177,13 @@ absl::StatusOr<JobRecord> ReadJobRow(const Stmt& s);          // seq, columns
 // "SELECT ... FROM sessions s"; the owner column (schema v4) reads as '' in older schemas.
 std::string SessionSelect(int schema_version = kLatestSchemaVersion);
 std::string JobSelect();      // "SELECT ... FROM jobs"
-std::string CaptureSelect();  // "SELECT ... FROM captures"
+// "SELECT <the table's columns>, <markers> FROM captures": the markers column from
+// kMarkersSchemaVersion on, '' before.
+std::string CaptureSelect(int schema_version);
+// A row of CaptureSelect.
+absl::StatusOr<CaptureRecord> ReadCaptureRow(const Stmt& s);
+// The markers as stored: "1:x,y,z;2:x,y,z" with exact decimals ('' for none).
+std::string MarkersText(const std::vector<MarkerPointRecord>& markers);
 
 // --- Listings ----------------------------------------------------------------------
 

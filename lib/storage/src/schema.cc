@@ -111,6 +111,10 @@ ALTER TABLE jobs ADD COLUMN lease_expires_ms INTEGER NOT NULL DEFAULT 0;
     R"sql(
 ALTER TABLE scans ADD COLUMN file_name TEXT;
 )sql",
+    // 7: the other markers of a measured capture (CaptureRecord::markers), as exact text.
+    R"sql(
+ALTER TABLE captures ADD COLUMN markers TEXT NOT NULL DEFAULT '';
+)sql",
 };
 static_assert(std::size(kSqliteMigrations) == kLatestSchemaVersion,
               "one migration per schema version");

@@ -22,8 +22,9 @@ namespace calib::storage {
 
 // The newest PostgreSQL schema version this library writes. Version history: 1 the
 // tables and columns of SQLite's schema version 4, 2 job leases (ClaimJob), 3 scans
-// stored without TOAST compression, 4 SQLite's scan file column (always NULL here).
-inline constexpr int kLatestPostgresSchemaVersion = 4;
+// stored without TOAST compression, 4 SQLite's scan file column (always NULL here), 5 the
+// markers of measured captures.
+inline constexpr int kLatestPostgresSchemaVersion = 5;
 
 // True when `url` names a PostgreSQL database: it starts with "postgresql://" or
 // "postgres://" (the libpq URI schemes).

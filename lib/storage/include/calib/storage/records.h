@@ -50,6 +50,12 @@ enum class CaptureSource : int { kScan = 1, kMeasured = 2 };
 enum class CaptureState : int { kAccepted = 1, kRejected = 2 };
 
 // One pose of a session; keyed by (session_id, pose_id).
+// A marker measured at a pose besides the tool point (calib.v1.MarkerPoint).
+struct MarkerPointRecord {
+  int marker = 1;  // >= 1
+  double position_mm[3] = {0, 0, 0};
+};
+
 struct CaptureRecord {
   std::string session_id;
   // >= 0; unique within the session.
@@ -68,6 +74,9 @@ struct CaptureRecord {
   int64_t point_count = 0;
   // Assigned by CreateCapture.
   int64_t create_time_ms = 0;
+  // Measured captures: the pose's other markers (apex_mm is marker 0), stored exactly;
+  // schema version 7 and later (older schemas store none).
+  std::vector<MarkerPointRecord> markers;
 };
 
 // Mirrors calib.v1.JobState numbering.

@@ -44,11 +44,14 @@ namespace calib::storage {
 
 // The newest SQLite schema version this library writes. Version history: 1 the initial
 // tables, 2 job indexes, 3 results without the second (JSON) copy of the result, 4 the
-// session owner, 5 job leases (ClaimJob), 6 scans as files beside the database.
-inline constexpr int kLatestSchemaVersion = 6;
+// session owner, 5 job leases (ClaimJob), 6 scans as files beside the database, 7 the
+// markers of measured captures.
+inline constexpr int kLatestSchemaVersion = 7;
 // The SQLite schema version from which new scans are files beside the database
 // (`<database>-scans/`, see docs/server.md "Storage"); older versions keep them inside.
 inline constexpr int kScanFilesSchemaVersion = 6;
+// The SQLite schema version from which captures store their markers (CaptureRecord::markers).
+inline constexpr int kMarkersSchemaVersion = 7;
 
 // How to open a store.
 struct OpenOptions {
