@@ -118,6 +118,13 @@ void CaptureToProto(const storage::CaptureRecord& r, calib::v1::Capture* out) {
   }
   out->set_point_count(r.point_count);
   SetTimestamp(r.create_time_ms, out->mutable_create_time());
+  for (const storage::MarkerPointRecord& m : r.markers) {
+    calib::v1::MarkerPoint* mp = out->add_markers();
+    mp->set_marker(m.marker);
+    mp->mutable_position_mm()->set_x(m.position_mm[0]);
+    mp->mutable_position_mm()->set_y(m.position_mm[1]);
+    mp->mutable_position_mm()->set_z(m.position_mm[2]);
+  }
 }
 
 void FeatureToProto(const feature::ApexResult& r, double estimate_ms,
@@ -202,6 +209,9 @@ absl::StatusOr<calibration::CalibrationOptions> OptionsFromProto(
     o.orientation_weight_mm_per_deg = p.orientation_weight_mm_per_deg();
   }
   if (p.has_check_joint_limits()) o.check_joint_limits = p.check_joint_limits();
+  for (const calib::v1::Vec3& t : p.marker_offsets_mm()) {
+    o.marker_offsets_mm.push_back({t.x(), t.y(), t.z()});
+  }
 
   const calib::v1::Split& s = req.split();
   if (s.has_test_fraction()) o.split.test_fraction = s.test_fraction();

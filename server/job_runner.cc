@@ -414,6 +414,15 @@ void JobRunner::RunJobOrThrow(const storage::JobRecord& record) {
     o.apex_mm = Eigen::Vector3d(c.apex_mm[0], c.apex_mm[1], c.apex_mm[2]);
     o.orientation = JigOrientation(c);
     observations.push_back(std::move(o));
+    // A measured capture's other markers: one observation each, at the same joints.
+    for (const storage::MarkerPointRecord& m : c.markers) {
+      calibration::Observation mo;
+      mo.pose_id = c.pose_id;
+      mo.joints_deg = c.joints_deg;
+      mo.marker = m.marker;
+      mo.apex_mm = Eigen::Vector3d(m.position_mm[0], m.position_mm[1], m.position_mm[2]);
+      observations.push_back(std::move(mo));
+    }
   }
 
   const double limit_s =

@@ -22,6 +22,7 @@ constexpr FieldLimit kUrdfText{kUrdfTextMaxBytes, kDefaultMaxCount, "a URDF docu
 constexpr FieldLimit kParameterNames{kIdMaxBytes, kParameterNamesMaxCount, "parameter names"};
 constexpr FieldLimit kJoints{0, kJointsMaxCount, "joint angles"};
 constexpr FieldLimit kPoseIds{0, kPoseIdsMaxCount, "pose ids"};
+constexpr FieldLimit kMarkers{0, kMarkersMaxCount, "markers"};
 constexpr FieldLimit kCompensationTargets{0, kCompensationTargetsMaxCount, "compensation targets"};
 constexpr FieldLimit kScanData{0, kDefaultMaxCount, "scan data"};
 constexpr FieldLimit kDefault{kIdMaxBytes, kDefaultMaxCount, "a value"};
@@ -50,6 +51,7 @@ FieldLimits MakeRequestFieldLimits() {
   add("UploadCaptureRequest", "chunk", kScanData);
   add("AddMeasuredCaptureRequest", "session_id", kId);
   add("AddMeasuredCaptureRequest", "joints_deg", kJoints);
+  add("AddMeasuredCaptureRequest", "markers", kMarkers);
   add("GetCaptureRequest", "session_id", kId);
   add("ListCapturesRequest", "session_id", kId);
   add("ListCapturesRequest", "page_token", kPageToken);
@@ -60,6 +62,7 @@ FieldLimits MakeRequestFieldLimits() {
   add("SubmitCalibrationRequest", "display_name", kLabel);
   add("CalibrationOptions", "pinned_parameters", kParameterNames);
   add("CalibrationOptions", "freed_parameters", kParameterNames);
+  add("CalibrationOptions", "marker_offsets_mm", kMarkers);
   add("Split", "test_pose_ids", kPoseIds);
   add("Split", "train_pose_ids", kPoseIds);
   add("GetJobRequest", "job_id", kId);

@@ -40,6 +40,8 @@ inline constexpr std::size_t kReasonMaxBytes = 1024;
 inline constexpr int kParameterNamesMaxCount = 64;
 inline constexpr int kJointsMaxCount = 12;
 inline constexpr int kPoseIdsMaxCount = 1024;
+// Markers of a measured capture and marker offsets of a calibration (at most 16 markers).
+inline constexpr int kMarkersMaxCount = 16;
 // Targets of one Compensate request (each two damped Newton solves of well under 1 ms).
 inline constexpr int kCompensationTargetsMaxCount = 4096;
 

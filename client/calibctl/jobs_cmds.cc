@@ -43,6 +43,7 @@ struct CalibrateOptions {
   double deadline_s = 0;
   double wait_timeout_s = 3600;
   std::string truth;
+  std::vector<std::string> marker_offsets;  // "x,y,z" mm, markers 1, 2, ...
 };
 
 struct JobsOptions {
@@ -110,7 +111,13 @@ v1::SubmitCalibrationRequest CalibrationRequest(const CalibrateOptions& a) {
 }
 
 int Calibrate(Client& c, const CalibrateOptions& a, const Context& ctx) {
-  absl::StatusOr<v1::Job> job = c.SubmitCalibration(CalibrationRequest(a));
+  v1::SubmitCalibrationRequest request = CalibrationRequest(a);
+  for (const std::string& text : a.marker_offsets) {
+    absl::StatusOr<v1::Vec3> t = ParseVec3(text, "--marker-offset-mm");
+    if (!t.ok()) return Fail(t.status());
+    *request.mutable_options()->add_marker_offsets_mm() = *t;
+  }
+  absl::StatusOr<v1::Job> job = c.SubmitCalibration(request);
   if (!job.ok()) return Fail(job.status());
   if (!a.wait) {
     if (a.json) {
@@ -219,6 +226,10 @@ void AddCalibrateCommand(CLI::App& app, Context& ctx) {
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   cal->add_option("--loss-scale-mm", a->loss_scale_mm, "robust loss scale (0 = 0.1 mm)");
   cal->add_option("--pin", a->pin, "parameters kept at nominal, e.g. d1,tool_z")->delimiter(',');
+  cal->add_option("--marker-offset-mm", a->marker_offsets,
+                  "x,y,z: the nominal offset on the flange of marker 1, then (repeated) 2, ... "
+                  "for captures with several markers (points.csv marker column); identified "
+                  "as marker<m>_x|y|z");
   cal->add_option("--free", a->freed, "parameters identified anyway")->delimiter(',');
   cal->add_option("--k-folds", a->k_folds, "k-fold cross-validation too (0 = off)");
   cal->add_option("--test-fraction", a->test_fraction,

@@ -30,27 +30,6 @@ struct PlanArgs {
   v1::PlanPosesRequest req;
 };
 
-absl::StatusOr<v1::Vec3> ParseVec3(const std::string& text, const char* flag) {
-  std::vector<double> v;
-  for (absl::string_view part : absl::StrSplit(text, ',')) {
-    double x = 0;
-    if (!absl::SimpleAtod(part, &x) || !std::isfinite(x)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(flag, ": '", part, "' is not a number (give x,y,z in mm)"));
-    }
-    v.push_back(x);
-  }
-  if (v.size() != 3) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(flag, " has ", v.size(), " values: give x,y,z in mm"));
-  }
-  v1::Vec3 out;
-  out.set_x(v[0]);
-  out.set_y(v[1]);
-  out.set_z(v[2]);
-  return out;
-}
-
 absl::Status ParseFov(const std::string& text, double* w, double* h) {
   const std::vector<std::string> parts = absl::StrSplit(text, absl::ByAnyChar("xX"));
   if (parts.size() != 2 || !absl::SimpleAtod(parts[0], w) || !absl::SimpleAtod(parts[1], h)) {

@@ -84,6 +84,9 @@ std::string TimestampText(const google::protobuf::Timestamp& t);
 // "x y z" with `digits` decimals.
 std::string Vec3Text(const v1::Vec3& v, int digits = 3);
 
+// "x,y,z" (mm) of the flag `flag`: InvalidArgument naming the flag for anything else.
+absl::StatusOr<v1::Vec3> ParseVec3(const std::string& text, const char* flag);
+
 }  // namespace calibctl
 
 #endif  // CALIB_CLIENT_CALIBCTL_SERVICE_COMMON_H_

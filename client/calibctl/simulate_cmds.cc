@@ -33,6 +33,7 @@ struct SimArgs {
   std::vector<std::string> without;  // realistic effects turned off (kEffects)
   int repeat_poses = 0;              // simulate only
   int repeats = 1;
+  int markers = 0;                   // simulate only: bracket markers 1..markers
   // demo
   std::string robot = "rb5-850";
   int parallel = 2;
@@ -76,10 +77,18 @@ absl::StatusOr<calib::sim::VirtualCell> Simulate(const SimArgs& a) {
   options.scan.noise_sigma_mm = a.scan_noise_mm;
   options.scan.density_pts_per_mm2 = a.density;
   options.scan.seed = a.seed;
+  for (int m = 1; m <= a.markers; ++m) {
+    options.marker_offsets_mm.push_back(calib::sim::BracketMarkerTrueMm(m));
+  }
   return calib::sim::SimulateCell(options);
 }
 
 int RunSimulate(const SimArgs& a, const Context& ctx) {
+  if (a.markers > 0 && !a.no_scans) {
+    return Fail(absl::InvalidArgumentError(
+        "--markers needs --no-scans: the markers are measured points (points.csv), and a "
+        "scan upload carries none"));
+  }
   const absl::Time t0 = absl::Now();
   absl::StatusOr<calib::sim::VirtualCell> cell = Simulate(a);
   if (!cell.ok()) return Fail(cell.status());
@@ -95,6 +104,17 @@ int RunSimulate(const SimArgs& a, const Context& ctx) {
         cell->nominal.name, cell->true_model.name, cell->poses.size(),
         a.no_scans ? " (measured apexes only)" : absl::StrCat(", ", points, " scan points"),
         absl::ToDoubleSeconds(absl::Now() - t0), a.out_dir);
+    if (a.markers > 0) {
+      std::string flags;
+      for (int m = 1; m <= a.markers; ++m) {
+        const Eigen::Vector3d t = calib::sim::BracketMarkerNominalMm(m);
+        absl::StrAppend(&flags, " --marker-offset-mm ", t.x(), ",", t.y(), ",", t.z());
+      }
+      std::cerr << absl::StrFormat(
+          "markers 1..%d of the simulated bracket are in points.csv (their true offsets are "
+          "off the drawing's by 0.3-0.8 mm); calibrate with the drawing's:%s\n",
+          a.markers, flags);
+    }
   }
   std::cout << a.out_dir << "\n";
   return kExitOk;
@@ -195,6 +215,12 @@ void AddSimulateCommands(CLI::App& app, Context& ctx) {
                    "session is for calibctl verify, calibrate refuses repeated poses)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sim.cmd
+      ->add_option("--markers", sim.args->markers,
+                   "with --no-scans: also measure markers 1..N of a bracket on the flange "
+                   "(points.csv marker column; N <= 4); prints the nominal offsets to "
+                   "calibrate with")
+      ->check(CLI::Range(0, 4));
   sim.cmd
       ->add_option("--repeats", sim.args->repeats,
                    "measurements of each repeated pose (extra pose ids after --poses)")

@@ -37,10 +37,19 @@ absl::StatusOr<UploadSummary> UploadDataset(
         if (!first_error.ok()) return;
       }
       const calib::dataset::CaptureSource& pose = dataset[i];
+      std::vector<v1::MarkerPoint> markers;
+      for (const calib::dataset::MarkerPoint& m : pose.markers) {
+        v1::MarkerPoint& mp = markers.emplace_back();
+        mp.set_marker(m.marker);
+        mp.mutable_position_mm()->set_x(m.position_mm.x());
+        mp.mutable_position_mm()->set_y(m.position_mm.y());
+        mp.mutable_position_mm()->set_z(m.position_mm.z());
+      }
       absl::StatusOr<v1::Capture> capture =
           pose.apex_mm.has_value()
               ? client.AddMeasuredCapture(session_id, pose.pose_id, pose.joints_deg,
-                                          pose.apex_mm->x(), pose.apex_mm->y(), pose.apex_mm->z())
+                                          pose.apex_mm->x(), pose.apex_mm->y(), pose.apex_mm->z(),
+                                          markers)
               : client.UploadCaptureFile(session_id, pose.pose_id, pose.joints_deg, pose.scan_path);
       std::lock_guard<std::mutex> lock(mu);
       ++done;

@@ -261,12 +261,14 @@ absl::StatusOr<v1::Capture> Client::UploadCaptureFile(const std::string& session
 
 absl::StatusOr<v1::Capture> Client::AddMeasuredCapture(const std::string& session_id, int pose_id,
                                                        absl::Span<const double> joints_deg,
-                                                       double x_mm, double y_mm, double z_mm) {
+                                                       double x_mm, double y_mm, double z_mm,
+                                                       absl::Span<const v1::MarkerPoint> markers) {
   auto request = ForPose<v1::AddMeasuredCaptureRequest>(session_id, pose_id);
   request.mutable_joints_deg()->Add(joints_deg.begin(), joints_deg.end());
   request.mutable_apex_mm()->set_x(x_mm);
   request.mutable_apex_mm()->set_y(y_mm);
   request.mutable_apex_mm()->set_z(z_mm);
+  for (const v1::MarkerPoint& m : markers) *request.add_markers() = m;
   return connection_->AddMeasuredCapture(request);
 }
 

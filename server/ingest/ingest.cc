@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <set>
 #include <future>
 #include <system_error>
 #include <utility>
@@ -15,6 +16,7 @@
 #include "absl/time/clock.h"
 #include "calib/base/status_macros.h"
 #include "calib/base/text.h"
+#include "calib/calibration/options.h"
 #include "calib/cloud/scan_io.h"
 #include "calib/storage/scan_codec.h"
 #include "server/convert.h"
@@ -22,6 +24,10 @@
 
 namespace calib::server {
 namespace {
+
+// The largest marker number of a measured capture (calibration::CalibrationOptions::
+// kMaxExtraMarkers: the calibration takes at most that many offsets).
+constexpr int kMaxMarker = static_cast<int>(calibration::CalibrationOptions::kMaxExtraMarkers);
 
 // An InvalidArgument error from the scan's validation or estimation, said to have stored
 // nothing; other errors as they are.
@@ -187,8 +193,38 @@ absl::StatusOr<storage::CaptureRecord> IngestMeasured(
                           i, apex_mm[i]));
     }
   }
-  RETURN_IF_ERROR(CheckPoseFree(*ctx.store, request.session_id(), request.pose_id()));
   storage::CaptureRecord rec;
+  std::set<int> markers;
+  for (int k = 0; k < request.markers_size(); ++k) {
+    const calib::v1::MarkerPoint& m = request.markers(k);
+    if (m.marker() < 1 || m.marker() > kMaxMarker) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "markers[%d].marker = %d is not in [1, %d] (marker 0 is apex_mm)", k, m.marker(),
+          kMaxMarker));
+    }
+    if (!markers.insert(m.marker()).second) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("markers[%d]: marker %d is given twice", k, m.marker()));
+    }
+    if (!m.has_position_mm()) {
+      return absl::InvalidArgumentError(absl::StrFormat("markers[%d].position_mm is missing", k));
+    }
+    storage::MarkerPointRecord r;
+    r.marker = m.marker();
+    r.position_mm[0] = m.position_mm().x();
+    r.position_mm[1] = m.position_mm().y();
+    r.position_mm[2] = m.position_mm().z();
+    for (int i = 0; i < 3; ++i) {
+      if (!std::isfinite(r.position_mm[i]) || std::abs(r.position_mm[i]) > 100'000) {
+        return absl::InvalidArgumentError(
+            absl::StrFormat("markers[%d].position_mm component %d = %g is not a finite "
+                            "coordinate within 100 m (mm expected)",
+                            k, i, r.position_mm[i]));
+      }
+    }
+    rec.markers.push_back(r);
+  }
+  RETURN_IF_ERROR(CheckPoseFree(*ctx.store, request.session_id(), request.pose_id()));
   rec.session_id = request.session_id();
   rec.pose_id = request.pose_id();
   rec.joints_deg.assign(request.joints_deg().begin(), request.joints_deg().end());

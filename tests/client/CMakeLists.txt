@@ -61,6 +61,15 @@ if(TARGET calibd)
   target_compile_definitions(client_compensation_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
   add_dependencies(client_compensation_test calibd calibctl)
+  # Several markers per pose: simulate --markers, upload, calibrate --marker-offset-mm.
+  calib_add_test(NAME client_markers_test
+    SOURCES markers_integration_test.cc
+    LIBS calib::client calib_test_process nlohmann_json::nlohmann_json
+    LABELS grpc_service)
+  target_compile_definitions(client_markers_test PRIVATE
+    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
+  add_dependencies(client_markers_test calibd calibctl)
+
   # calibctl verify against calibd (docs/verification.md).
   calib_add_test(NAME client_verify_test
     SOURCES verify_integration_test.cc

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -37,6 +38,22 @@ double MinJointSingularValue(const kinematics::RobotModel& model, const std::vec
 }
 
 }  // namespace
+
+namespace {
+// The bracket's nominal offsets and the simulated part's errors (mm).
+const Vector3d kBracketNominal[4] = {{60, 0, 40}, {-30, 50, 70}, {-30, -50, 70}, {0, 0, 120}};
+const Vector3d kBracketError[4] = {
+    {0.4, -0.3, 0.5}, {-0.2, 0.6, -0.5}, {0.7, 0.2, 0.3}, {-0.3, -0.4, 0.8}};
+}  // namespace
+
+Vector3d BracketMarkerNominalMm(int marker) {
+  return kBracketNominal[std::clamp(marker, 1, 4) - 1];
+}
+
+Vector3d BracketMarkerTrueMm(int marker) {
+  const int m = std::clamp(marker, 1, 4) - 1;
+  return kBracketNominal[m] + kBracketError[m];
+}
 
 Matrix3d DefaultFlangeToJig() {
   return Eigen::Quaterniond::FromTwoVectors(Vector3d::Ones().normalized(), Vector3d::UnitZ())
@@ -81,6 +98,14 @@ absl::Status CellOptions::Validate() const {
   }
   if (!(joint_noise_deg >= 0 && joint_noise_deg < 10)) {
     return bad(absl::StrFormat("joint_noise_deg must be in [0, 10), got %g", joint_noise_deg));
+  }
+  if (marker_offsets_mm.size() > 16) {
+    return bad(absl::StrFormat("marker_offsets_mm has %d markers, at most 16", marker_offsets_mm.size()));
+  }
+  for (const Eigen::Vector3d& t : marker_offsets_mm) {
+    if (!t.allFinite() || t.norm() > 10000) {
+      return bad("marker_offsets_mm: each offset must be finite and within 10 m");
+    }
   }
   if (!(apex_noise_mm >= 0 && apex_noise_mm < 100)) {
     return bad(absl::StrFormat("apex_noise_mm must be in [0, 100), got %g", apex_noise_mm));
@@ -159,6 +184,9 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
   const Vector3d home_view_s = (home_jig_s * axis_jig).normalized();
 
   std::mt19937_64 rng(options.seed);
+  // The markers' noise: a stream of its own, so the cell is the same with and without them.
+  std::mt19937_64 marker_rng(options.seed ^ 0x6A09E667F3BCC909ULL);
+  std::normal_distribution<double> marker_gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
   const double half_lat = 0.5 * options.field_mm * options.field_fill;
@@ -225,6 +253,13 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
     pose.measured_apex_mm = WarpPoint(
         options.scan, true_apex_s + options.apex_noise_mm * base::DrawVector3(gauss, rng));
     pose.true_jig_pose = jig_pose;
+    for (const Vector3d& t : options.marker_offsets_mm) {
+      const Vector3d flange = true_tool_b.translation() - true_tool_b.linear() * cell.true_model.tool_mm;
+      const Vector3d true_s = t_sb * (flange + true_tool_b.linear() * t);
+      pose.true_markers_mm.push_back(true_s);
+      pose.measured_markers_mm.push_back(true_s +
+                                         options.apex_noise_mm * base::DrawVector3(marker_gauss, marker_rng));
+    }
     if (options.render_scans) {
       ScanOptions so = options.scan;
       so.seed = options.scan.seed * 1000003ULL + cell.poses.size();
@@ -253,6 +288,10 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
       pose.measured_apex_mm = WarpPoint(
           options.scan,
           pose.true_apex_mm + options.apex_noise_mm * base::DrawVector3(repeat_gauss, repeat_rng));
+      for (size_t i = 0; i < pose.true_markers_mm.size(); ++i) {
+        pose.measured_markers_mm[i] =
+            pose.true_markers_mm[i] + options.apex_noise_mm * base::DrawVector3(marker_gauss, marker_rng);
+      }
       pose.scan.reset();
       if (options.render_scans) {
         ScanOptions so = options.scan;

@@ -38,13 +38,19 @@ absl::Status WriteCellDataset(const std::string& dir, const VirtualCell& cell, b
   dataset::Dataset truth;
   for (const CellPose& cp : cell.poses) {
     dataset::Pose p{cp.pose_id, "", cp.joints_deg, cp.measured_apex_mm, {}};
+    dataset::Pose t{cp.pose_id, "", cp.true_joints_deg, cp.true_apex_mm, {}};
+    for (size_t m = 0; m < cp.measured_markers_mm.size(); ++m) {
+      const std::int32_t marker = static_cast<std::int32_t>(m + 1);
+      p.markers.push_back({marker, cp.measured_markers_mm[m]});
+      t.markers.push_back({marker, cp.true_markers_mm[m]});
+    }
     if (write_scans && cp.scan) {
       fs::create_directories(root / "scans", ec);
       p.scan_file = absl::StrCat("scans/", dataset::PoseIdText(cp.pose_id), ".ply");
       RETURN_IF_ERROR(cloud::WritePly((root / p.scan_file).string(), cp.scan->cloud));
     }
     measured.poses.push_back(std::move(p));
-    truth.poses.push_back({cp.pose_id, "", cp.true_joints_deg, cp.true_apex_mm, {}});
+    truth.poses.push_back(std::move(t));
   }
   RETURN_IF_ERROR(dataset::WriteDataset(dir, measured));
   RETURN_IF_ERROR(dataset::WritePointsCsv((root / "truth" / "truth.csv").string(), truth));

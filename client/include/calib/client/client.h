@@ -239,10 +239,12 @@ class Client {
   absl::StatusOr<v1::Capture> UploadCaptureFile(const std::string& session_id, int pose_id,
                                                 absl::Span<const double> joints_deg,
                                                 const std::string& scan_path);
-  // Adds a capture whose apex was measured elsewhere.
+  // Adds a capture whose apex was measured elsewhere, with the pose's other markers when
+  // several were measured (v1::MarkerPoint: marker >= 1 and its position).
   absl::StatusOr<v1::Capture> AddMeasuredCapture(const std::string& session_id, int pose_id,
                                                  absl::Span<const double> joints_deg, double x_mm,
-                                                 double y_mm, double z_mm);
+                                                 double y_mm, double z_mm,
+                                                 absl::Span<const v1::MarkerPoint> markers = {});
   absl::StatusOr<v1::Capture> GetCapture(const std::string& session_id, int pose_id);
   // Every capture of the session (follows the pages), by pose id.
   absl::StatusOr<std::vector<v1::Capture>> ListCaptures(const std::string& session_id);

@@ -81,6 +81,11 @@ struct CellOptions {
   int repeats = 1;
   double joint_noise_deg = 0.0;
   double apex_noise_mm = 0.02;
+  // Further markers on the flange (a tracker with several reflectors): their TRUE offsets
+  // in the true arm's flange frame, mm; each pose then has these markers measured too,
+  // with apex_noise_mm per axis drawn from a stream of their own (the rest of the cell is
+  // the same with and without markers). At most 16.
+  std::vector<Eigen::Vector3d> marker_offsets_mm;
   // Joint elasticity under gravity of the TRUE arm (empty compliance: rigid).
   GravitySag gravity_sag;
 
@@ -105,6 +110,10 @@ struct CellPose {
   std::vector<double> joints_deg;       // what the controller reports (with encoder noise)
   Eigen::Vector3d true_apex_mm;         // scanner frame
   Eigen::Vector3d measured_apex_mm;     // true + noise
+  // Markers 1, 2, ... (CellOptions::marker_offsets_mm), scanner frame: true, and true +
+  // apex_noise_mm per axis (no scanner warp: a tracker's markers).
+  std::vector<Eigen::Vector3d> true_markers_mm;
+  std::vector<Eigen::Vector3d> measured_markers_mm;
   feature::JigPose true_jig_pose;       // scanner frame
   std::optional<RenderedScan> scan;     // when render_scans
 };
@@ -125,6 +134,12 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options);
 
 // The default flange -> jig rotation (see the file comment).
 Eigen::Matrix3d DefaultFlangeToJig();
+
+// A bracket of up to 4 markers for examples and tests: marker m's nominal offset on the
+// flange (mm; m in [1, 4]) and where the simulated bracket really has it (the nominal plus
+// a fixed error of 0.3-0.8 mm, as a part machined to a drawing).
+Eigen::Vector3d BracketMarkerNominalMm(int marker);
+Eigen::Vector3d BracketMarkerTrueMm(int marker);
 
 }  // namespace calib::sim
 
