@@ -169,6 +169,64 @@ TEST(Cell, RepeatedPosesFollowTheUnchangedPoses) {
   EXPECT_EQ(SimulateCell(o).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// Markers are points of the rigid flange: at a marker placed at the true tool point the
+// apex is measured; every marker keeps its distance to the apex and to the others at every
+// pose (|t_a - t_b|, whatever the pose); their noise has its own stream, so the rest of the
+// cell is the same with and without them.
+TEST(Cell, MarkersAreRigidOnTheFlangeAndLeaveTheCellUnchanged) {
+  CellOptions o;
+  o.num_poses = 12;
+  o.apex_noise_mm = 0.0;
+  CellOptions plain = o;
+  o.marker_offsets_mm = {BracketMarkerTrueMm(1), BracketMarkerTrueMm(2),
+                         kinematics::Rb5_850Table3().tool_mm};
+  auto cell = SimulateCell(o);
+  auto without = SimulateCell(plain);
+  ASSERT_TRUE(cell.ok() && without.ok());
+  const Eigen::Vector3d tool = cell->true_model.tool_mm;
+  ASSERT_EQ(cell->poses.size(), without->poses.size());
+  for (size_t k = 0; k < cell->poses.size(); ++k) {
+    const CellPose& p = cell->poses[k];
+    ASSERT_EQ(p.true_markers_mm.size(), 3u);
+    EXPECT_EQ(p.measured_markers_mm, p.true_markers_mm);  // no noise
+    EXPECT_LT((p.true_markers_mm[2] - p.true_apex_mm).norm(), 1e-9);
+    for (int m = 0; m < 2; ++m) {
+      EXPECT_NEAR((p.true_markers_mm[static_cast<size_t>(m)] - p.true_apex_mm).norm(),
+                  (BracketMarkerTrueMm(m + 1) - tool).norm(), 1e-9);
+    }
+    EXPECT_NEAR((p.true_markers_mm[1] - p.true_markers_mm[0]).norm(),
+                (BracketMarkerTrueMm(2) - BracketMarkerTrueMm(1)).norm(), 1e-9);
+    EXPECT_EQ(p.joints_deg, without->poses[k].joints_deg);
+    EXPECT_EQ(p.measured_apex_mm, without->poses[k].measured_apex_mm);
+    EXPECT_TRUE(without->poses[k].true_markers_mm.empty());
+  }
+  // With noise: the apexes are the markerless cell's, the markers' noise is apex_noise_mm.
+  o.apex_noise_mm = plain.apex_noise_mm = 0.05;
+  o.num_poses = plain.num_poses = 60;
+  cell = SimulateCell(o);
+  without = SimulateCell(plain);
+  ASSERT_TRUE(cell.ok() && without.ok());
+  double sum_sq = 0;
+  int n = 0;
+  for (size_t k = 0; k < cell->poses.size(); ++k) {
+    const CellPose& p = cell->poses[k];
+    EXPECT_EQ(p.measured_apex_mm, without->poses[k].measured_apex_mm);
+    for (size_t m = 0; m < 3; ++m) {
+      sum_sq += (p.measured_markers_mm[m] - p.true_markers_mm[m]).squaredNorm();
+      n += 3;
+    }
+  }
+  EXPECT_NEAR(std::sqrt(sum_sq / n), 0.05, 0.008);
+  // The bracket: nominal and true offsets 0.3-0.8 mm apart per axis.
+  for (int m = 1; m <= 4; ++m) {
+    const Eigen::Vector3d d = BracketMarkerTrueMm(m) - BracketMarkerNominalMm(m);
+    EXPECT_GE(d.cwiseAbs().maxCoeff(), 0.3);
+    EXPECT_LE(d.cwiseAbs().maxCoeff(), 0.8);
+  }
+  o.marker_offsets_mm.assign(17, Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(SimulateCell(o).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(Cell, ErrorsAreValues) {
   CellOptions o;
   o.num_poses = 0;
