@@ -18,6 +18,7 @@
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/robot_model.h"
 #include "fixture.h"
+#include "jacobian_check.h"
 #include "problem.h"
 
 namespace calib::calibration {
@@ -113,21 +114,8 @@ TEST(Markers, JacobianMatchesCentralDifferences) {
     Eigen::MatrixXd j;
     internal::Evaluate(problem, state, &r, &j);
     const int n = state.robot.num_joints();
-    const int cols = problem.num_columns(n);
     ASSERT_EQ(problem.num_model_columns(n), kinematics::NumParameters(n) + 6);
-    ASSERT_EQ(j.cols(), cols);
-    const double h = 1e-6;
-    for (int c = 0; c < cols; ++c) {
-      internal::State plus = state, minus = state;
-      internal::ApplyStep({c}, Eigen::VectorXd::Constant(1, h), &plus);
-      internal::ApplyStep({c}, Eigen::VectorXd::Constant(1, -h), &minus);
-      Eigen::VectorXd rp, rm;
-      internal::Evaluate(problem, plus, &rp, nullptr);
-      internal::Evaluate(problem, minus, &rm, nullptr);
-      const Eigen::VectorXd fd = (rp - rm) / (2 * h);
-      EXPECT_LT((fd - j.col(c)).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + fd.cwiseAbs().maxCoeff()))
-          << ModelName(model) << " column " << c;
-    }
+    testing::ExpectJacobianMatchesCentralDifferences(problem, state, j, ModelName(model));
     // A marker's residuals do not depend on the tool point, whose columns are marker 0's.
     const int tool_x = kinematics::NumParameters(n) - 3;
     for (Eigen::Index row = 0; row < j.rows(); ++row) {

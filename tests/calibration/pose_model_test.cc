@@ -16,6 +16,7 @@
 #include "calib/kinematics/forward_kinematics.h"
 #include "calib/kinematics/robot_model.h"
 #include "fixture.h"
+#include "jacobian_check.h"
 #include "problem.h"
 
 namespace calib::calibration {
@@ -69,21 +70,8 @@ TEST(PoseModel, JacobianMatchesCentralDifferences) {
   Eigen::VectorXd r;
   Eigen::MatrixXd j;
   internal::Evaluate(problem, state, &r, &j);
-  const int cols = problem.num_columns(state.robot.num_joints());
-  ASSERT_EQ(j.cols(), cols);
   ASSERT_EQ(j.rows(), 6 * static_cast<int>(obs.size()));
-  const double h = 1e-6;
-  for (int c = 0; c < cols; ++c) {
-    internal::State plus = state, minus = state;
-    internal::ApplyStep({c}, Eigen::VectorXd::Constant(1, h), &plus);
-    internal::ApplyStep({c}, Eigen::VectorXd::Constant(1, -h), &minus);
-    Eigen::VectorXd rp, rm;
-    internal::Evaluate(problem, plus, &rp, nullptr);
-    internal::Evaluate(problem, minus, &rm, nullptr);
-    const Eigen::VectorXd fd = (rp - rm) / (2 * h);
-    EXPECT_LT((fd - j.col(c)).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + fd.cwiseAbs().maxCoeff()))
-        << "column " << c;
-  }
+  testing::ExpectJacobianMatchesCentralDifferences(problem, state, j, "pose model");
 }
 
 // Noise-free poses of the paper cell (true arm = Table 3): the pose model reproduces every
