@@ -33,7 +33,7 @@ struct SimArgs {
   std::vector<std::string> without;  // realistic effects turned off (kEffects)
   int repeat_poses = 0;              // simulate only
   int repeats = 1;
-  int markers = 0;                   // simulate only: bracket markers 1..markers
+  int markers = 0;  // simulate only: bracket markers 1..markers
   // demo
   std::string robot = "rb5-850";
   int parallel = 2;

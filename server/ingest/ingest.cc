@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <set>
 #include <future>
+#include <set>
 #include <system_error>
 #include <utility>
 #include <vector>
@@ -198,9 +198,9 @@ absl::StatusOr<storage::CaptureRecord> IngestMeasured(
   for (int k = 0; k < request.markers_size(); ++k) {
     const calib::v1::MarkerPoint& m = request.markers(k);
     if (m.marker() < 1 || m.marker() > kMaxMarker) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "markers[%d].marker = %d is not in [1, %d] (marker 0 is apex_mm)", k, m.marker(),
-          kMaxMarker));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("markers[%d].marker = %d is not in [1, %d] (marker 0 is apex_mm)", k,
+                          m.marker(), kMaxMarker));
     }
     if (!markers.insert(m.marker()).second) {
       return absl::InvalidArgumentError(

@@ -137,8 +137,7 @@ TEST(Markers, DistanceAndPositionModelsRecoverTheArmAndTheMarkers) {
   const std::vector<Observation> obs = MarkerObservations(cell);
   for (MeasurementModel model : {MeasurementModel::kDistance, MeasurementModel::kPosition}) {
     SCOPED_TRACE(ModelName(model));
-    const absl::StatusOr<CalibrationResult> r =
-        Calibrate(cell.nominal, obs, MarkerOptions(model));
+    const absl::StatusOr<CalibrationResult> r = Calibrate(cell.nominal, obs, MarkerOptions(model));
     ASSERT_TRUE(r.ok()) << r.status();
     EXPECT_TRUE(r->converged) << r->termination_reason;
     EXPECT_EQ(r->diagnostics.num_poses, 64);
@@ -158,9 +157,9 @@ TEST(Markers, DistanceAndPositionModelsRecoverTheArmAndTheMarkers) {
       const Eigen::Isometry3d t = *r->diagnostics.scanner_from_base;
       const Eigen::Matrix3Xd p = ModelPoints(*r, test);
       for (size_t i = 0; i < test.size(); ++i) {
-        EXPECT_LT((t * Eigen::Vector3d(p.col(static_cast<Eigen::Index>(i))) - test[i].apex_mm)
-                      .norm(),
-                  1e-5)
+        EXPECT_LT(
+            (t * Eigen::Vector3d(p.col(static_cast<Eigen::Index>(i))) - test[i].apex_mm).norm(),
+            1e-5)
             << test[i].pose_id << "/" << test[i].marker;
       }
     }
@@ -178,8 +177,8 @@ TEST(Markers, DistanceAndPositionModelsRecoverTheArmAndTheMarkers) {
         EXPECT_EQ(p->nominal, kNominalMarkers[static_cast<size_t>(m)][static_cast<size_t>(a)]);
         fitted[m][a] = p->value;
       }
-      EXPECT_NEAR((fitted[m] - tool).norm(), (kTrueMarkers[static_cast<size_t>(m)] - true_tool).norm(),
-                  1e-6);
+      EXPECT_NEAR((fitted[m] - tool).norm(),
+                  (kTrueMarkers[static_cast<size_t>(m)] - true_tool).norm(), 1e-6);
     }
     EXPECT_NEAR((fitted[1] - fitted[0]).norm(), (kTrueMarkers[1] - kTrueMarkers[0]).norm(), 1e-6);
     // Most of each offset is identified (one x/y column and one z column at most go to
@@ -276,8 +275,7 @@ TEST(Markers, InputErrorsSayWhatIsWrong) {
   o = MarkerOptions();
   o.marker_offsets_mm[0] = {cell.nominal.tool_mm.x(), cell.nominal.tool_mm.y(),
                             cell.nominal.tool_mm.z() + 0.5};
-  EXPECT_NE(message(good, o).find("less than 1 mm from the model's tool point"),
-            std::string::npos);
+  EXPECT_NE(message(good, o).find("less than 1 mm from the model's tool point"), std::string::npos);
   o = MarkerOptions();
   o.marker_offsets_mm[0][1] = std::nan("");
   EXPECT_NE(message(good, o).find("marker_offsets_mm[0] (marker 1) must be finite"),

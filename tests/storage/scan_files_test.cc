@@ -60,8 +60,8 @@ class ScanFilesTest : public ::testing::Test {
   }
   // The file_name column of the scan at `pose` ("" for NULL).
   std::string FileColumn(int pose) const {
-    return RawQueryText(path_, "SELECT ifnull(file_name, '') FROM scans WHERE pose_id = " +
-                                   std::to_string(pose));
+    return RawQueryText(
+        path_, "SELECT ifnull(file_name, '') FROM scans WHERE pose_id = " + std::to_string(pose));
   }
 
   TempDir dir_;
@@ -204,8 +204,9 @@ TEST(ScanFilesMigration, OldScansInTheTableStillReadAndNewOnesAreFiles) {
   EXPECT_EQ(*store->GetCaptureScan(session, 1), old_raw);
   const std::string new_raw = SyntheticScan(300, 12);
   ASSERT_TRUE(store->CreateCapture(ScanCapture(session, 2), new_raw).ok());
-  EXPECT_EQ(RawQueryText(path, "SELECT count(*) FROM scans WHERE file_name IS NULL AND "
-                               "length(data) > 0 AND pose_id = 1"),
+  EXPECT_EQ(RawQueryText(path,
+                         "SELECT count(*) FROM scans WHERE file_name IS NULL AND "
+                         "length(data) > 0 AND pose_id = 1"),
             "1");
   EXPECT_EQ(FilesIn(path + "-scans").size(), 1u);
   EXPECT_EQ(*store->GetCaptureScan(session, 2), new_raw);

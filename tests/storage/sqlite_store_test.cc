@@ -324,7 +324,8 @@ TEST(SqliteStore, DuplicateCaptureLeavesTheStoredRowsUntouched) {
       "quote(point_count) || quote(create_time_ms) FROM captures";
   const std::string scan_row =
       "SELECT codec || raw_size || hex(data) || ifnull(file_name, '') FROM scans";
-  const std::string file = dir.File("calib.db-scans/") + RawQueryText(path, "SELECT file_name FROM scans");
+  const std::string file =
+      dir.File("calib.db-scans/") + RawQueryText(path, "SELECT file_name FROM scans");
   const std::string file_before = *base::ReadFileToString(file, "scan file");
   const std::string capture_before = RawQueryText(path, capture_row);
   const std::string scan_before = RawQueryText(path, scan_row);

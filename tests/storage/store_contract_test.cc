@@ -352,8 +352,9 @@ TEST_P(StoreContractTest, CaptureMarkersRoundTripExactly) {
   }
   const CaptureRecord plain = NewCapture(sid, 5);
   ASSERT_TRUE(store->CreateCapture(plain).ok());
-  for (const CaptureRecord& got : {*store->GetCapture(sid, 4), store->ListAcceptedCaptures(sid)->at(0),
-                                   store->ListCaptures(sid, 10, "")->items.at(0)}) {
+  for (const CaptureRecord& got :
+       {*store->GetCapture(sid, 4), store->ListAcceptedCaptures(sid)->at(0),
+        store->ListCaptures(sid, 10, "")->items.at(0)}) {
     ASSERT_EQ(got.markers.size(), 2u);
     EXPECT_EQ(got.markers[0].marker, 2);
     EXPECT_EQ(got.markers[1].marker, 1);

@@ -132,10 +132,9 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
   std::vector<bool> pinned, freed;
   RETURN_IF_ERROR(ParseParameterLists(options, n, &pinned, &freed));
   RETURN_IF_ERROR(CheckResidualLimit(static_cast<long long>(split.train.size()), options));
-  const Problem problem =
-      MakeProblem(obs, split.train, options.pairs, options.model,
-                  options.orientation_weight_mm_per_deg,
-                  static_cast<int>(options.marker_offsets_mm.size()));
+  const Problem problem = MakeProblem(obs, split.train, options.pairs, options.model,
+                                      options.orientation_weight_mm_per_deg,
+                                      static_cast<int>(options.marker_offsets_mm.size()));
   const int np = problem.num_model_columns(n);
   const State nominal_state = InitialState(nominal, options);
   State state = nominal_state;
@@ -201,8 +200,7 @@ absl::StatusOr<KFoldStats> KFold(const kinematics::RobotModel& nominal,
                                  const CalibrationOptions& options, int reference,
                                  const ProgressCallback& progress) {
   ASSIGN_OR_RETURN(const std::vector<Split> splits,
-                   KFoldSplits(observations, reference, options.k_folds,
-                               options.split.seed));
+                   KFoldSplits(observations, reference, options.k_folds, options.split.seed));
   KFoldStats kf;
   kf.k = options.k_folds;
   for (size_t f = 0; f < splits.size(); ++f) {

@@ -128,8 +128,7 @@ void Conditioning(const GreedyQr& qr, int np, int m, IdentifiabilityReport* repo
 }
 
 void FillReport(const GreedyQr& qr, const std::vector<bool>& zero, const std::vector<bool>& pinned,
-                int n, int np, double threshold, const char* what,
-                IdentifiabilityReport* report) {
+                int n, int np, double threshold, const char* what, IdentifiabilityReport* report) {
   const int nk = static_cast<int>(qr.chosen.size());
   report->parameters.assign(static_cast<size_t>(np), {});
   report->identifiable_indices.clear();

@@ -66,19 +66,21 @@ absl::Status CalibrationOptions::Validate() const {
                                marker_offsets_mm.size(), kMaxExtraMarkers));
   }
   if (!marker_offsets_mm.empty() && method == Method::kPaper) {
-    return bad("marker_offsets_mm (several markers per pose) needs method lm; the paper's "
-               "method fits distances to one reference point only");
+    return bad(
+        "marker_offsets_mm (several markers per pose) needs method lm; the paper's "
+        "method fits distances to one reference point only");
   }
   if (!marker_offsets_mm.empty() && model == MeasurementModel::kPose) {
-    return bad("marker_offsets_mm (several markers per pose) works with the distance and "
-               "position models, not the pose model");
+    return bad(
+        "marker_offsets_mm (several markers per pose) works with the distance and "
+        "position models, not the pose model");
   }
   for (size_t m = 0; m < marker_offsets_mm.size(); ++m) {
     for (double v : marker_offsets_mm[m]) {
       if (!std::isfinite(v) || std::abs(v) > 10000) {
         return bad(absl::StrFormat(
-            "marker_offsets_mm[%d] (marker %d) must be finite and within 10 m, got %g", m,
-            m + 1, v));
+            "marker_offsets_mm[%d] (marker %d) must be finite and within 10 m, got %g", m, m + 1,
+            v));
       }
     }
     for (size_t k = 0; k < m; ++k) {
@@ -88,9 +90,10 @@ absl::Status CalibrationOptions::Validate() const {
               (marker_offsets_mm[m][a] - marker_offsets_mm[k][a]);
       }
       if (d2 < 1.0) {
-        return bad(absl::StrFormat("markers %d and %d have offsets less than 1 mm apart: give "
-                                   "each marker its own nominal offset",
-                                   k + 1, m + 1));
+        return bad(
+            absl::StrFormat("markers %d and %d have offsets less than 1 mm apart: give "
+                            "each marker its own nominal offset",
+                            k + 1, m + 1));
       }
     }
   }

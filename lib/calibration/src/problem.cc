@@ -99,15 +99,16 @@ absl::StatusOr<int> ModelColumnIndex(const std::string& name, int num_links,
   }
   absl::StatusOr<int> index = kinematics::ParameterIndex(name, num_links);
   if (index.ok() || num_extra_markers == 0) return index;
-  return absl::InvalidArgumentError(absl::StrCat(
-      index.status().message(), ", or marker1_x ... marker", num_extra_markers,
-      "_z for the markers' offsets"));
+  return absl::InvalidArgumentError(absl::StrCat(index.status().message(),
+                                                 ", or marker1_x ... marker", num_extra_markers,
+                                                 "_z for the markers' offsets"));
 }
 
 State InitialState(const kinematics::RobotModel& nominal, const CalibrationOptions& options) {
   State state;
   state.robot = nominal;
-  for (const auto& t : options.marker_offsets_mm) state.marker_offsets.emplace_back(t[0], t[1], t[2]);
+  for (const auto& t : options.marker_offsets_mm)
+    state.marker_offsets.emplace_back(t[0], t[1], t[2]);
   return state;
 }
 

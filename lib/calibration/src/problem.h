@@ -74,8 +74,7 @@ const char* ModelColumnUnit(int c, int num_links);
 bool ModelColumnIsAngle(int c, int num_links);
 // The index of a model column name for `num_extra_markers` markers beyond the first;
 // InvalidArgument listing the names when unknown.
-absl::StatusOr<int> ModelColumnIndex(const std::string& name, int num_links,
-                                     int num_extra_markers);
+absl::StatusOr<int> ModelColumnIndex(const std::string& name, int num_links, int num_extra_markers);
 
 struct State {
   kinematics::RobotModel robot;

@@ -19,9 +19,9 @@ std::vector<int> SelectParameters(const Problem& problem, const State& state,
 
 // The same on a given Jacobian: its first `num_model_columns` columns are the model
 // parameters (named as in robot_model.h) and the extra markers' offsets (problem.h), any
-// further ones transform columns (kTransformNames), always chosen first. A model column is identifiable when the part of
-// its unit-scaled column not explained by the columns chosen before it has a norm of at
-// least `threshold`. `what` names the measurements in reasons ("distances").
+// further ones transform columns (kTransformNames), always chosen first. A model column is
+// identifiable when the part of its unit-scaled column not explained by the columns chosen before
+// it has a norm of at least `threshold`. `what` names the measurements in reasons ("distances").
 std::vector<int> SelectColumns(Eigen::MatrixXd jacobian, int num_links, int num_model_columns,
                                const std::vector<bool>& pinned, const std::vector<bool>& freed,
                                double threshold, const char* what, IdentifiabilityReport* report);

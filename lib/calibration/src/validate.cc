@@ -126,8 +126,8 @@ absl::Status CheckMarkers(const kinematics::RobotModel& nominal,
 // Parameter names -> flags. `field` names the option in errors.
 absl::Status Flags(const std::vector<std::string>& names, int num_links, int num_extra_markers,
                    const char* field, std::vector<bool>* flags) {
-  flags->assign(
-      static_cast<size_t>(kinematics::NumParameters(num_links) + 3 * num_extra_markers), false);
+  flags->assign(static_cast<size_t>(kinematics::NumParameters(num_links) + 3 * num_extra_markers),
+                false);
   for (const auto& name : names) {
     absl::StatusOr<int> idx = ModelColumnIndex(name, num_links, num_extra_markers);
     if (!idx.ok()) {
@@ -165,8 +165,7 @@ absl::Status ValidateInput(const kinematics::RobotModel& nominal,
 absl::Status ParseParameterLists(const CalibrationOptions& options, int num_links,
                                  std::vector<bool>* pinned, std::vector<bool>* freed) {
   const int extra = static_cast<int>(options.marker_offsets_mm.size());
-  RETURN_IF_ERROR(
-      Flags(options.pinned_parameters, num_links, extra, "pinned_parameters", pinned));
+  RETURN_IF_ERROR(Flags(options.pinned_parameters, num_links, extra, "pinned_parameters", pinned));
   return Flags(options.freed_parameters, num_links, extra, "freed_parameters", freed);
 }
 

@@ -110,9 +110,9 @@ absl::StatusOr<int> ReadPoses(const fs::path& root, Dataset* ds, Index* index) {
 absl::StatusOr<std::int32_t> RowMarker(const Table& t, std::size_t r, std::size_t c) {
   std::int32_t m = 0;
   if (!absl::SimpleAtoi(t.rows[r][c], &m) || m < 0) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "%s line %d: marker '%s' is not an integer >= 0 (0 is the tool point)", t.path.string(),
-        t.lines[r], base::QuoteForMessage(t.rows[r][c])));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s line %d: marker '%s' is not an integer >= 0 (0 is the tool point)",
+                        t.path.string(), t.lines[r], base::QuoteForMessage(t.rows[r][c])));
   }
   return m;
 }
@@ -133,7 +133,7 @@ absl::Status ReadPoints(const fs::path& root, int poses_joints, Dataset* ds, Ind
     return absl::InvalidArgumentError(absl::StrFormat("%s has %d joint columns, poses.csv has %d",
                                                       t.path.string(), n, poses_joints));
   }
-  std::map<std::int32_t, std::size_t> seen;                          // without markers
+  std::map<std::int32_t, std::size_t> seen;                                  // without markers
   std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> seen_marker;  // with
   std::set<std::int32_t> with_markers;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
@@ -144,9 +144,9 @@ absl::Status ReadPoints(const fs::path& root, int poses_joints, Dataset* ds, Ind
       ASSIGN_OR_RETURN(marker, RowMarker(t, r, 4));
       const auto [at, added] = seen_marker.emplace(std::make_pair(id, marker), r);
       if (!added) {
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "%s line %d: pose '%s' marker %d is also on line %d", t.path.string(), t.lines[r],
-            base::QuoteForMessage(text), marker, t.lines[at->second]));
+        return absl::InvalidArgumentError(
+            absl::StrFormat("%s line %d: pose '%s' marker %d is also on line %d", t.path.string(),
+                            t.lines[r], base::QuoteForMessage(text), marker, t.lines[at->second]));
       }
       if (marker > 0) with_markers.insert(id);
     } else {
@@ -177,10 +177,10 @@ absl::Status ReadPoints(const fs::path& root, int poses_joints, Dataset* ds, Ind
     Pose& p = ds->poses[it->second.pose];
     for (std::size_t k = 0; k < q.size(); ++k) {
       if (std::abs(q[k] - p.joints_deg[k]) > 1e-9 * std::max(1.0, std::abs(q[k]))) {
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "%s line %d: pose '%s' q%d_deg = %.17g differs from %s (%.17g)", t.path.string(),
-            t.lines[r], base::QuoteForMessage(text), k + 1, q[k], it->second.where,
-            p.joints_deg[k]));
+        return absl::InvalidArgumentError(
+            absl::StrFormat("%s line %d: pose '%s' q%d_deg = %.17g differs from %s (%.17g)",
+                            t.path.string(), t.lines[r], base::QuoteForMessage(text), k + 1, q[k],
+                            it->second.where, p.joints_deg[k]));
       }
     }
     if (marker == 0) {

@@ -100,7 +100,8 @@ absl::Status CellOptions::Validate() const {
     return bad(absl::StrFormat("joint_noise_deg must be in [0, 10), got %g", joint_noise_deg));
   }
   if (marker_offsets_mm.size() > 16) {
-    return bad(absl::StrFormat("marker_offsets_mm has %d markers, at most 16", marker_offsets_mm.size()));
+    return bad(
+        absl::StrFormat("marker_offsets_mm has %d markers, at most 16", marker_offsets_mm.size()));
   }
   for (const Eigen::Vector3d& t : marker_offsets_mm) {
     if (!t.allFinite() || t.norm() > 10000) {
@@ -254,11 +255,12 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
         options.scan, true_apex_s + options.apex_noise_mm * base::DrawVector3(gauss, rng));
     pose.true_jig_pose = jig_pose;
     for (const Vector3d& t : options.marker_offsets_mm) {
-      const Vector3d flange = true_tool_b.translation() - true_tool_b.linear() * cell.true_model.tool_mm;
+      const Vector3d flange =
+          true_tool_b.translation() - true_tool_b.linear() * cell.true_model.tool_mm;
       const Vector3d true_s = t_sb * (flange + true_tool_b.linear() * t);
       pose.true_markers_mm.push_back(true_s);
-      pose.measured_markers_mm.push_back(true_s +
-                                         options.apex_noise_mm * base::DrawVector3(marker_gauss, marker_rng));
+      pose.measured_markers_mm.push_back(true_s + options.apex_noise_mm *
+                                                      base::DrawVector3(marker_gauss, marker_rng));
     }
     if (options.render_scans) {
       ScanOptions so = options.scan;
@@ -290,7 +292,8 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
           pose.true_apex_mm + options.apex_noise_mm * base::DrawVector3(repeat_gauss, repeat_rng));
       for (size_t i = 0; i < pose.true_markers_mm.size(); ++i) {
         pose.measured_markers_mm[i] =
-            pose.true_markers_mm[i] + options.apex_noise_mm * base::DrawVector3(marker_gauss, marker_rng);
+            pose.true_markers_mm[i] +
+            options.apex_noise_mm * base::DrawVector3(marker_gauss, marker_rng);
       }
       pose.scan.reset();
       if (options.render_scans) {

@@ -46,7 +46,8 @@ absl::Status ChangeCapture(Connection& db, const std::string& sql, const std::st
 }  // namespace
 
 absl::StatusOr<CaptureRecord> SqlStore::LoadCapture(const std::string& session_id, int pose_id) {
-  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(CaptureSelect(options_.target_schema_version), kWherePose)));
+  ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(CaptureSelect(options_.target_schema_version),
+                                                     kWherePose)));
   s.Bind(1, session_id).Bind(2, pose_id);
   ASSIGN_OR_RETURN(const bool found, s.Step());
   if (!found) {
@@ -121,8 +122,9 @@ absl::StatusOr<CaptureRecord> SqlStore::CreateCapture(const CaptureRecord& captu
     }
     if (scan.empty()) return absl::OkStatus();
     if (!file.empty()) {
-      ASSIGN_OR_RETURN(Stmt sc, db_->Prepare("INSERT INTO scans(session_id, pose_id, codec, "
-                                             "raw_size, data, file_name) VALUES(?, ?, ?, ?, ?, ?)"));
+      ASSIGN_OR_RETURN(Stmt sc,
+                       db_->Prepare("INSERT INTO scans(session_id, pose_id, codec, "
+                                    "raw_size, data, file_name) VALUES(?, ?, ?, ?, ?, ?)"));
       sc.Bind(1, out.session_id).Bind(2, out.pose_id).Bind(3, scan.codec);
       sc.Bind(4, scan.raw_size).BindBlob(5, std::string()).Bind(6, file);
       return sc.Run();
@@ -192,11 +194,11 @@ absl::StatusOr<std::string> SqlStore::GetCaptureScan(const std::string& session_
   std::string file;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat(
-                                 options_.target_schema_version >= kScanFilesSchemaVersion
-                                     ? "SELECT codec, raw_size, data, file_name FROM scans"
-                                     : "SELECT codec, raw_size, data, NULL FROM scans",
-                                 kWherePose)));
+    ASSIGN_OR_RETURN(
+        Stmt s, db_->Prepare(absl::StrCat(options_.target_schema_version >= kScanFilesSchemaVersion
+                                              ? "SELECT codec, raw_size, data, file_name FROM scans"
+                                              : "SELECT codec, raw_size, data, NULL FROM scans",
+                                          kWherePose)));
     s.Bind(1, session_id).Bind(2, pose_id);
     ASSIGN_OR_RETURN(const bool found, s.Step());
     if (!found) {

@@ -152,15 +152,14 @@ absl::StatusOr<JobRecord> ReadJobRow(const Stmt& s) {
 
 std::string CaptureSelect(int schema_version) {
   return absl::StrCat("SELECT ", ColumnList(kCaptureTable), ", ",
-                      schema_version >= kMarkersSchemaVersion ? "markers" : "''",
-                      " FROM captures");
+                      schema_version >= kMarkersSchemaVersion ? "markers" : "''", " FROM captures");
 }
 
 std::string MarkersText(const std::vector<MarkerPointRecord>& markers) {
   return absl::StrJoin(markers, ";", [](std::string* out, const MarkerPointRecord& m) {
-    absl::StrAppend(out, m.marker, ":",
-                    absl::StrFormat("%.17g,%.17g,%.17g", m.position_mm[0], m.position_mm[1],
-                                    m.position_mm[2]));
+    absl::StrAppend(
+        out, m.marker, ":",
+        absl::StrFormat("%.17g,%.17g,%.17g", m.position_mm[0], m.position_mm[1], m.position_mm[2]));
   });
 }
 
@@ -172,7 +171,8 @@ absl::StatusOr<CaptureRecord> ReadCaptureRow(const Stmt& s) {
     const std::vector<absl::string_view> parts = absl::StrSplit(item, absl::ByAnyChar(":,"));
     MarkerPointRecord m;
     bool ok = parts.size() == 4 && absl::SimpleAtoi(parts[0], &m.marker);
-    for (int a = 0; ok && a < 3; ++a) ok = absl::SimpleAtod(parts[static_cast<size_t>(a + 1)], &m.position_mm[a]);
+    for (int a = 0; ok && a < 3; ++a)
+      ok = absl::SimpleAtod(parts[static_cast<size_t>(a + 1)], &m.position_mm[a]);
     if (!ok) return absl::DataLossError(absl::StrCat("storage: corrupt marker list '", text, "'"));
     r.markers.push_back(m);
   }

@@ -176,7 +176,7 @@ absl::StatusOr<SessionRecord> ReadSessionRow(const Stmt& s);  // s.seq, columns,
 absl::StatusOr<JobRecord> ReadJobRow(const Stmt& s);          // seq, columns
 // "SELECT ... FROM sessions s"; the owner column (schema v4) reads as '' in older schemas.
 std::string SessionSelect(int schema_version = kLatestSchemaVersion);
-std::string JobSelect();      // "SELECT ... FROM jobs"
+std::string JobSelect();  // "SELECT ... FROM jobs"
 // "SELECT <the table's columns>, <markers> FROM captures": the markers column from
 // kMarkersSchemaVersion on, '' before.
 std::string CaptureSelect(int schema_version);

@@ -143,8 +143,8 @@ absl::StatusOr<std::string> ScanFiles::Read(const std::string& name) const {
         absl::StrCat("storage: the database names the scan file '", name,
                      "', which is not a scan file name: the database is damaged"));
   }
-  absl::StatusOr<std::string> bytes = base::ReadFileToString(absl::StrCat(dir_, "/", name),
-                                                             "scan file");
+  absl::StatusOr<std::string> bytes =
+      base::ReadFileToString(absl::StrCat(dir_, "/", name), "scan file");
   if (!bytes.ok()) {
     return absl::DataLossError(absl::StrCat(
         bytes.status().message(),

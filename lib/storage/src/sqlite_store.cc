@@ -15,9 +15,7 @@
 
 namespace calib::storage {
 
-std::string ScanFolderOf(const std::string& database_path) {
-  return database_path + "-scans";
-}
+std::string ScanFolderOf(const std::string& database_path) { return database_path + "-scans"; }
 
 absl::StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
                                                        const OpenOptions& options) {
@@ -30,7 +28,8 @@ absl::StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
   if (path != ":memory:" && options.target_schema_version >= kScanFilesSchemaVersion) {
     ASSIGN_OR_RETURN(scan_files, ScanFiles::Open(ScanFolderOf(path)));
     // Files no row names: the process stopped between a scan's file and its row.
-    ASSIGN_OR_RETURN(Stmt s, db->Prepare("SELECT file_name FROM scans WHERE file_name IS NOT NULL"));
+    ASSIGN_OR_RETURN(Stmt s,
+                     db->Prepare("SELECT file_name FROM scans WHERE file_name IS NOT NULL"));
     std::unordered_set<std::string> referenced;
     while (true) {
       ASSIGN_OR_RETURN(const bool row, s.Step());

@@ -42,7 +42,7 @@ namespace calib::dataset {
 
 // A measured point of a marker other than the tool point (points.csv rows with marker >= 1).
 struct MarkerPoint {
-  std::int32_t marker = 1;  // >= 1
+  std::int32_t marker = 1;                                // >= 1
   Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  // scanner frame
 };
 

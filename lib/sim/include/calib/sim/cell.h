@@ -114,8 +114,8 @@ struct CellPose {
   // apex_noise_mm per axis (no scanner warp: a tracker's markers).
   std::vector<Eigen::Vector3d> true_markers_mm;
   std::vector<Eigen::Vector3d> measured_markers_mm;
-  feature::JigPose true_jig_pose;       // scanner frame
-  std::optional<RenderedScan> scan;     // when render_scans
+  feature::JigPose true_jig_pose;    // scanner frame
+  std::optional<RenderedScan> scan;  // when render_scans
 };
 
 struct VirtualCell {
