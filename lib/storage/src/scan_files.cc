@@ -86,9 +86,9 @@ absl::StatusOr<std::unique_ptr<ScanFiles>> ScanFiles::Open(const std::string& di
   // Numbers go up from the clock (microseconds) or past the largest name there, whichever
   // is later: a name is never reused, also after a restart with the clock set back.
   uint64_t first = static_cast<uint64_t>(absl::ToUnixMicros(absl::Now()));
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     uint64_t n = 0;
-    if (ParseNumber(e.path().filename().string(), &n)) first = std::max(first, n + 1);
+    if (ParseNumber(it->path().filename().string(), &n)) first = std::max(first, n + 1);
   }
   if (ec) {
     return absl::InternalError(
@@ -162,8 +162,8 @@ void ScanFiles::Remove(const std::vector<std::string>& names) const {
 absl::StatusOr<int> ScanFiles::Sweep(const std::unordered_set<std::string>& referenced) const {
   std::error_code ec;
   std::vector<std::string> orphans;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir_, ec)) {
-    const std::string name = e.path().filename().string();
+  for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
     if (IsScanFileName(name) && referenced.count(name) == 0) orphans.push_back(name);
   }
   if (ec) {
