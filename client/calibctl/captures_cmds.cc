@@ -59,12 +59,17 @@ void PrintCaptures(const std::vector<v1::Capture>& captures) {
   t.Print(std::cout);
 }
 
-// The capture table, then the joints and (for a scan) the feature figures.
+// The capture table, then the joints, the other markers and (for a scan) the feature
+// figures.
 void PrintCaptureDetails(const v1::Capture& cap) {
   PrintCaptures({cap});
   std::cout << "joints_deg";
   for (double q : cap.joints_deg()) std::cout << " " << Fixed(q, 4);
   std::cout << "\n";
+  for (const v1::MarkerPoint& m : cap.markers()) {
+    std::cout << "marker " << m.marker() << " position_mm " << Vec3Text(m.position_mm(), 4)
+              << "\n";
+  }
   if (!cap.has_feature()) return;
   const v1::FeatureResult& f = cap.feature();
   std::cout << "apex_mm " << Vec3Text(f.apex_mm(), 4) << "\n";

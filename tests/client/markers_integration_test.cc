@@ -42,6 +42,9 @@ TEST_F(MarkersIntegrationTest, UploadedMarkersAreIdentifiedWithTheArm) {
     EXPECT_EQ(c.markers(0).marker(), 1);
     EXPECT_EQ(c.markers(1).marker(), 2);
   }
+  RunResult get = Calibctl({"captures", "get", "-s", session, "--pose", "1"});
+  EXPECT_EQ(get.exit_code, 0) << get.err;
+  EXPECT_NE(get.out.find("marker 2 position_mm "), std::string::npos) << get.out;
   for (const char* model : {"distance", "position"}) {
     SCOPED_TRACE(model);
     RunResult cal = Calibctl({"calibrate", "-s", session, "--model", model, "--marker-offset-mm",

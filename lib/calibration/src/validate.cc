@@ -100,8 +100,9 @@ absl::Status CheckMarkers(const kinematics::RobotModel& nominal,
   for (const Observation& o : observations) {
     if (o.marker < 0 || o.marker > extra) {
       return absl::InvalidArgumentError(
-          extra == 0 ? absl::StrFormat("pose %d: marker %d, but no marker offsets were given "
-                                       "(marker_offsets_mm): only marker 0, the tool point",
+          extra == 0 ? absl::StrFormat("pose %d has marker %d, but no marker offsets were given: "
+                                       "give each marker's nominal offset on the flange in "
+                                       "marker_offsets_mm (marker 0 is the tool point)",
                                        o.pose_id, o.marker)
                      : absl::StrFormat("pose %d: marker %d is not in [0, %d] (marker 0 is the "
                                        "tool point, 1..%d those of marker_offsets_mm)",
