@@ -146,18 +146,12 @@ absl::StatusOr<CaptureRecord> SqlStore::CreateCapture(const CaptureRecord& captu
 absl::StatusOr<std::vector<std::string>> SqlStore::ScanFilesOf(const std::string& where,
                                                                const std::string& session_id,
                                                                int pose_id) {
-  std::vector<std::string> files;
-  if (scan_files_ == nullptr) return files;
+  if (scan_files_ == nullptr) return std::vector<std::string>{};
   ASSIGN_OR_RETURN(Stmt s, db_->Prepare(absl::StrCat("SELECT file_name FROM scans", where,
                                                      " AND file_name IS NOT NULL")));
   s.Bind(1, session_id);
   if (pose_id >= 0) s.Bind(2, pose_id);
-  while (true) {
-    ASSIGN_OR_RETURN(const bool row, s.Step());
-    if (!row) break;
-    files.push_back(s.Text(0));
-  }
-  return files;
+  return ReadAll<std::string>(s, FirstText);
 }
 
 absl::StatusOr<CaptureRecord> SqlStore::GetCapture(const std::string& session_id, int pose_id) {

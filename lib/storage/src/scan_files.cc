@@ -76,7 +76,8 @@ bool IsScanFileName(absl::string_view name) {
 
 ScanFiles::ScanFiles(std::string dir, uint64_t first) : dir_(std::move(dir)), next_(first) {}
 
-absl::StatusOr<std::unique_ptr<ScanFiles>> ScanFiles::Open(const std::string& dir) {
+absl::StatusOr<std::unique_ptr<ScanFiles>> ScanFiles::Open(
+    const std::string& dir, const std::unordered_set<std::string>& referenced) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir, ec)) {
@@ -86,15 +87,21 @@ absl::StatusOr<std::unique_ptr<ScanFiles>> ScanFiles::Open(const std::string& di
   // Numbers go up from the clock (microseconds) or past the largest name there, whichever
   // is later: a name is never reused, also after a restart with the clock set back.
   uint64_t first = static_cast<uint64_t>(absl::ToUnixMicros(absl::Now()));
+  std::vector<std::string> orphans;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
     uint64_t n = 0;
-    if (ParseNumber(it->path().filename().string(), &n)) first = std::max(first, n + 1);
+    if (!ParseNumber(name, &n)) continue;
+    first = std::max(first, n + 1);
+    if (referenced.count(name) == 0) orphans.push_back(name);
   }
   if (ec) {
     return absl::InternalError(
         absl::StrCat("storage: cannot list the scan folder '", dir, "': ", ec.message()));
   }
-  return std::unique_ptr<ScanFiles>(new ScanFiles(dir, first));
+  auto files = std::unique_ptr<ScanFiles>(new ScanFiles(dir, first));
+  files->Remove(orphans);
+  return files;
 }
 
 absl::StatusOr<std::string> ScanFiles::Write(absl::string_view bytes) {
@@ -157,21 +164,6 @@ void ScanFiles::Remove(const std::vector<std::string>& names) const {
   for (const std::string& name : names) {
     if (IsScanFileName(name)) ::unlink(absl::StrCat(dir_, "/", name).c_str());
   }
-}
-
-absl::StatusOr<int> ScanFiles::Sweep(const std::unordered_set<std::string>& referenced) const {
-  std::error_code ec;
-  std::vector<std::string> orphans;
-  for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (IsScanFileName(name) && referenced.count(name) == 0) orphans.push_back(name);
-  }
-  if (ec) {
-    return absl::InternalError(
-        absl::StrCat("storage: cannot list the scan folder '", dir_, "': ", ec.message()));
-  }
-  Remove(orphans);
-  return static_cast<int>(orphans.size());
 }
 
 }  // namespace calib::storage

@@ -12,7 +12,7 @@
 // Consistency, as the store's: a scans row names a file that was fully written and
 // synced (fdatasync, then the folder's fsync) before the row committed. A file no row
 // names (the process died between the two, or a delete's unlink failed) is removed by
-// Sweep, which SQLite's Open runs: one store per database (calibd's data-dir LOCK).
+// Open, which SQLite's store open runs: one store per database (calibd's data-dir LOCK).
 #ifndef CALIB_STORAGE_SRC_SCAN_FILES_H_
 #define CALIB_STORAGE_SRC_SCAN_FILES_H_
 
@@ -31,9 +31,12 @@ namespace calib::storage {
 
 class ScanFiles {
  public:
-  // The folder `dir` (created when missing, with its parent's permissions). Internal when
-  // it cannot be created or is not a folder.
-  static absl::StatusOr<std::unique_ptr<ScanFiles>> Open(const std::string& dir);
+  // The folder `dir` (created when missing, with its parent's permissions), after removing
+  // its scan files whose names are not in `referenced` (the names the database holds), in
+  // the one listing of the folder that also finds the next free name. Internal when the
+  // folder cannot be created, is not a folder or cannot be listed.
+  static absl::StatusOr<std::unique_ptr<ScanFiles>> Open(
+      const std::string& dir, const std::unordered_set<std::string>& referenced);
 
   // Writes `bytes` to a new file and syncs it; returns its name (relative to the folder:
   // a [0-9a-f]{16}.scan name never returned before by this folder). Internal (with the
@@ -44,13 +47,8 @@ class ScanFiles {
   // database names a scan the folder does not have: restored without its scans?).
   absl::StatusOr<std::string> Read(const std::string& name) const;
 
-  // Removes the files (best effort: one that cannot be removed is left for Sweep).
+  // Removes the files (best effort: one that cannot be removed is left for the next Open).
   void Remove(const std::vector<std::string>& names) const;
-
-  // Removes every scan file of the folder not in `referenced`; returns how many.
-  absl::StatusOr<int> Sweep(const std::unordered_set<std::string>& referenced) const;
-
-  const std::string& dir() const { return dir_; }
 
  private:
   explicit ScanFiles(std::string dir, uint64_t first);

@@ -103,6 +103,9 @@ absl::StatusOr<std::vector<R>> ReadAll(Stmt& s, ReadRow read_row) {
   }
 }
 
+// A row's first column as text, for ReadAll of a one-column query.
+inline absl::StatusOr<std::string> FirstText(const Stmt& s) { return s.Text(0); }
+
 // One database connection. Not thread-safe: the owner serializes calls.
 class Connection {
  public:

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 #include <unordered_set>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "calib/base/status_macros.h"
@@ -26,17 +27,14 @@ absl::StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
   RETURN_IF_ERROR(db->StartBackgroundCheckpoints(path));
   std::unique_ptr<ScanFiles> scan_files;
   if (path != ":memory:" && options.target_schema_version >= kScanFilesSchemaVersion) {
-    ASSIGN_OR_RETURN(scan_files, ScanFiles::Open(ScanFolderOf(path)));
-    // Files no row names: the process stopped between a scan's file and its row.
+    // The names the rows hold: any other scan file there was left by a stop between a
+    // scan's file and its row, and goes.
     ASSIGN_OR_RETURN(Stmt s,
                      db->Prepare("SELECT file_name FROM scans WHERE file_name IS NOT NULL"));
-    std::unordered_set<std::string> referenced;
-    while (true) {
-      ASSIGN_OR_RETURN(const bool row, s.Step());
-      if (!row) break;
-      referenced.insert(s.Text(0));
-    }
-    RETURN_IF_ERROR(scan_files->Sweep(referenced).status());
+    ASSIGN_OR_RETURN(const std::vector<std::string> named, ReadAll<std::string>(s, FirstText));
+    ASSIGN_OR_RETURN(scan_files,
+                     ScanFiles::Open(ScanFolderOf(path),
+                                     std::unordered_set<std::string>(named.begin(), named.end())));
   }
   return std::make_unique<SqlStore>(std::move(db), options, std::move(scan_files));
 }
