@@ -77,6 +77,22 @@ absl::Status EstimateInto(const IngestContext& ctx, const cloud::PointCloud& clo
   return apex.status();
 }
 
+// `v`'s components into `out` when each is a finite coordinate within 100 m; else
+// InvalidArgument naming `field` and the component.
+absl::Status CoordinatesMm(const calib::v1::Vec3& v, const std::string& field, double out[3]) {
+  out[0] = v.x();
+  out[1] = v.y();
+  out[2] = v.z();
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(out[i]) || std::abs(out[i]) > 100'000) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s component %d = %g is not a finite coordinate within 100 m (mm expected)", field, i,
+          out[i]));
+    }
+  }
+  return absl::OkStatus();
+}
+
 // EncodeScan(raw, level) on its own thread; on the calling thread when no thread can be
 // started (the result is the same, only later).
 std::future<absl::StatusOr<storage::EncodedScan>> EncodeAsync(absl::string_view raw, int level) {
@@ -184,16 +200,8 @@ absl::StatusOr<storage::CaptureRecord> IngestMeasured(
                    LoadSession(*ctx.store, request.session_id()));
   RETURN_IF_ERROR(CheckJoints(request.joints_deg(), session));
   if (!request.has_apex_mm()) return absl::InvalidArgumentError("apex_mm is missing");
-  const double apex_mm[3] = {request.apex_mm().x(), request.apex_mm().y(), request.apex_mm().z()};
-  for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(apex_mm[i]) || std::abs(apex_mm[i]) > 100'000) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("apex_mm component %d = %g is not a finite coordinate "
-                          "within 100 m (mm expected)",
-                          i, apex_mm[i]));
-    }
-  }
   storage::CaptureRecord rec;
+  RETURN_IF_ERROR(CoordinatesMm(request.apex_mm(), "apex_mm", rec.apex_mm));
   std::set<int> markers;
   for (int k = 0; k < request.markers_size(); ++k) {
     const calib::v1::MarkerPoint& m = request.markers(k);
@@ -211,17 +219,8 @@ absl::StatusOr<storage::CaptureRecord> IngestMeasured(
     }
     storage::MarkerPointRecord r;
     r.marker = m.marker();
-    r.position_mm[0] = m.position_mm().x();
-    r.position_mm[1] = m.position_mm().y();
-    r.position_mm[2] = m.position_mm().z();
-    for (int i = 0; i < 3; ++i) {
-      if (!std::isfinite(r.position_mm[i]) || std::abs(r.position_mm[i]) > 100'000) {
-        return absl::InvalidArgumentError(
-            absl::StrFormat("markers[%d].position_mm component %d = %g is not a finite "
-                            "coordinate within 100 m (mm expected)",
-                            k, i, r.position_mm[i]));
-      }
-    }
+    RETURN_IF_ERROR(CoordinatesMm(m.position_mm(), absl::StrFormat("markers[%d].position_mm", k),
+                                  r.position_mm));
     rec.markers.push_back(r);
   }
   RETURN_IF_ERROR(CheckPoseFree(*ctx.store, request.session_id(), request.pose_id()));
@@ -230,7 +229,6 @@ absl::StatusOr<storage::CaptureRecord> IngestMeasured(
   rec.joints_deg.assign(request.joints_deg().begin(), request.joints_deg().end());
   rec.source = storage::CaptureSource::kMeasured;
   rec.state = storage::CaptureState::kAccepted;
-  std::copy(apex_mm, apex_mm + 3, rec.apex_mm);
   ASSIGN_OR_RETURN(storage::CaptureRecord stored, ctx.store->CreateCapture(rec));
   if (ctx.metrics != nullptr) ctx.metrics->RecordCaptureAccepted(/*measured=*/true);
   return stored;
