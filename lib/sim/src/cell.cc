@@ -254,10 +254,10 @@ absl::StatusOr<VirtualCell> SimulateCell(const CellOptions& options) {
     pose.measured_apex_mm = WarpPoint(
         options.scan, true_apex_s + options.apex_noise_mm * base::DrawVector3(gauss, rng));
     pose.true_jig_pose = jig_pose;
+    const Vector3d flange_b =
+        true_tool_b.translation() - true_tool_b.linear() * cell.true_model.tool_mm;
     for (const Vector3d& t : options.marker_offsets_mm) {
-      const Vector3d flange =
-          true_tool_b.translation() - true_tool_b.linear() * cell.true_model.tool_mm;
-      const Vector3d true_s = t_sb * (flange + true_tool_b.linear() * t);
+      const Vector3d true_s = t_sb * (flange_b + true_tool_b.linear() * t);
       pose.true_markers_mm.push_back(true_s);
       pose.measured_markers_mm.push_back(true_s + options.apex_noise_mm *
                                                       base::DrawVector3(marker_gauss, marker_rng));
