@@ -96,9 +96,9 @@ void FillDiagnostics(const std::vector<Observation>& obs, const Split& split,
                      int num_model_free, double sigma, const State& fitted, Diagnostics* d) {
   d->train_pose_ids = PoseIds(obs, split.train);
   d->test_pose_ids = PoseIds(obs, split.test);
-  std::vector<int> all(obs.size());
-  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  d->num_poses = static_cast<int>(PoseIds(obs, all).size());
+  std::set<std::int32_t> poses;
+  for (const Observation& o : obs) poses.insert(o.pose_id);
+  d->num_poses = static_cast<int>(poses.size());
   d->num_train_poses = static_cast<int>(d->train_pose_ids.size());
   d->num_test_poses = static_cast<int>(d->test_pose_ids.size());
   d->num_residuals = problem.num_residuals();
