@@ -121,9 +121,8 @@ void CaptureToProto(const storage::CaptureRecord& r, calib::v1::Capture* out) {
   for (const storage::MarkerPointRecord& m : r.markers) {
     calib::v1::MarkerPoint* mp = out->add_markers();
     mp->set_marker(m.marker);
-    mp->mutable_position_mm()->set_x(m.position_mm[0]);
-    mp->mutable_position_mm()->set_y(m.position_mm[1]);
-    mp->mutable_position_mm()->set_z(m.position_mm[2]);
+    Vec3ToProto(Eigen::Vector3d(m.position_mm[0], m.position_mm[1], m.position_mm[2]),
+                mp->mutable_position_mm());
   }
 }
 

@@ -4,7 +4,6 @@
 #include <cstdint>
 
 namespace calibctl {
-namespace {
 
 namespace v1 = calib::v1;
 
@@ -15,8 +14,6 @@ v1::Vec3 ToVec3(const Eigen::Vector3d& v) {
   out.set_z(v.z());
   return out;
 }
-
-}  // namespace
 
 v1::FeatureResult FeatureResultFromApex(const calib::feature::ApexResult& result,
                                         double estimate_ms) {

@@ -8,6 +8,9 @@
 
 namespace calibctl {
 
+// `v` (mm) as the API's Vec3.
+calib::v1::Vec3 ToVec3(const Eigen::Vector3d& v);
+
 // `result` as a calib.v1.FeatureResult: apex_mm; axis_x/y/z, the columns of the rotation;
 // per face (canonical order) the outward normal and its point count and RMS residual (mm);
 // rms_residual_mm, the RMS over all face points (each face's RMS weighted by its point

@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/time.h"
+#include "feature_proto.h"
 #include "nlohmann/json.hpp"
 #include "service_common.h"
 #include "upload.h"
@@ -41,9 +42,7 @@ absl::StatusOr<UploadSummary> UploadDataset(
       for (const calib::dataset::MarkerPoint& m : pose.markers) {
         v1::MarkerPoint& mp = markers.emplace_back();
         mp.set_marker(m.marker);
-        mp.mutable_position_mm()->set_x(m.position_mm.x());
-        mp.mutable_position_mm()->set_y(m.position_mm.y());
-        mp.mutable_position_mm()->set_z(m.position_mm.z());
+        *mp.mutable_position_mm() = ToVec3(m.position_mm);
       }
       absl::StatusOr<v1::Capture> capture =
           pose.apex_mm.has_value()
