@@ -22,15 +22,15 @@ namespace {
 constexpr std::size_t kLoggedMessageBytes = 512;
 
 // One log line per RPC: method, peer, status, duration; every value from the call escaped.
-class RpcLogInterceptor : public grpc::experimental::Interceptor {
+class RpcLogInterceptor final : public CallInterceptor {
  public:
   explicit RpcLogInterceptor(grpc::experimental::ServerRpcInfo* info)
       : info_(info), start_(absl::Now()) {}
 
-  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
-    if (methods->QueryInterceptionHookPoint(
+  void OnHook(grpc::experimental::InterceptorBatchMethods& methods) override {
+    if (methods.QueryInterceptionHookPoint(
             grpc::experimental::InterceptionHookPoints::PRE_SEND_STATUS)) {
-      const grpc::Status status = methods->GetSendStatus();
+      const grpc::Status status = methods.GetSendStatus();
       const absl::string_view full_method = FullMethodName(*info_);
       const std::string method =
           base::QuoteForMessage(full_method.empty() ? "?" : full_method, 128);
@@ -47,7 +47,6 @@ class RpcLogInterceptor : public grpc::experimental::Interceptor {
                     base::QuoteForMessage(status.error_message(), kLoggedMessageBytes));
       }
     }
-    methods->Proceed();
   }
 
  private:

@@ -25,20 +25,19 @@ bool KnownMethod(std::string_view service, std::string_view method) {
   return descriptor != nullptr && descriptor->FindMethodByName(std::string(method)) != nullptr;
 }
 
-class RpcMetricsInterceptor : public grpc::experimental::Interceptor {
+class RpcMetricsInterceptor final : public CallInterceptor {
  public:
   RpcMetricsInterceptor(grpc::experimental::ServerRpcInfo* info, Metrics* metrics)
       : info_(info), metrics_(metrics), start_(absl::Now()) {}
 
-  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
-    if (methods->QueryInterceptionHookPoint(
+  void OnHook(grpc::experimental::InterceptorBatchMethods& methods) override {
+    if (methods.QueryInterceptionHookPoint(
             grpc::experimental::InterceptionHookPoints::PRE_SEND_STATUS)) {
-      const grpc::Status status = methods->GetSendStatus();
+      const grpc::Status status = methods.GetSendStatus();
       const auto [service, method] = RpcMethodLabels(FullMethodName(*info_));
       metrics_->RecordRpc(service, method, static_cast<absl::StatusCode>(status.error_code()),
                           absl::Now() - start_);
     }
-    methods->Proceed();
   }
 
  private:

@@ -16,31 +16,33 @@ namespace calib::server::auth {
 
 using grpc::experimental::InterceptionHookPoints;
 
-class AuthInterceptor : public grpc::experimental::Interceptor {
+class AuthInterceptor final : public CallInterceptor {
  public:
   AuthInterceptor(grpc::experimental::ServerRpcInfo* info, AuthGate* gate)
       : gate_(gate), info_(info), method_(FullMethodName(*info)), rule_(RuleFor(method_)) {}
-  ~AuthInterceptor() override { gate_->Forget(info_->server_context(), this); }
+  ~AuthInterceptor() override {
+    base::HappensAfter(this);  // deleted on a thread of gRPC's (see CallInterceptor)
+    gate_->Forget(info_->server_context(), this);
+  }
 
-  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
-    if (methods->QueryInterceptionHookPoint(InterceptionHookPoints::POST_RECV_INITIAL_METADATA)) {
-      Decide(*methods->GetRecvInitialMetadata());
+  void OnHook(grpc::experimental::InterceptorBatchMethods& methods) override {
+    if (methods.QueryInterceptionHookPoint(InterceptionHookPoints::POST_RECV_INITIAL_METADATA)) {
+      Decide(*methods.GetRecvInitialMetadata());
     }
     if (!refusal_.ok() &&
-        methods->QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_MESSAGE)) {
+        methods.QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_MESSAGE)) {
       // Backstop: a refused call returns no data, even from a handler that did not ask.
-      grpc::ByteBuffer* message = methods->GetSerializedSendMessage();
+      grpc::ByteBuffer* message = methods.GetSerializedSendMessage();
       if (message != nullptr) message->Clear();
     }
-    if (methods->QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_STATUS)) {
-      grpc::Status status = methods->GetSendStatus();
+    if (methods.QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_STATUS)) {
+      grpc::Status status = methods.GetSendStatus();
       if (!refusal_.ok() && status.error_code() != refusal_.error_code()) {
         status = refusal_;
-        methods->ModifySendStatus(status);
+        methods.ModifySendStatus(status);
       }
       if (gate_->authorizer().enabled() && rule_.mutating) Audit(status);
     }
-    methods->Proceed();
   }
 
  private:
@@ -89,7 +91,7 @@ AuthGate::NewInterceptorFactory() {
 }
 
 absl::StatusOr<Caller> AuthGate::CallerOf(const grpc::ServerContextBase* call) const {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   const auto it = calls_.find(call);
   if (it == calls_.end()) {
     return absl::InternalError("calibd: the call has no authentication verdict (a bug)");
@@ -98,18 +100,18 @@ absl::StatusOr<Caller> AuthGate::CallerOf(const grpc::ServerContextBase* call) c
 }
 
 std::string AuthGate::MethodOf(const grpc::ServerContextBase* call) const {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   const auto it = calls_.find(call);
   return it == calls_.end() ? "" : it->second.method;
 }
 
 void AuthGate::Remember(const grpc::ServerContextBase* call, Verdict verdict) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   calls_.insert_or_assign(call, std::move(verdict));
 }
 
 void AuthGate::Forget(const grpc::ServerContextBase* call, const void* interceptor) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   const auto it = calls_.find(call);
   if (it != calls_.end() && it->second.interceptor == interceptor) calls_.erase(it);
 }

@@ -20,12 +20,12 @@
 #include <grpcpp/support/server_interceptor.h>
 
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/container/flat_hash_map.h"
 #include "absl/status/statusor.h"
-#include "absl/synchronization/mutex.h"
 #include "server/auth/authorizer.h"
 
 namespace calib::server::auth {
@@ -58,7 +58,7 @@ class AuthGate {
   void Forget(const grpc::ServerContextBase* call, const void* interceptor);
 
   const Authorizer* authorizer_;
-  mutable absl::Mutex mu_;
+  mutable std::mutex mu_;  // std, not absl: TSan sees it (sync.h)
   absl::flat_hash_map<const grpc::ServerContextBase*, Verdict> calls_ ABSL_GUARDED_BY(mu_);
 };
 

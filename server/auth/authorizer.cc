@@ -47,7 +47,7 @@ std::optional<Caller> Authorizer::Identify(std::optional<absl::string_view> auth
   if (!token.has_value()) return std::nullopt;
   std::shared_ptr<const TokenSet> tokens;
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     tokens = tokens_;
   }
   const TokenEntry* entry = tokens->Find(*token);
@@ -91,7 +91,7 @@ absl::StatusOr<Caller> Authorizer::Authorize(absl::string_view method,
 
 void Authorizer::ReplaceTokens(TokenSet tokens) {
   auto next = std::make_shared<const TokenSet>(std::move(tokens));
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   tokens_ = std::move(next);
 }
 
@@ -103,7 +103,7 @@ absl::StatusOr<std::size_t> Authorizer::ReloadTokens(const std::string& path) {
 }
 
 std::size_t Authorizer::token_count() const {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return tokens_->size();
 }
 

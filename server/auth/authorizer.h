@@ -6,6 +6,7 @@
 #define CALIB_SERVER_AUTH_AUTHORIZER_H_
 
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,7 +15,6 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "absl/synchronization/mutex.h"
 #include "server/auth/policy.h"
 #include "server/auth/token_file.h"
 
@@ -65,7 +65,7 @@ class Authorizer {
  private:
   bool enabled_ = false;
   std::vector<std::string> open_methods_;
-  mutable absl::Mutex mu_;
+  mutable std::mutex mu_;  // std, not absl: TSan sees it (sync.h)
   std::shared_ptr<const TokenSet> tokens_ ABSL_GUARDED_BY(mu_) = std::make_shared<TokenSet>();
 };
 

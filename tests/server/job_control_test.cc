@@ -6,6 +6,7 @@
 #include <grpcpp/grpcpp.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -13,9 +14,9 @@
 #include <string>
 #include <thread>
 
-#include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "calib/base/sync.h"
 #include "calib/storage/store.h"
 #include "calib/v1/capture.grpc.pb.h"
 #include "calib/v1/job.grpc.pb.h"
@@ -139,8 +140,8 @@ class JobControlTest : public testutil::TestWithTempDir {
 
   ServerConfig config_;
   ServerHooks hooks_;
-  absl::Notification in_folds_;
-  absl::Notification release_;
+  base::Notification in_folds_;
+  base::Notification release_;
   std::unique_ptr<CalibServer> server_;
   std::unique_ptr<v1::SessionService::Stub> sessions_;
   std::unique_ptr<v1::CaptureService::Stub> captures_;
@@ -218,7 +219,8 @@ TEST_F(JobControlTest, CancelDuringTheKFoldsStopsTheJob) {
 }
 
 TEST_F(JobControlTest, TheDeadlineStopsTheKFolds) {
-  bool reached_folds = false;
+  // Atomic: the test reads it after WaitDone, ordered only through gRPC (which TSan cannot see).
+  std::atomic<bool> reached_folds{false};
   hooks_.runner.on_fold = [&](const std::string&, int fold) {
     if (fold != 1) return;
     reached_folds = true;
@@ -229,7 +231,7 @@ TEST_F(JobControlTest, TheDeadlineStopsTheKFolds) {
   v1::Job job;
   ASSERT_TRUE(Submit(sid, 2, 20, &job).ok());
   const v1::Job done = WaitDone(job.job_id());
-  EXPECT_TRUE(reached_folds);
+  EXPECT_TRUE(reached_folds.load());
   EXPECT_EQ(done.state(), v1::JOB_STATE_FAILED);
   EXPECT_EQ(done.error().code(), static_cast<int>(grpc::StatusCode::DEADLINE_EXCEEDED));
   EXPECT_THAT(done.error().message(), HasSubstr("deadline of 2 s"));

@@ -2,8 +2,9 @@
 // built with TSan, so absl::Mutex, absl::CondVar and absl::Notification are invisible to
 // it and every access they protect is reported as a race; std::mutex and
 // std::condition_variable are pthread-based, which TSan intercepts. Project code
-// synchronises with those (see docs/engineering.md, "Sanitizers"), and with these two
-// helpers where it used absl's deadline waits and notifications.
+// synchronises with those (see docs/engineering.md, "Sanitizers"), with these two
+// helpers where it used absl's deadline waits and notifications, and marks the hand-offs
+// that an uninstrumented library orders (HappensBefore / HappensAfter, below).
 #ifndef CALIB_BASE_SYNC_H_
 #define CALIB_BASE_SYNC_H_
 
@@ -66,6 +67,30 @@ class Notification {
   mutable std::condition_variable cv_;
   bool notified_ = false;
 };
+
+// A hand-off that TSan cannot see: libraries not built with TSan (Debian's gRPC) order
+// some of our work on their own locks, e.g. gRPC runs the hook points of one call's
+// interceptor one after another, each maybe on another thread. The thread that is done
+// with an object calls HappensBefore(obj) before handing it on; the thread that takes it
+// calls HappensAfter(obj) before touching it. TSan then orders the two (ThreadSanitizer's
+// __tsan_release / __tsan_acquire); in other builds both are no-ops. Use them only where the
+// library documents the ordering: they tell TSan to trust it.
+#if defined(__SANITIZE_THREAD__)
+#define CALIB_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define CALIB_TSAN 1
+#endif
+#endif
+#if defined(CALIB_TSAN)
+extern "C" void __tsan_acquire(void* addr);
+extern "C" void __tsan_release(void* addr);
+inline void HappensBefore(const void* obj) { __tsan_release(const_cast<void*>(obj)); }
+inline void HappensAfter(const void* obj) { __tsan_acquire(const_cast<void*>(obj)); }
+#else
+inline void HappensBefore(const void*) {}
+inline void HappensAfter(const void*) {}
+#endif
 
 }  // namespace calib::base
 
