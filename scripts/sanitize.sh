@@ -2,7 +2,7 @@
 # The test suite under sanitizers, each in its own build folder, built with clang at -O1
 # (a sanitizer build of the whole tree at gcc -O3 does not fit CI's time on 2 cores).
 #   scripts/sanitize.sh asan   ASan + UBSan, the whole CTest suite             (build-asan/)
-#   scripts/sanitize.sh tsan   TSan, the threaded tests outside gRPC (build-tsan/)
+#   scripts/sanitize.sh tsan   TSan, the service tests, with and without gRPC    (build-tsan/)
 # build-asan/ is also the fuzzers' folder (CALIB_FUZZ=ON: every object carries libFuzzer's
 # coverage instrumentation, and the fuzz_* targets are libFuzzer binaries): scripts/fuzz.sh
 # and this script share one sanitizer build. Extra arguments go to ctest (e.g. -R server).
@@ -25,15 +25,22 @@ case "$MODE" in
 esac
 calib_configure_sanitizer_build "$MODE" "$BUILD_DIR"
 if [ "$MODE" = tsan ]; then
-  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$SUPP/tsan.supp"
-  # The tests labelled exactly "service": the threaded code outside gRPC (job runner, ingest,
-  # upload assembler and budget, data-dir lock, storage on SQLite and PostgreSQL with
-  # concurrent claims, the client over a mock). Not those labelled "grpc_service" (a gRPC
-  # server or channel in the test): Debian's gRPC and abseil are not built with TSan, so
-  # their internal locks are invisible and every gRPC thread start is reported as a race
-  # (GraphCycles, the event engine's epoll, channel args: 48 of 48 such tests, session 3).
-  cmake --build "$BUILD_DIR" -j "$JOBS" --target calib_tests_service
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L '^service$' "$@"
+  # ignore_noninstrumented_modules: Debian's gRPC, abseil and protobuf are not built with
+  # TSan; the memory accesses of their intercepted calls (memcpy, free, ...) are not
+  # checked, while their pthread calls still order threads. What they order on their own
+  # absl locks, TSan cannot see: calibd marks those hand-offs (server/interceptor_factory.h,
+  # calib/base/sync.h) and tests/sanitizers/tsan.supp names the gRPC-internal rest.
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$SUPP/tsan.supp"
+  # The tests labelled "service" (threaded code without gRPC: job runner, ingest, upload
+  # assembler and budget, data-dir lock, storage on SQLite and PostgreSQL with concurrent
+  # claims, the client over a mock) and "grpc_service" (an in-process calibd or calibd
+  # processes with real channels: server, auth and TLS, limits, web view, client
+  # integration); ctest -L is a regex, so "service" selects both. Left out: the one test
+  # that runs ~75 calibctl processes (RoleTest...ThroughCalibctl, ~400 s under TSan); the
+  # same role table runs through the client library in RoleTest...ThroughTheLibrary.
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target calib_tests_service calib_tests_grpc_service
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L service \
+    -E '^RoleTest\.EveryRoleAgainstEveryKindOfCallThroughCalibctl$' "$@"
 else
   calib_asan_env
   cmake --build "$BUILD_DIR" -j "$JOBS"

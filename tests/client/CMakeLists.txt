@@ -81,7 +81,8 @@ if(TARGET calibd)
 
   calib_add_test(NAME client_calibd_process_test
     SOURCES calibd_process_test.cc
-    LIBS calib::client calib_test_process calib::sim)
+    LIBS calib::client calib_test_process calib::sim
+    LABELS grpc_service)
   target_compile_definitions(client_calibd_process_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>")
   add_dependencies(client_calibd_process_test calibd)
@@ -105,7 +106,8 @@ if(TARGET calibd)
   # TLS, mutual TLS, token roles, SIGHUP reload and audit, end to end (openssl at test time).
   calib_add_test(NAME client_security_test
     SOURCES security_test.cc
-    LIBS calib::client calib_test_process calib::kinematics)
+    LIBS calib::client calib_test_process calib::kinematics
+    LABELS grpc_service)
   target_compile_definitions(client_security_test PRIVATE
     CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
   add_dependencies(client_security_test calibd calibctl)

@@ -33,6 +33,7 @@ calib_set_warnings(calib_test_served_report)
 
 calib_add_test(NAME report_browser_test SOURCES browser_test.cc
                LIBS report_test_fixture calib_test_chromium calib_test_served_report
-                    calib_server_lib calib::sim absl::strings)
+                    calib_server_lib calib::sim absl::strings
+               LABELS grpc_service)
 target_compile_definitions(report_browser_test
   PRIVATE CALIB_REPORT_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
