@@ -72,8 +72,9 @@ endforeach()
 if(CALIB_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
-  # One target a test label: calib_tests_service builds the binaries labelled service (the
-  # TSan run, scripts/sanitize.sh), calib_tests_grpc_service those labelled grpc_service.
+  # One target a test label: calib_tests_service builds the binaries labelled service,
+  # calib_tests_grpc_service those labelled grpc_service (the TSan run builds both,
+  # scripts/sanitize.sh).
   foreach(label service grpc_service)
     get_property(binaries GLOBAL PROPERTY CALIB_TESTS_LABEL_${label})
     add_custom_target(calib_tests_${label})

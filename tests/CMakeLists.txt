@@ -5,7 +5,7 @@ include(GoogleTest)
 # whole as one CTest test NAME under scripts/with-postgres.sh (a throwaway cluster), so
 # `ctest` and scripts/test.sh cover it; run alone, the binary fails without
 # CALIB_TEST_POSTGRES_URL. Labelled LABEL and postgres, and in calib_tests_<LABEL> like the
-# calib_add_test binaries with that label (the TSan build builds calib_tests_service).
+# calib_add_test binaries with that label (the TSan build builds both labels' targets).
 function(calib_add_postgres_test)
   cmake_parse_arguments(P "" "NAME;TARGET;LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${P_TARGET} ${P_SOURCES})
