@@ -60,7 +60,8 @@ std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeInter
         grpc::experimental::ServerRpcInfo* info) override {
       Interceptor* interceptor =
           std::apply([info](const Args&... a) { return new Interceptor(info, a...); }, args_);
-      base::HappensBefore(interceptor);  // to the thread of its first hook point
+      // To the thread of its first hook point (the address CallInterceptor marks).
+      base::HappensBefore(static_cast<CallInterceptor*>(interceptor));
       return interceptor;
     }
 

@@ -21,71 +21,54 @@ target_compile_definitions(calibctl_offline_test PRIVATE
 add_dependencies(calibctl_offline_test calibctl)
 
 if(TARGET calibd)
-  calib_add_test(NAME client_integration_test
+  # A test that runs calibd (and calibctl) as processes: CALIBD_PATH and CALIBCTL_PATH
+  # (tests/client/process_test.h), built after both, labelled grpc_service (the TSan run).
+  function(calib_add_calibd_test)
+    cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
+    calib_add_test(NAME ${T_NAME} SOURCES ${T_SOURCES} LIBS ${T_LIBS} LABELS grpc_service)
+    target_compile_definitions(${T_NAME} PRIVATE
+      CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
+    add_dependencies(${T_NAME} calibd calibctl)
+  endfunction()
+
+  calib_add_calibd_test(NAME client_integration_test
     SOURCES integration_test.cc
     LIBS calib::client calib_test_process calib::sim calib::cloud
-         nlohmann_json::nlohmann_json
-    LABELS grpc_service)
+         nlohmann_json::nlohmann_json)
   target_compile_definitions(client_integration_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>"
     CELL_CONTROLLER_PATH="$<TARGET_FILE:cell_controller>")
-  add_dependencies(client_integration_test calibd calibctl cell_controller)
+  add_dependencies(client_integration_test cell_controller)
 
   # URDF register + export through calibd and calibctl (urdfdom reloads the export).
   find_package(urdfdom REQUIRED)
-  calib_add_test(NAME client_urdf_integration_test
+  calib_add_calibd_test(NAME client_urdf_integration_test
     SOURCES urdf_integration_test.cc
     LIBS calib::client calib_test_process calib::sim calib::urdf calib::kinematics
-         nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES}
-    LABELS grpc_service)
+         nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES})
   target_include_directories(client_urdf_integration_test SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
   target_compile_definitions(client_urdf_integration_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>"
     URDF_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/urdf/data")
-  add_dependencies(client_urdf_integration_test calibd calibctl)
   # calibctl plan through calibd: plan, drive the simulated arm, upload, calibrate.
-  calib_add_test(NAME client_plan_integration_test
+  calib_add_calibd_test(NAME client_plan_integration_test
     SOURCES plan_integration_test.cc
     LIBS calib::client calib_test_process calib::sim calib::dataset calib::kinematics calib::base
-         nlohmann_json::nlohmann_json
-    LABELS grpc_service)
-  target_compile_definitions(client_plan_integration_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
-  add_dependencies(client_plan_integration_test calibd calibctl)
+         nlohmann_json::nlohmann_json)
   # calibctl compensate against calibd (docs/compensation.md).
-  calib_add_test(NAME client_compensation_test
+  calib_add_calibd_test(NAME client_compensation_test
     SOURCES compensation_integration_test.cc
     LIBS calib::client calib_test_process calib::sim calib::kinematics
-         nlohmann_json::nlohmann_json
-    LABELS grpc_service)
-  target_compile_definitions(client_compensation_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
-  add_dependencies(client_compensation_test calibd calibctl)
+         nlohmann_json::nlohmann_json)
   # Several markers per pose: simulate --markers, upload, calibrate --marker-offset-mm.
-  calib_add_test(NAME client_markers_test
+  calib_add_calibd_test(NAME client_markers_test
     SOURCES markers_integration_test.cc
-    LIBS calib::client calib_test_process nlohmann_json::nlohmann_json
-    LABELS grpc_service)
-  target_compile_definitions(client_markers_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
-  add_dependencies(client_markers_test calibd calibctl)
-
+    LIBS calib::client calib_test_process nlohmann_json::nlohmann_json)
   # calibctl verify against calibd (docs/verification.md).
-  calib_add_test(NAME client_verify_test
+  calib_add_calibd_test(NAME client_verify_test
     SOURCES verify_integration_test.cc
-    LIBS calib::client calib_test_process nlohmann_json::nlohmann_json
-    LABELS grpc_service)
-  target_compile_definitions(client_verify_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
-  add_dependencies(client_verify_test calibd calibctl)
-
-  calib_add_test(NAME client_calibd_process_test
+    LIBS calib::client calib_test_process nlohmann_json::nlohmann_json)
+  calib_add_calibd_test(NAME client_calibd_process_test
     SOURCES calibd_process_test.cc
-    LIBS calib::client calib_test_process calib::sim
-    LABELS grpc_service)
-  target_compile_definitions(client_calibd_process_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>")
-  add_dependencies(client_calibd_process_test calibd)
+    LIBS calib::client calib_test_process calib::sim)
   # calibd on PostgreSQL.
   calib_add_postgres_test(NAME client_postgres_integration
     TARGET client_postgres_integration_test LABEL grpc_service
@@ -104,13 +87,9 @@ if(TARGET calibd)
     CALIBD_PATH="$<TARGET_FILE:calibd>")
   add_dependencies(client_postgres_replicas_test calibd)
   # TLS, mutual TLS, token roles, SIGHUP reload and audit, end to end (openssl at test time).
-  calib_add_test(NAME client_security_test
+  calib_add_calibd_test(NAME client_security_test
     SOURCES security_test.cc
-    LIBS calib::client calib_test_process calib::kinematics
-    LABELS grpc_service)
-  target_compile_definitions(client_security_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
-  add_dependencies(client_security_test calibd calibctl)
+    LIBS calib::client calib_test_process calib::kinematics)
 endif()
 
 # The installed package (find_package(calib) -> calib::client) builds a consumer. Not in the
