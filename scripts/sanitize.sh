@@ -35,12 +35,9 @@ if [ "$MODE" = tsan ]; then
   # assembler and budget, data-dir lock, storage on SQLite and PostgreSQL with concurrent
   # claims, the client over a mock) and "grpc_service" (an in-process calibd or calibd
   # processes with real channels: server, auth and TLS, limits, web view, client
-  # integration); ctest -L is a regex, so "service" selects both. Left out: the one test
-  # that runs ~75 calibctl processes (RoleTest...ThroughCalibctl, ~400 s under TSan); the
-  # same role table runs through the client library in RoleTest...ThroughTheLibrary.
+  # integration); ctest -L is a regex, so "service" selects both.
   cmake --build "$BUILD_DIR" -j "$JOBS" --target calib_tests_service calib_tests_grpc_service
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L service \
-    -E '^RoleTest\.EveryRoleAgainstEveryKindOfCallThroughCalibctl$' "$@"
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L service "$@"
 else
   calib_asan_env
   cmake --build "$BUILD_DIR" -j "$JOBS"
