@@ -25,19 +25,23 @@ case "$MODE" in
 esac
 calib_configure_sanitizer_build "$MODE" "$BUILD_DIR"
 if [ "$MODE" = tsan ]; then
-  # ignore_noninstrumented_modules: Debian's gRPC, abseil and protobuf are not built with
-  # TSan; the memory accesses of their intercepted calls (memcpy, free, ...) are not
-  # checked, while their pthread calls still order threads. What they order on their own
-  # absl locks, TSan cannot see: calibd marks those hand-offs (server/interceptor_factory.h,
-  # calib/base/sync.h) and tests/sanitizers/tsan.supp names the gRPC-internal rest.
-  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$SUPP/tsan.supp"
-  # The tests labelled "service" (threaded code without gRPC: job runner, ingest, upload
-  # assembler and budget, data-dir lock, storage on SQLite and PostgreSQL with concurrent
-  # claims, the client over a mock) and "grpc_service" (an in-process calibd or calibd
-  # processes with real channels: server, auth and TLS, limits, web view, client
-  # integration); ctest -L is a regex, so "service" selects both.
+  tsan="halt_on_error=1:second_deadlock_stack=1:suppressions=$SUPP/tsan.supp"
   cmake --build "$BUILD_DIR" -j "$JOBS" --target calib_tests_service calib_tests_grpc_service
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L service "$@"
+  # 1. The tests labelled exactly "service": threaded code without gRPC (job runner, ingest,
+  #    upload assembler and budget, data-dir lock, storage on SQLite and PostgreSQL with
+  #    concurrent claims, the client over a mock), every intercepted call checked.
+  TSAN_OPTIONS="$tsan" \
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L '^service$' "$@"
+  # 2. The tests labelled "grpc_service": an in-process calibd or calibd processes with real
+  #    channels (server, auth and TLS, limits, web view, client integration). Debian's
+  #    gRPC, abseil and protobuf are not built with TSan: ignore_noninstrumented_modules
+  #    leaves unchecked the memory accesses of calls intercepted from uninstrumented
+  #    libraries (memcpy, free, ...; libstdc++'s too, hence not in step 1), while their
+  #    pthread calls still order threads. What gRPC orders on its own absl locks, TSan
+  #    cannot see: calibd marks those hand-offs (server/interceptor_factory.h,
+  #    calib/base/sync.h) and tests/sanitizers/tsan.supp names the gRPC-internal rest.
+  TSAN_OPTIONS="$tsan:ignore_noninstrumented_modules=1" \
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L '^grpc_service$' "$@"
 else
   calib_asan_env
   cmake --build "$BUILD_DIR" -j "$JOBS"
