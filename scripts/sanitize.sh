@@ -24,14 +24,23 @@ case "$MODE" in
   *) echo "sanitize: unknown mode '$MODE' (asan or tsan)" >&2; exit 2 ;;
 esac
 calib_configure_sanitizer_build "$MODE" "$BUILD_DIR"
+# Every sanitizer report of every process the tests start (calibd, calibctl, the tests
+# themselves) is written to a file here, not to stderr: a report in a calibd that a test
+# starts and stops would otherwise go to that calibd's log in a removed temporary folder,
+# and pass unseen when the test does not check calibd's exit code. Any file here fails
+# the run, printed whole.
+REPORTS=$(realpath -m "$BUILD_DIR")/sanitizer-reports
+rm -rf "$REPORTS"
+mkdir -p "$REPORTS"
+status=0
 if [ "$MODE" = tsan ]; then
-  tsan="halt_on_error=1:second_deadlock_stack=1:suppressions=$SUPP/tsan.supp"
+  tsan="halt_on_error=1:second_deadlock_stack=1:suppressions=$SUPP/tsan.supp:log_path=$REPORTS/tsan"
   cmake --build "$BUILD_DIR" -j "$JOBS" --target calib_tests_service calib_tests_grpc_service
   # 1. The tests labelled exactly "service": threaded code without gRPC (job runner, ingest,
   #    upload assembler and budget, data-dir lock, storage on SQLite and PostgreSQL with
   #    concurrent claims, the client over a mock), every intercepted call checked.
   TSAN_OPTIONS="$tsan" \
-    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L '^service$' "$@"
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L '^service$' "$@" || status=$?
   # 2. The tests labelled "grpc_service": an in-process calibd or calibd processes with real
   #    channels (server, auth and TLS, limits, web view, client integration). Debian's
   #    gRPC, abseil and protobuf are not built with TSan: ignore_noninstrumented_modules
@@ -41,9 +50,23 @@ if [ "$MODE" = tsan ]; then
   #    cannot see: calibd marks those hand-offs (server/interceptor_factory.h,
   #    calib/base/sync.h) and tests/sanitizers/tsan.supp names the gRPC-internal rest.
   TSAN_OPTIONS="$tsan:ignore_noninstrumented_modules=1" \
-    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L '^grpc_service$' "$@"
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L '^grpc_service$' "$@" \
+    || status=$?
 else
   calib_asan_env
+  ASAN_OPTIONS="$ASAN_OPTIONS:log_path=$REPORTS/asan"
+  UBSAN_OPTIONS="$UBSAN_OPTIONS:log_path=$REPORTS/ubsan"
+  # print_suppressions=0: LSan lists the suppressions it used, which is not a finding.
+  LSAN_OPTIONS="$LSAN_OPTIONS:print_suppressions=0"
   cmake --build "$BUILD_DIR" -j "$JOBS"
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" "$@"
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" "$@" || status=$?
 fi
+if [ -n "$(ls -A "$REPORTS")" ]; then
+  for f in "$REPORTS"/*; do
+    echo "sanitize: ==== $f"
+    cat "$f"
+  done
+  echo "sanitize: the sanitizer reports above were written by test processes (see the pids)" >&2
+  [ "$status" -ne 0 ] || status=1
+fi
+exit "$status"
