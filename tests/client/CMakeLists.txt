@@ -21,14 +21,18 @@ target_compile_definitions(calibctl_offline_test PRIVATE
 add_dependencies(calibctl_offline_test calibctl)
 
 if(TARGET calibd)
-  # A test that runs calibd (and calibctl) as processes: CALIBD_PATH and CALIBCTL_PATH
-  # (tests/client/process_test.h), built after both, labelled grpc_service (the TSan run).
+  # A test binary that runs calibd and calibctl as processes: CALIBD_PATH and CALIBCTL_PATH
+  # (tests/client/process_test.h), built after both.
+  function(calib_test_runs_calibd target)
+    target_compile_definitions(${target} PRIVATE
+      CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
+    add_dependencies(${target} calibd calibctl)
+  endfunction()
+  # Such a test registered with calib_add_test, labelled grpc_service (the TSan run).
   function(calib_add_calibd_test)
     cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
     calib_add_test(NAME ${T_NAME} SOURCES ${T_SOURCES} LIBS ${T_LIBS} LABELS grpc_service)
-    target_compile_definitions(${T_NAME} PRIVATE
-      CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
-    add_dependencies(${T_NAME} calibd calibctl)
+    calib_test_runs_calibd(${T_NAME})
   endfunction()
 
   calib_add_calibd_test(NAME client_integration_test
@@ -74,18 +78,14 @@ if(TARGET calibd)
     TARGET client_postgres_integration_test LABEL grpc_service
     SOURCES postgres_integration_test.cc
     LIBS calib_test_process nlohmann_json::nlohmann_json absl::strings)
-  target_compile_definitions(client_postgres_integration_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>" CALIBCTL_PATH="$<TARGET_FILE:calibctl>")
-  add_dependencies(client_postgres_integration_test calibd calibctl)
+  calib_test_runs_calibd(client_postgres_integration_test)
   # Two calibd replicas on one PostgreSQL database: takeover after kill -9, cancel and
   # watch through the replica that does not run the job.
   calib_add_postgres_test(NAME client_postgres_replicas
     TARGET client_postgres_replicas_test LABEL grpc_service
     SOURCES postgres_replicas_test.cc
     LIBS calib::client calib::sim calib_test_process absl::strings absl::time)
-  target_compile_definitions(client_postgres_replicas_test PRIVATE
-    CALIBD_PATH="$<TARGET_FILE:calibd>")
-  add_dependencies(client_postgres_replicas_test calibd)
+  calib_test_runs_calibd(client_postgres_replicas_test)
   # TLS, mutual TLS, token roles, SIGHUP reload and audit, end to end (openssl at test time).
   calib_add_calibd_test(NAME client_security_test
     SOURCES security_test.cc
