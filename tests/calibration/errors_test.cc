@@ -41,6 +41,29 @@ TEST_F(Errors, TooFewPoses) {
   ExpectError(Run({}), absl::StatusCode::kFailedPrecondition, "at least 4");
 }
 
+// Between all pairs of 7 points the 21 distances carry only 3 x 7 - 6 = 15 independent
+// values, and 7 poses of this cell identify 15 parameters: an exact fit (every standard
+// error 0 / 0). 9 points carry 21 for at most 19 parameters: a fit with redundancy.
+TEST_F(Errors, AllPairsOfTooFewPointsFitExactly) {
+  CalibrationOptions o;
+  o.split.test_fraction = 0;
+  o.pairs = PairMode::kAllPairs;
+  const std::vector<Observation> seven(obs_.begin(), obs_.begin() + 7);
+  ExpectError(Run(seven, o), absl::StatusCode::kFailedPrecondition,
+              "the 21 distances between the 7 training points carry only 15 independent values");
+  ExpectError(Run(seven, o), absl::StatusCode::kFailedPrecondition,
+              "no more than the 15 parameters they identify");
+  const std::vector<Observation> nine(obs_.begin(), obs_.begin() + 9);
+  absl::StatusOr<CalibrationResult> r = Calibrate(cell_.nominal, nine, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(r->diagnostics.noise_sigma_mm, 0);
+  for (const ParameterReport& p : r->parameters) {
+    if (p.identified) {
+      EXPECT_GT(p.std_error, 0) << p.name;
+    }
+  }
+}
+
 TEST_F(Errors, NearlyIdenticalPoses) {
   auto obs = obs_;
   obs[7].joints_deg = obs[3].joints_deg;

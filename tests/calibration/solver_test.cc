@@ -1,5 +1,6 @@
 // The solver's pieces against closed forms: the identifiability threshold, LM's predicted
-// reduction and damping, the sandwich standard errors and correlation.
+// reduction and damping, the sandwich standard errors and correlation, the number of
+// independent measurements (rigidity ranks).
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
@@ -12,6 +13,7 @@
 #include "calib/kinematics/robot_model.h"
 #include "fit.h"
 #include "fixture.h"
+#include "problem.h"
 #include "select.h"
 #include "statistics.h"
 
@@ -251,6 +253,71 @@ TEST(StandardErrors, PositionModelMatchesMonteCarloSpread) {
     ++checked;
   }
   EXPECT_GE(checked, 15);
+}
+
+}  // namespace
+}  // namespace calib::calibration
+
+namespace calib::calibration {
+namespace {
+
+// K points: random (general position), or on the plane z = 0, or on the x axis.
+enum class Layout { kGeneral, kCoplanar, kCollinear };
+std::vector<Observation> Points(int k, Layout layout, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-300, 300);
+  std::vector<Observation> obs(static_cast<size_t>(k));
+  for (int i = 0; i < k; ++i) {
+    Observation& o = obs[static_cast<size_t>(i)];
+    o.pose_id = i;
+    o.apex_mm = {u(rng), layout == Layout::kCollinear ? 0.0 : u(rng),
+                 layout == Layout::kGeneral ? u(rng) : 0.0};
+  }
+  return obs;
+}
+
+int Independent(const std::vector<Observation>& obs, PairMode pairs, MeasurementModel model,
+                int cap = 1000) {
+  std::vector<int> poses(obs.size());
+  for (size_t i = 0; i < poses.size(); ++i) poses[i] = static_cast<int>(i);
+  return internal::IndependentMeasurements(internal::MakeProblem(obs, poses, pairs, model), cap);
+}
+
+// The rank of the distances between all pairs of K points (the rigidity matrix of the
+// complete graph): 3K - 6 in general position, 2K - 3 in a plane, K - 1 on a line, however
+// many of the K (K - 1) / 2 pairs there are; a star from the reference: its K - 1 rows.
+TEST(IndependentMeasurements, DistancesHaveTheRankOfTheirPointSet) {
+  for (int k = 4; k <= 12; ++k) {
+    SCOPED_TRACE(k);
+    const auto general = Points(k, Layout::kGeneral, 10 + static_cast<std::uint64_t>(k));
+    EXPECT_EQ(Independent(general, PairMode::kAllPairs, MeasurementModel::kDistance), 3 * k - 6);
+    EXPECT_EQ(Independent(general, PairMode::kReferencePose, MeasurementModel::kDistance), k - 1);
+    EXPECT_EQ(Independent(Points(k, Layout::kCoplanar, 30), PairMode::kAllPairs,
+                          MeasurementModel::kDistance),
+              2 * k - 3);
+    EXPECT_EQ(Independent(Points(k, Layout::kCollinear, 40), PairMode::kAllPairs,
+                          MeasurementModel::kDistance),
+              k - 1);
+    // Measured coordinates are all independent.
+    EXPECT_EQ(Independent(general, PairMode::kAllPairs, MeasurementModel::kPosition), 3 * k);
+  }
+}
+
+TEST(IndependentMeasurements, CoincidentPointsAndTheCap) {
+  // Two poses at one point: their pair has no direction and no row in G. Four points
+  // lose one of their 6 distances (rank 5); eight keep 3 x 8 - 6 = 18 (each of the two
+  // is still held by 6 others).
+  auto four = Points(4, Layout::kGeneral, 5);
+  four[3].apex_mm = four[2].apex_mm;
+  EXPECT_EQ(Independent(four, PairMode::kAllPairs, MeasurementModel::kDistance), 5);
+  auto eight = Points(8, Layout::kGeneral, 5);
+  eight[7].apex_mm = eight[6].apex_mm;
+  EXPECT_EQ(Independent(eight, PairMode::kAllPairs, MeasurementModel::kDistance), 18);
+  // Above the cap the count need not be exact, only above it.
+  const auto many = Points(40, Layout::kGeneral, 6);
+  const int capped = Independent(many, PairMode::kAllPairs, MeasurementModel::kDistance, 20);
+  EXPECT_GT(capped, 20);
+  EXPECT_LE(capped, 3 * 40 - 6);
 }
 
 }  // namespace

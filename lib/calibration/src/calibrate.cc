@@ -155,6 +155,19 @@ absl::StatusOr<FitAll> RunOnce(const kinematics::RobotModel& nominal,
         "more residuals than parameters)",
         problem.num_residuals(), free.size()));
   }
+  // All-pairs distances are many more residuals than independent values: the fit must
+  // still leave some redundancy, or it is exact and its standard errors are 0 / 0.
+  const int num_free = static_cast<int>(free.size());
+  if (const int independent = IndependentMeasurements(problem, num_free); independent <= num_free) {
+    const int k = static_cast<int>(problem.poses.size());
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "too few poses: the %d distances between the %d training points carry only %d "
+        "independent values (the shape of %d points up to a rigid motion: at most 3 x %d - 6 "
+        "= %d), no more than the %d parameters they identify, so the fit would reproduce them "
+        "exactly, with nothing left to estimate the noise and the standard errors or to check "
+        "the model; add poses (30 or more are typical)",
+        problem.num_residuals(), k, independent, k, k, 3 * k - 6, num_free));
+  }
 
   FitOutput fit = options.method == Method::kPaper
                       ? FitPaper(problem, state, free, options, split, progress)

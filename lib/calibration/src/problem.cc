@@ -1,8 +1,10 @@
 #include "problem.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <cmath>
+#include <numeric>
 #include <optional>
 
 #include "absl/strings/str_cat.h"
@@ -281,6 +283,55 @@ double MeasurementJacobianSquaredNorm(const Problem& problem) {
     if (d.norm() > 0) s += 2.0;
   }
   return s;
+}
+
+int IndependentMeasurements(const Problem& problem, int cap) {
+  if (problem.model != MeasurementModel::kDistance) return problem.num_residuals();
+  const auto& obs = *problem.observations;
+  const int k = static_cast<int>(problem.poses.size());
+  auto point = [&](int local) -> const Eigen::Vector3d& {
+    return obs[static_cast<size_t>(problem.poses[static_cast<size_t>(local)])].apex_mm;
+  };
+  // Lower bound: the rows of a spanning forest are independent (a leaf's point is in no
+  // other row of the forest).
+  std::vector<int> root(static_cast<size_t>(k));
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&root](int i) {
+    while (root[static_cast<size_t>(i)] != i) {
+      i = root[static_cast<size_t>(i)] = root[static_cast<size_t>(root[static_cast<size_t>(i)])];
+    }
+    return i;
+  };
+  int forest = 0;
+  for (const auto& [a, b] : problem.pair_list) {
+    if ((point(b) - point(a)).norm() <= 0) continue;  // no row in G
+    const int ra = find(a), rb = find(b);
+    if (ra != rb) {
+      root[static_cast<size_t>(ra)] = rb;
+      ++forest;
+    }
+  }
+  if (forest > cap) return forest;
+  // Exact (k <= cap + 1 points when the pairs connect them): the rank of G^T G, built from
+  // the rows (u^T on b, -u^T on a), counting eigenvalues above 1e-10 of the largest (G's
+  // singular values above 1e-5 of its largest).
+  Eigen::MatrixXd gtg = Eigen::MatrixXd::Zero(3 * k, 3 * k);
+  for (const auto& [a, b] : problem.pair_list) {
+    const Eigen::Vector3d d = point(b) - point(a);
+    const double l = d.norm();
+    if (l <= 0) continue;
+    const Eigen::Matrix3d uu = (d / l) * (d / l).transpose();
+    gtg.block<3, 3>(3 * a, 3 * a) += uu;
+    gtg.block<3, 3>(3 * b, 3 * b) += uu;
+    gtg.block<3, 3>(3 * a, 3 * b) -= uu;
+    gtg.block<3, 3>(3 * b, 3 * a) -= uu;
+  }
+  if (k == 0) return 0;
+  const Eigen::VectorXd eig =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(gtg, Eigen::EigenvaluesOnly).eigenvalues();
+  const double top = eig.maxCoeff();
+  if (top <= 0) return 0;
+  return static_cast<int>((eig.array() > 1e-10 * top).count());
 }
 
 void ApplyStep(const std::vector<int>& free, const Eigen::VectorXd& step, State* state) {

@@ -112,6 +112,15 @@ void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* resid
 Eigen::MatrixXd TransposeTimesMeasurementJacobian(const Problem& problem, const Eigen::MatrixXd& a);
 double MeasurementJacobianSquaredNorm(const Problem& problem);
 
+// How many independent values the measurements give the fit: the rank of G. The position
+// and pose models measure every coordinate (G = -I: num_residuals). The distance model's
+// pairs of K points carry at most 3K - 6 however many pairs there are (a point set's shape
+// up to a rigid motion; 2K - 3 when the points are coplanar), so its all-pairs residuals
+// are far more than its independent values. Exact when the rank is at most `cap`; above
+// it, some number > cap (a spanning forest of the pairs, whose rows are independent, bounds
+// it from below without building G).
+int IndependentMeasurements(const Problem& problem, int cap);
+
 // Adds `step` (internal units) on the columns `free` to the state.
 void ApplyStep(const std::vector<int>& free, const Eigen::VectorXd& step, State* state);
 

@@ -24,9 +24,11 @@
 //   negative or duplicate pose id; a joint outside the limits (check_joint_limits); two poses
 //   nearly the same (min_pose_separation_deg); an unknown pose id in the split or an
 //   unknown parameter name;
-//   FailedPrecondition: too few poses (fewer than 4 training poses, or fewer training
-//   residuals than identified parameters + 1), or a singular problem (no identifiable
-//   parameter);
+//   FailedPrecondition: too few poses (fewer than 4 training poses, or no more independent
+//   training measurements than identified parameters: the residuals, but for distances
+//   between all pairs of K points at most 3K - 6, however many pairs; an exact fit leaves
+//   nothing to estimate the noise and the standard errors from), or a singular problem (no
+//   identifiable parameter);
 //   Cancelled: the progress callback returned false.
 // Not converging within max_iterations is not an error: the result has converged = false.
 #ifndef CALIB_CALIBRATION_CALIBRATE_H_
