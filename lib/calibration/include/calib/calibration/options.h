@@ -19,7 +19,8 @@ namespace calib::calibration {
 
 enum class Method {
   // Paper Eqs. 11-16: linearised squared distances to the reference pose, pseudo-inverse
-  // steps phi <- phi + A^+ b on the identifiable parameters. Always uses reference pairs.
+  // steps phi <- phi + A^+ b on the identifiable parameters, over the pairs of `pairs`
+  // (the paper: kReferencePose, which calibd's API makes the default with this method).
   kPaper,
   // Damped least squares on the residuals themselves (analytic Jacobian).
   kLevenbergMarquardt,
