@@ -56,6 +56,7 @@ TEST_F(Errors, AllPairsOfTooFewPointsFitExactly) {
   const std::vector<Observation> nine(obs_.begin(), obs_.begin() + 9);
   absl::StatusOr<CalibrationResult> r = Calibrate(cell_.nominal, nine, o);
   ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->diagnostics.num_identified, 19);  // the full set of this arm (calibration.md)
   EXPECT_GT(r->diagnostics.noise_sigma_mm, 0);
   for (const ParameterReport& p : r->parameters) {
     if (p.identified) {
