@@ -226,6 +226,27 @@ TEST(Compensate, UnreachableTargetsAreFlaggedWithAReason) {
       << outside->targets[0].reason;
 }
 
+// The orientation residual alone makes a target unreachable: one step of at most 0.001 deg
+// from the nominal joints leaves the Table 3 arm about as far from the nominal tool pose
+// as it starts (mm, and tenths of a degree); with the position limit opened to 1000 mm
+// only the orientation limit (0.001 deg) can refuse it.
+TEST(Compensate, TheOrientationResidualAloneMakesATargetUnreachable) {
+  CompensationOptions o;
+  o.alignment = FrameAlignment::kNone;
+  o.max_iterations = 1;
+  o.max_step_deg = 1e-3;
+  o.residual_limit_mm = 1000;
+  const std::vector<double> q = {-15, -5, 85, 90, -95, 30};
+  auto r = Compensate(kinematics::Rb5_850(), kinematics::Rb5_850Table3(),
+                      std::vector<Target>{Target{q, {}, {}}}, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const TargetResult& res = r->targets[0];
+  EXPECT_FALSE(res.reachable);
+  EXPECT_NE(res.reason.find("cannot reach"), std::string::npos) << res.reason;
+  EXPECT_LE(res.residual_mm, o.residual_limit_mm);
+  EXPECT_GT(res.residual_deg, 0.05);
+}
+
 TEST(Compensate, AWrongRequestIsAnError) {
   const kinematics::RobotModel nominal = kinematics::Rb5_850();
   const std::vector<double> q = {10, -20, 70, 100, -80, 15};

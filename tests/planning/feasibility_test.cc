@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -145,6 +146,26 @@ TEST_F(CheckFeasibilityTest, JigFacingAwayFailsTheIncidenceTest) {
       flange_to_jig_;
   EXPECT_EQ(CheckFeasibility(model_, options_, tilt_bad, joints_)->failed,
             Infeasibility::kIncidence);
+}
+
+// The gate decides at max_incidence_deg itself: a pose whose most oblique face is seen at
+// w passes with max_incidence_deg = w + 0.01 and fails with w - 0.01.
+TEST_F(CheckFeasibilityTest, IncidenceGateDecidesAtItsValue) {
+  const Matrix3d tilted =
+      Eigen::AngleAxisd(8 * std::numbers::pi / 180, Vector3d::UnitX()).toRotationMatrix() *
+      flange_to_jig_;
+  options_.max_incidence_deg = 89;
+  auto open = CheckFeasibility(model_, options_, tilted, joints_);
+  ASSERT_TRUE(open.ok()) << open.status();
+  ASSERT_TRUE(open->feasible) << open->reason;
+  const double worst = *std::max_element(open->incidence_deg.begin(), open->incidence_deg.end());
+  ASSERT_GT(worst, 55.5);  // the tilt made one face more oblique than the untilted 54.74
+  options_.max_incidence_deg = worst + 0.01;
+  EXPECT_TRUE(CheckFeasibility(model_, options_, tilted, joints_)->feasible);
+  options_.max_incidence_deg = worst - 0.01;
+  auto closed = CheckFeasibility(model_, options_, tilted, joints_);
+  ASSERT_TRUE(closed.ok());
+  EXPECT_EQ(closed->failed, Infeasibility::kIncidence) << closed->reason;
 }
 
 TEST_F(CheckFeasibilityTest, ScannerTooFarFailsTheVolumeTest) {
