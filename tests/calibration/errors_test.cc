@@ -6,6 +6,7 @@
 #include "calib/calibration/calibrate.h"
 #include "calib/calibration/identifiability.h"
 #include "fixture.h"
+#include "validate.h"
 
 namespace calib::calibration {
 namespace {
@@ -74,6 +75,21 @@ TEST_F(Errors, NearlyIdenticalPoses) {
   CalibrationOptions o;
   o.min_pose_separation_deg = 0;  // check disabled
   EXPECT_TRUE(Run(obs, o).ok());
+}
+
+// The separation check refuses joints that all differ by less than min_pose_separation_deg
+// and accepts a largest difference equal to it (values exact in binary).
+TEST_F(Errors, PoseSeparationDecidesAtItsValue) {
+  CalibrationOptions o;
+  o.min_pose_separation_deg = 0.5;
+  auto obs = obs_;
+  obs[7].joints_deg = obs[3].joints_deg;
+  obs[3].joints_deg[2] = 40.0;
+  obs[7].joints_deg[2] = 40.5;  // the largest difference: exactly 0.5
+  EXPECT_TRUE(internal::ValidateInput(cell_.nominal, obs, o).ok());
+  obs[7].joints_deg[2] = 40.4375;  // 0.4375 < 0.5
+  ExpectError(internal::ValidateInput(cell_.nominal, obs, o), absl::StatusCode::kInvalidArgument,
+              "poses 4 and 8 are nearly the same");
 }
 
 TEST_F(Errors, JointCountMismatchAndNonFinite) {
