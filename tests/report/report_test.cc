@@ -119,6 +119,11 @@ TEST(RenderJobReport, CorrelationHeatMapFlagsStrongPairs) {
   ReportOptions low;
   low.correlation_flag_threshold = 0.5;
   EXPECT_THAT(Render(d, low), HasSubstr("2 pairs with |rho| &gt; 0.5"));
+  // At the threshold itself a pair is not flagged (|rho| must exceed it): 0.79 of
+  // theta1 / tool_x with the threshold 0.79 leaves a1 / theta1 alone.
+  ReportOptions at;
+  at.correlation_flag_threshold = 0.79;
+  EXPECT_THAT(Render(d, at), HasSubstr("1 pairs with |rho| &gt; 0.79"));
   c->add_rho(0.0);  // 10 entries for 3 parameters
   page = Render(d);
   EXPECT_THAT(page, HasSubstr("has 10 entries for 3 parameters (9 expected)"));
