@@ -254,11 +254,30 @@ TEST_F(IngestTest, MeasuredCaptures) {
   v1::AddMeasuredCaptureRequest far = Measured(1);
   far.mutable_apex_mm()->set_y(100'001);
   EXPECT_THAT(IngestMeasured(ctx_, far).status().message(), HasSubstr("component 1"));
+  // Markers 1 to 16 (CalibrationOptions::kMaxExtraMarkers), each once, with a position.
+  auto with_marker = [&](int pose, int marker) {
+    v1::AddMeasuredCaptureRequest req = Measured(pose);
+    v1::MarkerPoint* m = req.add_markers();
+    m->set_marker(marker);
+    m->mutable_position_mm()->set_z(650);
+    return req;
+  };
+  absl::StatusOr<storage::CaptureRecord> last = IngestMeasured(ctx_, with_marker(2, 16));
+  ASSERT_TRUE(last.ok()) << last.status();
+  ASSERT_EQ(last->markers.size(), 1u);
+  EXPECT_EQ(last->markers[0].marker, 16);
+  EXPECT_THAT(IngestMeasured(ctx_, with_marker(3, 17)).status().message(),
+              HasSubstr("markers[0].marker = 17 is not in [1, 16]"));
+  EXPECT_THAT(IngestMeasured(ctx_, with_marker(3, 0)).status().message(),
+              HasSubstr("marker 0 is apex_mm"));
+  v1::AddMeasuredCaptureRequest twice = with_marker(3, 4);
+  *twice.add_markers() = twice.markers(0);
+  EXPECT_THAT(IngestMeasured(ctx_, twice).status().message(), HasSubstr("marker 4 is given twice"));
   // A measured capture has no scan to re-process.
   EXPECT_EQ(ReprocessCapture(ctx_, session_, 0).status().code(),
             absl::StatusCode::kFailedPrecondition);
   EXPECT_EQ(estimates_, 0);
-  EXPECT_EQ(CaptureCount(), 1);
+  EXPECT_EQ(CaptureCount(), 2);  // poses 0 and 2: the refused ones stored nothing
 }
 
 }  // namespace
