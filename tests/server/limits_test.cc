@@ -66,8 +66,11 @@ class LimitsTest : public testutil::TestWithTempDir {
     // Budget: exactly one scan of scan_'s size (the largest scan allowed).
     config_.max_scan_points = scan_.points;
     config_.max_upload_bytes_in_flight = 12 * scan_.points;
-    hooks_.on_upload_finished = [this](const absl::Status& s) { outcomes_.Add(s); };
-    hooks_.on_upload_begun = [this] { begun_.Add(absl::OkStatus()); };
+    hooks_.on_upload_finished = [this](const absl::Status& s) {
+      outcomes_.Add(s);
+      events_.Add(s);
+    };
+    hooks_.on_upload_begun = [this] { events_.Add(absl::OkStatus()); };
   }
 
   void Start() {
@@ -122,7 +125,9 @@ class LimitsTest : public testutil::TestWithTempDir {
   ServerConfig config_;
   ServerHooks hooks_;
   testutil::UploadOutcomes outcomes_;
-  testutil::UploadOutcomes begun_;  // one OK per upload whose header was accepted
+  // Begun (OK: a header accepted) and finished (the outcome) events, in order: an upload's
+  // first event is its error when its header was refused, so such a test fails at once.
+  testutil::UploadOutcomes events_;
   std::unique_ptr<CalibServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::CaptureService::Stub> captures_;
@@ -134,7 +139,8 @@ TEST_F(LimitsTest, AnUploadBeyondTheBudgetIsRefusedAtOnceAndTheBudgetComesBackOn
   // A holds the whole budget (its header declares one full scan) and sends nothing yet.
   std::unique_ptr<Stream> a = Open(0, scan_.points);
   ASSERT_TRUE(a->Send(scan_.bytes.substr(0, 1200)));
-  ASSERT_TRUE(begun_.WaitFor(1, kPatience).ok()) << "the server never accepted A's header";
+  const absl::Status first = events_.WaitFor(1, kPatience);
+  ASSERT_TRUE(first.ok()) << "the server did not accept A's header: " << first;
   // B is refused right after its header: no chunk is read (WritesDone without any chunk
   // would otherwise be a point count mismatch).
   std::unique_ptr<Stream> b = Open(1, 100);
