@@ -147,6 +147,10 @@ TEST(SessionAccessTest, CellsSeeOnlyTheirOwnSessions) {
   EXPECT_FALSE(cell.MaySeeSession(""));  // made without authentication
   EXPECT_TRUE(engineer.MaySeeSession("cell-08"));
   EXPECT_TRUE(engineer.MaySeeSession(""));
+  // A cell caller without a name (no token of the file has one, but the rule must not
+  // rest on that) owns nothing: not even the sessions made without authentication.
+  const Caller nameless{"", Role::kCell, false};
+  EXPECT_FALSE(nameless.MaySeeSession(""));
   const absl::Status denied =
       CheckSessionAccess(cell, "cell-08", "s-000001", "/calib.v1.CaptureService/UploadCapture");
   EXPECT_EQ(denied.code(), absl::StatusCode::kPermissionDenied);
