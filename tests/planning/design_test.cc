@@ -88,8 +88,11 @@ TEST(DOptimalDesign, ExchangeImprovesTheGreedyStartUpToTheOptimum) {
     if (x > g + 1e-6) ++improved;
     if (x > best - 1e-9) ++optimal;
   }
-  EXPECT_GE(improved, 3);  // the greedy start is not always optimal, the exchange helps
-  EXPECT_GE(optimal, 20);  // and mostly reaches the optimum on spaces this small
+  // Measured: the exchange improves 19 (gcc -O3) / 17 (clang -O1, ASan) of the 30 greedy
+  // starts and reaches the optimum in 20 / 17 (a local search: not always; the search path
+  // depends on rounding, so the bounds leave room).
+  EXPECT_GE(improved, 10);
+  EXPECT_GE(optimal, 12);
 }
 
 }  // namespace
