@@ -249,18 +249,27 @@ void Evaluate(const Problem& problem, const State& state, Eigen::VectorXd* resid
   }
 }
 
+namespace {
+
+// The measured P_b - P_a of the distance pair (a, b) (local indices into problem.poses): its
+// row of G is -u^T on b and +u^T on a, u = unit(P_b - P_a); no row when the points coincide.
+Eigen::Vector3d MeasuredDifference(const Problem& problem, int a, int b) {
+  const auto& obs = *problem.observations;
+  return obs[static_cast<size_t>(problem.poses[static_cast<size_t>(b)])].apex_mm -
+         obs[static_cast<size_t>(problem.poses[static_cast<size_t>(a)])].apex_mm;
+}
+
+}  // namespace
+
 Eigen::MatrixXd TransposeTimesMeasurementJacobian(const Problem& problem,
                                                   const Eigen::MatrixXd& a) {
-  const auto& obs = *problem.observations;
   const int k = static_cast<int>(problem.poses.size());
   if (problem.model != MeasurementModel::kDistance) return -a.transpose();
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(a.cols(), 3 * k);
   const int m = problem.num_residuals();
   for (int r = 0; r < m; ++r) {
     const auto [ia, ib] = problem.pair_list[static_cast<size_t>(r)];
-    const Eigen::Vector3d d =
-        obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ib)])].apex_mm -
-        obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ia)])].apex_mm;
+    const Eigen::Vector3d d = MeasuredDifference(problem, ia, ib);
     const double l = d.norm();
     if (l <= 0) continue;
     // residual = l_model - |P_b - P_a|: d/dP_b = -u^T, d/dP_a = +u^T.
@@ -273,25 +282,18 @@ Eigen::MatrixXd TransposeTimesMeasurementJacobian(const Problem& problem,
 }
 
 double MeasurementJacobianSquaredNorm(const Problem& problem) {
-  const auto& obs = *problem.observations;
   if (problem.model != MeasurementModel::kDistance) return problem.num_residuals();
   double s = 0;
   for (const auto& [ia, ib] : problem.pair_list) {
-    const Eigen::Vector3d d =
-        obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ib)])].apex_mm -
-        obs[static_cast<size_t>(problem.poses[static_cast<size_t>(ia)])].apex_mm;
-    if (d.norm() > 0) s += 2.0;
+    if (MeasuredDifference(problem, ia, ib).norm() > 0) s += 2.0;
   }
   return s;
 }
 
 int IndependentMeasurements(const Problem& problem, int cap) {
   if (problem.model != MeasurementModel::kDistance) return problem.num_residuals();
-  const auto& obs = *problem.observations;
   const int k = static_cast<int>(problem.poses.size());
-  auto point = [&](int local) -> const Eigen::Vector3d& {
-    return obs[static_cast<size_t>(problem.poses[static_cast<size_t>(local)])].apex_mm;
-  };
+  if (k == 0) return 0;
   // Lower bound: the rows of a spanning forest are independent (a leaf's point is in no
   // other row of the forest).
   std::vector<int> root(static_cast<size_t>(k));
@@ -304,7 +306,7 @@ int IndependentMeasurements(const Problem& problem, int cap) {
   };
   int forest = 0;
   for (const auto& [a, b] : problem.pair_list) {
-    if ((point(b) - point(a)).norm() <= 0) continue;  // no row in G
+    if (MeasuredDifference(problem, a, b).norm() <= 0) continue;  // no row in G
     const int ra = find(a), rb = find(b);
     if (ra != rb) {
       root[static_cast<size_t>(ra)] = rb;
@@ -317,7 +319,7 @@ int IndependentMeasurements(const Problem& problem, int cap) {
   // singular values above 1e-5 of its largest).
   Eigen::MatrixXd gtg = Eigen::MatrixXd::Zero(3 * k, 3 * k);
   for (const auto& [a, b] : problem.pair_list) {
-    const Eigen::Vector3d d = point(b) - point(a);
+    const Eigen::Vector3d d = MeasuredDifference(problem, a, b);
     const double l = d.norm();
     if (l <= 0) continue;
     const Eigen::Matrix3d uu = (d / l) * (d / l).transpose();
@@ -326,7 +328,6 @@ int IndependentMeasurements(const Problem& problem, int cap) {
     gtg.block<3, 3>(3 * a, 3 * b) -= uu;
     gtg.block<3, 3>(3 * b, 3 * a) -= uu;
   }
-  if (k == 0) return 0;
   const Eigen::VectorXd eig =
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(gtg, Eigen::EigenvaluesOnly).eigenvalues();
   const double top = eig.maxCoeff();
